@@ -1,0 +1,2 @@
+add_subdirectory(estimator/core)
+add_subdirectory(beacon_planner/core)

@@ -1,0 +1,3 @@
+add_library(sbnav_beacon_planner_core src/planner.cpp)
+target_include_directories(sbnav_beacon_planner_core PUBLIC include)
+target_link_libraries(sbnav_beacon_planner_core PUBLIC Eigen3::Eigen sbnav_common PRIVATE sbnav_warnings)

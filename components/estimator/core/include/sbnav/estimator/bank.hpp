@@ -1,0 +1,101 @@
+#pragma once
+/// @file
+/// The estimator bank: DR, EKF and PF side by side on the same inputs, with the fusion rule of
+/// the design card: inputs are applied in stamp order, and a range only once DR is known up to
+/// its stamp. This is the pure core the estimator component wraps; the simulator drives it
+/// directly.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sbnav/estimator/dead_reckoning.hpp"
+#include "sbnav/estimator/ekf.hpp"
+#include "sbnav/estimator/particle_filter.hpp"
+#include "sbnav/estimator/range_model.hpp"
+
+namespace sbnav::est {
+
+struct BankConfig {
+  bool dr = true;
+  bool ekf = true;
+  bool pf = true;
+  DrErrorModel dr_model;
+  RangeErrorModel range_model;  ///< R_k the filters assume
+  EkfConfig ekf_config;
+  PfConfig pf_config;
+  Eigen::Vector2d initial_m = Eigen::Vector2d::Zero();  ///< prior position (dive point)
+  double initial_sigma_m = 5.0;                         ///< 1-sigma of the prior, per axis
+  std::uint64_t pf_seed = 1;
+};
+
+/// An estimate at an instant.
+struct Estimate {
+  std::string estimator;
+  std::int64_t stamp_ns = 0;
+  Eigen::Vector2d x_m = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d p_m2 = Eigen::Matrix2d::Zero();
+  double n_eff = 0.0;  ///< PF only
+  bool initialised = true;
+};
+
+struct RangeOutcome {
+  std::string estimator;
+  std::int64_t stamp_ns = 0;
+  UpdateResult result;
+};
+
+/// Counters per estimator.
+struct BankCounters {
+  std::uint64_t ranges_in = 0;
+  std::uint64_t ranges_late = 0;     ///< older than the last applied range: dropped, counted
+  std::uint64_t ranges_invalid = 0;  ///< NaN, negative, zero
+  std::uint64_t dr_rejected = 0;     ///< non-finite or out-of-order DR samples
+  std::map<std::string, std::uint64_t> accepted;
+  std::map<std::string, std::map<std::string, std::uint64_t>> rejected;  ///< by reason
+  std::uint64_t pf_resamples = 0;
+};
+
+class EstimatorBank {
+ public:
+  explicit EstimatorBank(BankConfig cfg);
+
+  /// Adds a DR sample, then applies every queued range that DR now covers.
+  /// Returns the outcomes of the ranges applied.
+  std::vector<RangeOutcome> add_dr(const DrSample& s);
+  /// Queues a range; it is applied once DR covers its stamp.
+  std::vector<RangeOutcome> add_range(const RangeObs& obs);
+
+  /// Names of the enabled estimators, in a fixed order (dr, ekf, pf).
+  const std::vector<std::string>& names() const { return names_; }
+  /// Estimate of each enabled estimator at `t_ns` (must be covered by DR).
+  std::vector<Estimate> estimates_at(std::int64_t t_ns) const;
+  std::optional<Estimate> estimate_at(const std::string& estimator, std::int64_t t_ns) const;
+
+  const BankCounters& counters() const { return counters_; }
+  const DeadReckoner& dead_reckoner() const { return dr_; }
+  const ParticleFilter* particle_filter() const { return pf_.get(); }
+  const Ekf* ekf() const { return ekf_.get(); }
+
+ private:
+  std::vector<RangeOutcome> drain();
+  void apply(const RangeObs& obs, std::vector<RangeOutcome>& out);
+  void record(const std::string& name, const UpdateResult& r);
+
+  BankConfig cfg_;
+  DeadReckoner dr_;
+  std::unique_ptr<Ekf> ekf_;
+  std::unique_ptr<ParticleFilter> pf_;
+  std::vector<std::string> names_;
+  std::vector<RangeObs> pending_;  // sorted by stamp
+  std::int64_t last_update_ns_ = 0;
+  bool started_ = false;
+  Eigen::Matrix2d p0_ = Eigen::Matrix2d::Identity();
+  BankCounters counters_;
+};
+
+}  // namespace sbnav::est

@@ -1,0 +1,147 @@
+#include "sbnav/estimator/bank.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sbnav::est {
+
+EstimatorBank::EstimatorBank(BankConfig cfg) : cfg_(cfg), dr_(cfg.dr_model) {
+  const double s2 = cfg_.initial_sigma_m * cfg_.initial_sigma_m;
+  p0_ = s2 * Eigen::Matrix2d::Identity();
+  if (cfg_.dr) names_.push_back("dr");
+  if (cfg_.ekf) {
+    names_.push_back("ekf");
+    ekf_ = std::make_unique<Ekf>(cfg_.ekf_config);
+    ekf_->init(cfg_.initial_m, p0_);
+  }
+  if (cfg_.pf) {
+    names_.push_back("pf");
+    pf_ = std::make_unique<ParticleFilter>(cfg_.pf_config, cfg_.pf_seed);
+    if (cfg_.pf_config.init == PfInit::kDisc) {
+      const double radius =
+          cfg_.pf_config.disc_radius_m > 0.0 ? cfg_.pf_config.disc_radius_m
+                                             : 2.0 * cfg_.initial_sigma_m;
+      pf_->init_disc(cfg_.initial_m, radius);
+    }
+  }
+}
+
+std::vector<RangeOutcome> EstimatorBank::add_dr(const DrSample& s) {
+  if (!dr_.add(s)) {
+    ++counters_.dr_rejected;
+    return {};
+  }
+  if (!started_) {
+    started_ = true;
+    last_update_ns_ = s.stamp_ns;
+  }
+  return drain();
+}
+
+std::vector<RangeOutcome> EstimatorBank::add_range(const RangeObs& obs) {
+  ++counters_.ranges_in;
+  if (!std::isfinite(obs.range_m) || !(obs.range_m > 0.0) || !obs.beacon_m.allFinite()) {
+    ++counters_.ranges_invalid;
+    return {};
+  }
+  if (started_ && obs.stamp_ns < last_update_ns_) {
+    ++counters_.ranges_late;
+    return {};
+  }
+  const auto it = std::upper_bound(
+      pending_.begin(), pending_.end(), obs.stamp_ns,
+      [](std::int64_t t, const RangeObs& o) { return t < o.stamp_ns; });
+  pending_.insert(it, obs);
+  return drain();
+}
+
+std::vector<RangeOutcome> EstimatorBank::drain() {
+  std::vector<RangeOutcome> out;
+  std::size_t used = 0;
+  while (used < pending_.size() && started_ && pending_[used].stamp_ns <= dr_.last_stamp_ns()) {
+    apply(pending_[used], out);
+    ++used;
+  }
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(used));
+  return out;
+}
+
+void EstimatorBank::record(const std::string& name, const UpdateResult& r) {
+  if (r.accepted)
+    ++counters_.accepted[name];
+  else
+    ++counters_.rejected[name][r.reason];
+}
+
+void EstimatorBank::apply(const RangeObs& in, std::vector<RangeOutcome>& out) {
+  RangeObs obs = in;
+  obs.sigma_m = cfg_.range_model.sigma_at(obs.range_m);  // R_k from the assumed model
+  const double z = dr_.depth_at(obs.stamp_ns);
+  const Displacement d = dr_.between(last_update_ns_, obs.stamp_ns);
+  if (ekf_) {
+    ekf_->predict(d);
+    const UpdateResult r = ekf_->correct(obs, z);
+    record("ekf", r);
+    out.push_back({"ekf", obs.stamp_ns, r});
+  }
+  if (pf_) {
+    UpdateResult r;
+    if (!pf_->initialised()) {
+      pf_->init_ring(obs, z);  // (a): the first range places the ring
+      r.accepted = true;
+      r.reason.clear();
+      r.n_eff = pf_->n_eff();
+    } else {
+      pf_->predict(d);
+      r = pf_->correct(obs, z);
+    }
+    if (r.resampled) ++counters_.pf_resamples;
+    record("pf", r);
+    out.push_back({"pf", obs.stamp_ns, r});
+  }
+  last_update_ns_ = obs.stamp_ns;
+  dr_.forget_before(last_update_ns_);
+}
+
+std::vector<Estimate> EstimatorBank::estimates_at(std::int64_t t_ns) const {
+  std::vector<Estimate> out;
+  for (const auto& n : names_) {
+    if (auto e = estimate_at(n, t_ns)) out.push_back(*e);
+  }
+  return out;
+}
+
+std::optional<Estimate> EstimatorBank::estimate_at(const std::string& name,
+                                                   std::int64_t t_ns) const {
+  if (!started_ || !dr_.covers(t_ns) || t_ns < last_update_ns_) return std::nullopt;
+  Estimate e;
+  e.estimator = name;
+  e.stamp_ns = t_ns;
+  if (name == "dr") {
+    // Plain DR from the dive point; its covariance is N over the whole mission.
+    e.x_m = cfg_.initial_m + dr_.position_at(t_ns);
+    e.p_m2 = p0_ + dr_.cumulative_covariance(t_ns);
+    return e;
+  }
+  const Displacement d = dr_.between(last_update_ns_, t_ns);
+  if (name == "ekf" && ekf_) {
+    e.x_m = ekf_->x() + d.d_m;
+    e.p_m2 = ekf_->p() + d.cov_m2;
+    return e;
+  }
+  if (name == "pf" && pf_) {
+    if (!pf_->initialised()) {
+      e.initialised = false;
+      e.x_m = cfg_.initial_m + dr_.position_at(t_ns);
+      e.p_m2 = p0_ + dr_.cumulative_covariance(t_ns);
+      return e;
+    }
+    e.x_m = pf_->estimate() + d.d_m;
+    e.p_m2 = pf_->covariance() + d.cov_m2;
+    e.n_eff = pf_->n_eff();
+    return e;
+  }
+  return std::nullopt;
+}
+
+}  // namespace sbnav::est
