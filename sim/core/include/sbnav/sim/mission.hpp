@@ -1,0 +1,108 @@
+#pragma once
+/// @file
+/// A simulated mission: vehicles, beacons, sensors, acoustic channel and estimator settings.
+/// Loaded from YAML by mission_loader.hpp; SI units and radians here, degrees only in YAML.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sbnav/beacon_planner/planner.hpp"
+#include "sbnav/estimator/bank.hpp"
+
+namespace sbnav::sim {
+
+struct Waypoint {
+  Eigen::Vector2d xy_m = Eigen::Vector2d::Zero();
+  double depth_m = 0.0;
+  double speed_mps = 1.0;
+};
+
+struct AuvSensors {
+  double speed_bias_mps = 0.0;
+  double speed_sigma_mps = 0.0;
+  double heading_bias_rad = 0.0;
+  double heading_sigma_rad = 0.0;
+  double depth_sigma_m = 0.0;
+};
+
+struct AuvSpec {
+  std::string name;
+  Eigen::Vector2d start_m = Eigen::Vector2d::Zero();
+  double start_heading_rad = 0.0;
+  double start_depth_m = 0.0;
+  double start_speed_mps = 1.0;
+  std::vector<Waypoint> waypoints;  ///< followed in order; then straight on
+  double turn_rate_rad_s = 3.0 * 3.14159265358979323846 / 180.0;
+  double depth_rate_mps = 0.5;
+  double accept_radius_m = 5.0;
+  AuvSensors sensors;
+  /// Prior given to the estimators: truth at the start + offset + N(0, prior_error_sigma_m).
+  Eigen::Vector2d prior_offset_m = Eigen::Vector2d::Zero();
+  double prior_error_sigma_m = 0.0;
+  double prior_sigma_m = 5.0;  ///< what the estimators assume about the prior (1 sigma)
+};
+
+struct RigidPoint {
+  double t_s = 0.0;
+  Eigen::Vector2d xy_m = Eigen::Vector2d::Zero();
+};
+
+struct BeaconSpec {
+  std::string name;
+  double depth_m = 1.0;
+  double max_speed_mps = 4.0;
+  Eigen::Vector2d start_m = Eigen::Vector2d::Zero();
+  double gnss_sigma_m = 0.0;
+  bool adaptive = true;
+  planner::PlannerConfig planner;
+  std::vector<RigidPoint> rigid;  ///< positions versus time (rigid mode), linear in between
+  std::vector<std::string> serves;  ///< AUVs this beacon ranges to; empty = all
+};
+
+struct AcousticSpec {
+  std::int64_t cycle_ns = 50 * 1'000'000'000LL;
+  std::int64_t slot_ns = 0;  ///< offset between successive (beacon, AUV) pings; 0 = cycle / n
+  double sound_speed_true_mps = 1500.0;
+  double sound_speed_assumed_mps = 1500.0;
+  est::RangeErrorModel noise;  ///< true range noise
+  double lost_fraction = 0.0;
+  double false_fraction = 0.0;      ///< false response: uniform in (0, max_range_m)
+  double multipath_fraction = 0.0;  ///< outlier: + uniform(multipath_min_m, multipath_max_m)
+  double multipath_min_m = 5.0;
+  double multipath_max_m = 100.0;
+  double max_range_m = 5000.0;  ///< beyond it a ping is lost
+  /// Acoustic blackouts: no ping is received inside [start, end).
+  std::vector<std::pair<std::int64_t, std::int64_t>> blackouts_ns;
+};
+
+enum class WorldMode { kPerEstimator, kShared };
+
+struct EstimatorSpec {
+  bool dr = true;
+  bool ekf = true;
+  bool pf = true;
+  bool dr_model_given = false;  ///< else each AUV's own sensor errors are assumed
+  est::DrErrorModel dr_model;
+  bool range_model_given = false;  ///< else the acoustic noise model is assumed
+  est::RangeErrorModel range_model;
+  est::EkfConfig ekf_config;
+  est::PfConfig pf_config;
+};
+
+struct Mission {
+  std::string name;
+  std::string source;  ///< file it was loaded from
+  std::uint64_t seed = 1;
+  std::int64_t duration_ns = 0;
+  std::int64_t dr_period_ns = 100'000'000;
+  WorldMode world_mode = WorldMode::kPerEstimator;
+  std::string guide = "ekf";  ///< shared world: whose estimate guides adaptive beacons
+  std::vector<AuvSpec> auvs;
+  std::vector<BeaconSpec> beacons;
+  AcousticSpec acoustic;
+  EstimatorSpec estimators;
+};
+
+}  // namespace sbnav::sim

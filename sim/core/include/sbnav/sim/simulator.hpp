@@ -1,0 +1,75 @@
+#pragma once
+/// @file
+/// The in-process simulation of a mission (`sbnav sim`): truth, sensors, acoustic channel,
+/// beacons and the estimator banks, stepped at the DR rate.
+///
+/// World modes. Per-estimator (the paper's section 2): one world per filter, each with its own
+/// AUVs and beacons whose initial positions, parameters and noise seeds are identical; a world's
+/// adaptive beacons follow that world's filter. Plain DR does not depend on the beacons, so it is
+/// the same in every world and is reported from the first. Shared: one world, every estimator
+/// sees the same ranges, adaptive beacons follow `guide`.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "sbnav/estimator/bank.hpp"
+#include "sbnav/sim/mission.hpp"
+
+namespace sbnav::sim {
+
+/// An estimate compared with the truth at one evaluation instant.
+struct Sample {
+  std::int64_t t_ns = 0;
+  Eigen::Vector2d est_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d truth_m = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d p_m2 = Eigen::Matrix2d::Zero();
+  double n_eff = 0.0;
+};
+
+struct Series {
+  std::string vehicle;
+  std::string estimator;
+  std::string world;  ///< which world produced it ("shared" or the guiding filter's name)
+  std::vector<Sample> samples;
+};
+
+/// What the acoustic channel did, per world and AUV.
+struct AcousticCounters {
+  std::uint64_t pings = 0;
+  std::uint64_t delivered = 0;
+  std::uint64_t lost = 0;
+  std::uint64_t false_responses = 0;
+  std::uint64_t multipath = 0;
+  std::uint64_t blackout = 0;
+  std::uint64_t out_of_range = 0;
+};
+
+struct WorldReport {
+  std::string world;
+  std::string vehicle;
+  AcousticCounters acoustic;
+  est::BankCounters bank;
+};
+
+struct MissionResult {
+  std::string mission;
+  std::uint64_t seed = 0;
+  std::int64_t duration_ns = 0;
+  double wall_s = 0.0;
+  std::vector<Series> series;
+  std::vector<WorldReport> reports;
+};
+
+/// Evaluation instants: every ranging cycle, plus every full hour.
+std::vector<std::int64_t> evaluation_times(const Mission& m);
+
+/// Runs the mission with `seed` (the mission's own seed is ignored). `progress` gets the
+/// fraction done, about a hundred times per run.
+MissionResult run_mission(const Mission& m, std::uint64_t seed,
+                          const std::function<void(double)>& progress = {});
+
+}  // namespace sbnav::sim

@@ -1,0 +1,525 @@
+#include "sbnav/sim/mission_loader.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "sbnav/common/units.hpp"
+
+namespace sbnav::sim {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Allowed interval of a number; `lo_open` excludes the lower bound.
+struct Limits {
+  double lo = -kInf;
+  double hi = kInf;
+  bool lo_open = false;
+};
+constexpr Limits kPositive{0.0, kInf, true};
+constexpr Limits kNonNegative{0.0, kInf, false};
+constexpr Limits kFraction{0.0, 1.0, false};
+
+std::string describe(const Limits& l) {
+  std::ostringstream os;
+  if (l.hi == kInf) {
+    os << (l.lo_open ? "> " : ">= ") << l.lo;
+  } else if (l.lo == -kInf) {
+    os << "<= " << l.hi;
+  } else {
+    os << "in " << (l.lo_open ? "(" : "[") << l.lo << ", " << l.hi << "]";
+  }
+  return os.str();
+}
+
+/// A YAML map with its dotted path; remembers which keys were read so that the rest can be
+/// reported as unknown.
+class Section {
+ public:
+  Section(YAML::Node node, std::string path, const std::string* source)
+      : node_(std::move(node)), path_(std::move(path)), source_(source) {
+    if (!node_.IsMap()) fail(node_, path_.empty() ? "mission must be a YAML map" : "must be a map");
+  }
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& msg) const {
+    fail_at(at.Mark(), path_, msg);
+  }
+  [[noreturn]] void fail_key(const std::string& key, const std::string& msg) const {
+    const YAML::Node n = node_[key];
+    fail_at(n.IsDefined() ? n.Mark() : node_.Mark(), join(key), msg);
+  }
+  [[noreturn]] void fail_at(const YAML::Mark& m, const std::string& key,
+                            const std::string& msg) const {
+    std::ostringstream os;
+    os << *source_ << ":" << (m.line + 1) << ":" << (m.column + 1) << ": '"
+       << (key.empty() ? "<top>" : key) << "': " << msg;
+    throw MissionError(os.str());
+  }
+
+  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  bool has(const std::string& key) const { return node_[key].IsDefined() && !node_[key].IsNull(); }
+
+  YAML::Node take(const std::string& key) {
+    used_.insert(key);
+    return node_[key];
+  }
+
+  double number(const std::string& key, double def, Limits lim, bool required = false) {
+    const YAML::Node n = take(key);
+    if (!n.IsDefined() || n.IsNull()) {
+      if (required) fail_key(key, "required key is missing");
+      return def;
+    }
+    return check_number(n, join(key), lim);
+  }
+  double required(const std::string& key, Limits lim) { return number(key, 0.0, lim, true); }
+
+  double check_number(const YAML::Node& n, const std::string& key, Limits lim) const {
+    if (!n.IsScalar()) fail_at(n.Mark(), key, "must be a number");
+    double v = 0.0;
+    const std::string& s = n.Scalar();
+    if (s == ".nan" || s == ".NaN" || s == ".NAN" || s == "nan" || s == "NaN") {
+      fail_at(n.Mark(), key, "NaN is not a valid value");
+    }
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail_at(n.Mark(), key, "must be a number, got '" + s + "'");
+    }
+    if (!std::isfinite(v)) fail_at(n.Mark(), key, "must be finite, got '" + s + "'");
+    const bool below = lim.lo_open ? !(v > lim.lo) : !(v >= lim.lo);
+    if (below || v > lim.hi) {
+      std::ostringstream os;
+      os << "value " << s << " out of range: must be " << describe(lim);
+      fail_at(n.Mark(), key, os.str());
+    }
+    return v;
+  }
+
+  std::int64_t integer(const std::string& key, std::int64_t def, std::int64_t lo,
+                       std::int64_t hi) {
+    const YAML::Node n = take(key);
+    if (!n.IsDefined() || n.IsNull()) return def;
+    if (!n.IsScalar()) fail_key(key, "must be an integer");
+    long long v = 0;
+    try {
+      v = n.as<long long>();
+    } catch (const YAML::Exception&) {
+      fail_key(key, "must be an integer, got '" + n.Scalar() + "'");
+    }
+    if (v < lo || v > hi) {
+      std::ostringstream os;
+      os << "value " << v << " out of range: must be in [" << lo << ", " << hi << "]";
+      fail_key(key, os.str());
+    }
+    return v;
+  }
+
+  bool boolean(const std::string& key, bool def) {
+    const YAML::Node n = take(key);
+    if (!n.IsDefined() || n.IsNull()) return def;
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail_key(key, "must be true or false, got '" + (n.IsScalar() ? n.Scalar() : "?") + "'");
+    }
+  }
+
+  std::string string(const std::string& key, const std::string& def,
+                     const std::vector<std::string>& allowed = {}, bool required = false) {
+    const YAML::Node n = take(key);
+    if (!n.IsDefined() || n.IsNull()) {
+      if (required) fail_key(key, "required key is missing");
+      return def;
+    }
+    if (!n.IsScalar()) fail_key(key, "must be a string");
+    const std::string v = n.Scalar();
+    if (!allowed.empty()) {
+      bool ok = false;
+      std::string list;
+      for (const auto& a : allowed) {
+        ok = ok || a == v;
+        list += (list.empty() ? "" : ", ") + a;
+      }
+      if (!ok) fail_key(key, "'" + v + "' is not one of: " + list);
+    }
+    return v;
+  }
+
+  Section section(const std::string& key) {
+    const YAML::Node n = take(key);
+    if (!n.IsDefined() || n.IsNull()) return Section(YAML::Node(YAML::NodeType::Map), join(key), source_);
+    if (!n.IsMap()) fail_key(key, "must be a map");
+    return Section(n, join(key), source_);
+  }
+
+  std::vector<Section> sections(const std::string& key, bool required) {
+    const YAML::Node n = take(key);
+    std::vector<Section> out;
+    if (!n.IsDefined() || n.IsNull()) {
+      if (required) fail_key(key, "required key is missing");
+      return out;
+    }
+    if (!n.IsSequence()) fail_key(key, "must be a list");
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      if (!n[i].IsMap()) fail_at(n[i].Mark(), join(key) + "[" + std::to_string(i) + "]", "must be a map");
+      out.emplace_back(n[i], join(key) + "[" + std::to_string(i) + "]", source_);
+    }
+    return out;
+  }
+
+  YAML::Node raw(const std::string& key) { return take(key); }
+
+  /// Reports keys that were never read.
+  void done() const {
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!used_.count(k)) {
+        fail_at(kv.first.Mark(), join(k), "unknown key");
+      }
+    }
+  }
+
+  const std::string& path() const { return path_; }
+  const YAML::Node& node() const { return node_; }
+  const std::string* source() const { return source_; }
+
+ private:
+  YAML::Node node_;
+  std::string path_;
+  const std::string* source_;
+  std::set<std::string> used_;
+};
+
+std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+
+bool valid_name(const std::string& s) {
+  if (s.empty() || s.size() > 64) return false;
+  for (char c : s) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  }
+  return true;
+}
+
+Eigen::Vector2d read_xy(Section& parent, const std::string& key, Eigen::Vector2d def) {
+  Section s = parent.section(key);
+  Eigen::Vector2d v(s.number("x_m", def.x(), {}), s.number("y_m", def.y(), {}));
+  s.done();
+  return v;
+}
+
+void read_path(Section& auv_sec, AuvSpec& a, double depth, double speed) {
+  Section p = auv_sec.section("path");
+  int kinds = p.has("straight") + p.has("waypoints") + p.has("lawnmower");
+  if (kinds != 1) p.fail(p.node(), "give exactly one of straight, waypoints, lawnmower");
+  if (p.has("straight")) {
+    Section s = p.section("straight");
+    const double h = deg_to_rad(s.number("heading_deg", rad_to_deg(a.start_heading_rad), {-360, 360}));
+    const double len = s.number("length_m", 1e7, kPositive);
+    s.done();
+    a.waypoints.push_back({a.start_m + len * Eigen::Vector2d(std::cos(h), std::sin(h)), depth, speed});
+  } else if (p.has("waypoints")) {
+    for (auto& w : p.sections("waypoints", true)) {
+      Waypoint wp;
+      wp.xy_m = {w.required("x_m", {}), w.required("y_m", {})};
+      wp.depth_m = w.number("depth_m", depth, {0.0, 11000.0});
+      wp.speed_mps = w.number("speed_mps", speed, {0.0, 20.0, true});
+      w.done();
+      a.waypoints.push_back(wp);
+    }
+    if (a.waypoints.empty()) p.fail_key("waypoints", "needs at least one waypoint");
+  } else {
+    Section l = p.section("lawnmower");
+    const double h = deg_to_rad(l.number("heading_deg", rad_to_deg(a.start_heading_rad), {-360, 360}));
+    const double leg = l.required("leg_length_m", kPositive);
+    const double spacing = l.required("spacing_m", kPositive);
+    const auto legs = l.integer("legs", 4, 1, 10000);
+    const std::string side = l.string("side", "right", {"right", "left"});
+    l.done();
+    const Eigen::Vector2d along(std::cos(h), std::sin(h));
+    // Right of the heading in NED is heading + 90 deg: (-sin h, cos h).
+    const Eigen::Vector2d across =
+        (side == "right" ? 1.0 : -1.0) * Eigen::Vector2d(-along.y(), along.x());
+    Eigen::Vector2d pos = a.start_m;
+    for (std::int64_t i = 0; i < legs; ++i) {
+      pos += (i % 2 == 0 ? 1.0 : -1.0) * leg * along;
+      a.waypoints.push_back({pos, depth, speed});
+      if (i + 1 < legs) {
+        pos += spacing * across;
+        a.waypoints.push_back({pos, depth, speed});
+      }
+    }
+  }
+  p.done();
+}
+
+AuvSpec read_auv(Section& s) {
+  AuvSpec a;
+  a.name = s.string("name", "", {}, true);
+  if (!valid_name(a.name)) s.fail_key("name", "must be 1-64 letters, digits or '_'");
+  {
+    Section st = s.section("start");
+    a.start_m = {st.number("x_m", 0.0, {}), st.number("y_m", 0.0, {})};
+    a.start_heading_rad = deg_to_rad(st.number("heading_deg", 0.0, {-360, 360}));
+    st.done();
+  }
+  a.start_depth_m = s.required("depth_m", {0.0, 11000.0});
+  a.start_speed_mps = s.required("speed_mps", {0.0, 20.0, true});
+  a.turn_rate_rad_s = deg_to_rad(s.number("turn_rate_deg_s", 3.0, {0.0, 90.0, true}));
+  a.depth_rate_mps = s.number("depth_rate_mps", 0.5, {0.0, 10.0, true});
+  a.accept_radius_m = s.number("accept_radius_m", 5.0, kPositive);
+  read_path(s, a, a.start_depth_m, a.start_speed_mps);
+  {
+    Section se = s.section("sensors");
+    a.sensors.speed_bias_mps = se.number("speed_bias_mps", 0.0, {-5.0, 5.0});
+    a.sensors.speed_sigma_mps = se.number("speed_sigma_mps", 0.0, {0.0, 5.0});
+    a.sensors.heading_bias_rad = deg_to_rad(se.number("heading_bias_deg", 0.0, {-45.0, 45.0}));
+    a.sensors.heading_sigma_rad = deg_to_rad(se.number("heading_sigma_deg", 0.0, {0.0, 45.0}));
+    a.sensors.depth_sigma_m = se.number("depth_sigma_m", 0.0, {0.0, 100.0});
+    se.done();
+  }
+  {
+    Section pr = s.section("prior");
+    a.prior_offset_m = read_xy(pr, "offset", Eigen::Vector2d::Zero());
+    a.prior_error_sigma_m = pr.number("error_sigma_m", 0.0, kNonNegative);
+    a.prior_sigma_m = pr.number("sigma_m", 5.0, kPositive);
+    pr.done();
+  }
+  s.done();
+  return a;
+}
+
+BeaconSpec read_beacon(Section& s, std::int64_t duration_ns) {
+  BeaconSpec b;
+  b.name = s.string("name", "", {}, true);
+  if (!valid_name(b.name)) s.fail_key("name", "must be 1-64 letters, digits or '_'");
+  b.depth_m = s.number("depth_m", 1.0, {0.0, 11000.0});
+  b.max_speed_mps = s.number("max_speed_mps", 4.0, {0.0, 50.0, true});
+  b.start_m = read_xy(s, "start", Eigen::Vector2d::Zero());
+  b.gnss_sigma_m = s.number("gnss_sigma_m", 0.0, kNonNegative);
+  if (s.has("serves")) {
+    const YAML::Node n = s.raw("serves");
+    if (!n.IsSequence()) s.fail_key("serves", "must be a list of AUV names");
+    for (const auto& e : n) b.serves.push_back(e.as<std::string>());
+  } else {
+    s.raw("serves");
+  }
+  const bool adaptive = s.has("adaptive"), rigid = s.has("rigid");
+  if (adaptive == rigid) s.fail(s.node(), "give exactly one of adaptive, rigid");
+  b.adaptive = adaptive;
+  if (adaptive) {
+    Section a = s.section("adaptive");
+    const std::string pat = a.string("pattern", "circle", {"circle", "zigzag"});
+    b.planner.pattern = pat == "circle" ? planner::Pattern::kCircle : planner::Pattern::kZigzag;
+    b.planner.radius_m = a.number("radius_m", 500.0, kPositive);
+    b.planner.step_rad = deg_to_rad(a.number("step_deg", 20.0, {0.0, 180.0, true}));
+    b.planner.lead_m = a.number("lead_m", 0.0, {});
+    a.done();
+  } else {
+    Section r = s.section("rigid");
+    if (r.has("points") == r.has("orbit")) r.fail(r.node(), "give exactly one of points, orbit");
+    if (r.has("points")) {
+      double last_t = -kInf;
+      for (auto& p : r.sections("points", true)) {
+        RigidPoint rp;
+        rp.t_s = p.required("t_s", kNonNegative);
+        if (!(rp.t_s > last_t)) p.fail_key("t_s", "times must increase");
+        last_t = rp.t_s;
+        rp.xy_m = {p.required("x_m", {}), p.required("y_m", {})};
+        p.done();
+        b.rigid.push_back(rp);
+      }
+      if (b.rigid.empty()) r.fail_key("points", "needs at least one point");
+    } else {
+      Section o = r.section("orbit");
+      const Eigen::Vector2d c(o.number("x_m", 0.0, {}), o.number("y_m", 0.0, {}));
+      const double radius = o.required("radius_m", kPositive);
+      const double period = o.required("period_s", kPositive);
+      const double phase = deg_to_rad(o.number("phase_deg", 0.0, {-360, 360}));
+      o.done();
+      const double step_s = 1.0;
+      const double dur_s = ns_to_s(duration_ns);
+      for (double t = 0.0; t <= dur_s + step_s; t += step_s) {
+        const double a = phase + 2.0 * kPi * t / period;
+        b.rigid.push_back({t, c + radius * Eigen::Vector2d(std::cos(a), std::sin(a))});
+      }
+      if (2.0 * kPi * radius / period > b.max_speed_mps)
+        o.fail(o.node(), "orbit is faster than the beacon's max_speed_mps");
+    }
+    r.done();
+    b.start_m = b.rigid.front().xy_m;
+  }
+  s.done();
+  return b;
+}
+
+void read_estimators(Section& s, EstimatorSpec& e) {
+  e.dr = s.boolean("dr", true);
+  {
+    Section k = s.section("ekf");
+    e.ekf = k.boolean("enabled", true);
+    e.ekf_config.gate_nis = k.number("gate_nis", 25.0, kNonNegative);
+    k.done();
+  }
+  {
+    Section p = s.section("pf");
+    e.pf = p.boolean("enabled", true);
+    auto& c = e.pf_config;
+    c.particles = static_cast<int>(p.integer("particles", 1000, 1, 10'000'000));
+    c.init = p.string("init", "disc", {"disc", "ring"}) == "disc" ? est::PfInit::kDisc
+                                                                   : est::PfInit::kRing;
+    c.disc_radius_m = p.number("disc_radius_m", 0.0, kNonNegative);
+    c.ring_width_m = p.number("ring_width_m", 0.0, kNonNegative);
+    c.resample_threshold = p.number("resample_threshold", 0.5, {0.0, 1.0, true});
+    c.estimate = p.string("estimate", "mean", {"mean", "max_weight"}) == "mean"
+                     ? est::PfEstimate::kMean
+                     : est::PfEstimate::kMaxWeight;
+    c.max_weight_threshold = p.number("max_weight_threshold", 0.05, {0.0, 1.0, true});
+    c.jitter_scale = p.number("jitter_scale", 1.0, {0.0, 100.0});
+    c.jitter_max_m = p.number("jitter_max_m", 5.0, kNonNegative);
+    c.outlier_prob = p.number("outlier_prob", 0.0, {0.0, 0.999});
+    c.outlier_span_m = p.number("outlier_span_m", 2000.0, kPositive);
+    c.sigma_floor_m = p.number("sigma_floor_m", 0.0, kNonNegative);
+    p.done();
+  }
+  if (s.has("dr_model")) {
+    Section d = s.section("dr_model");
+    e.dr_model_given = true;
+    e.dr_model.speed_sigma_mps = d.number("speed_sigma_mps", 0.05, kNonNegative);
+    e.dr_model.speed_bias_sigma_mps = d.number("speed_bias_sigma_mps", 0.01, kNonNegative);
+    e.dr_model.heading_sigma_rad = deg_to_rad(d.number("heading_sigma_deg", 0.5, {0.0, 45.0}));
+    e.dr_model.heading_bias_sigma_rad =
+        deg_to_rad(d.number("heading_bias_sigma_deg", 0.1, {0.0, 45.0}));
+    e.dr_model.random_walk_m2ps = d.number("random_walk_m2ps", 0.0, kNonNegative);
+    d.done();
+  } else {
+    s.raw("dr_model");
+  }
+  if (s.has("range_model")) {
+    Section r = s.section("range_model");
+    e.range_model_given = true;
+    e.range_model.abs_sigma_m = r.number("sigma_m", 0.0, kNonNegative);
+    e.range_model.fraction = r.number("fraction", 0.001, {0.0, 0.1});
+    if (!(e.range_model.abs_sigma_m > 0.0 || e.range_model.fraction > 0.0))
+      r.fail(r.node(), "sigma_m or fraction must be > 0");
+    r.done();
+  } else {
+    s.raw("range_model");
+  }
+  s.done();
+}
+
+Mission read(const YAML::Node& root, const std::string& source) {
+  Section top(root, "", &source);
+  Mission m;
+  m.source = source;
+  m.name = top.string("mission", "", {}, true);
+  if (!valid_name(m.name)) top.fail_key("mission", "must be 1-64 letters, digits or '_'");
+  m.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  m.duration_ns = seconds_to_ns(top.required("duration_s", {0.0, 30.0 * 86400.0, true}));
+  m.dr_period_ns = seconds_to_ns(top.number("dr_period_s", 0.1, {0.001, 10.0}));
+  if (m.duration_ns % m.dr_period_ns != 0)
+    top.fail_key("duration_s", "must be a whole number of dr_period_s");
+  m.world_mode = top.string("world", "per_estimator", {"per_estimator", "shared"}) == "shared"
+                     ? WorldMode::kShared
+                     : WorldMode::kPerEstimator;
+  m.guide = top.string("guide", "ekf", {"ekf", "pf", "dr"});
+  {
+    Section a = top.section("acoustic");
+    auto& ac = m.acoustic;
+    ac.cycle_ns = seconds_to_ns(a.required("cycle_s", {0.0, 3600.0, true}));
+    if (ac.cycle_ns % m.dr_period_ns != 0) a.fail_key("cycle_s", "must be a whole number of dr_period_s");
+    ac.slot_ns = seconds_to_ns(a.number("slot_s", 0.0, kNonNegative));
+    if (ac.slot_ns % m.dr_period_ns != 0) a.fail_key("slot_s", "must be a whole number of dr_period_s");
+    ac.sound_speed_true_mps = a.number("sound_speed_true_mps", 1500.0, {1300.0, 1800.0});
+    ac.sound_speed_assumed_mps = a.number("sound_speed_assumed_mps", 1500.0, {1300.0, 1800.0});
+    ac.noise.abs_sigma_m = a.number("range_sigma_m", 0.0, kNonNegative);
+    ac.noise.fraction = a.number("range_sigma_fraction", 0.001, {0.0, 0.1});
+    ac.lost_fraction = a.number("lost_fraction", 0.0, kFraction);
+    ac.false_fraction = a.number("false_fraction", 0.0, kFraction);
+    ac.multipath_fraction = a.number("multipath_fraction", 0.0, kFraction);
+    if (ac.lost_fraction + ac.false_fraction + ac.multipath_fraction > 1.0)
+      a.fail(a.node(), "lost_fraction + false_fraction + multipath_fraction must be <= 1");
+    if (a.has("multipath_extra_m")) {
+      const YAML::Node n = a.raw("multipath_extra_m");
+      if (!n.IsSequence() || n.size() != 2) a.fail_key("multipath_extra_m", "must be [min, max]");
+      ac.multipath_min_m = a.check_number(n[0], a.join("multipath_extra_m[0]"), kNonNegative);
+      ac.multipath_max_m = a.check_number(n[1], a.join("multipath_extra_m[1]"), kNonNegative);
+      if (ac.multipath_max_m < ac.multipath_min_m) a.fail_key("multipath_extra_m", "max < min");
+    } else {
+      a.raw("multipath_extra_m");
+    }
+    ac.max_range_m = a.number("max_range_m", 5000.0, kPositive);
+    for (auto& b : a.sections("blackouts", false)) {
+      const double t0 = b.required("start_s", kNonNegative);
+      const double t1 = b.required("end_s", kNonNegative);
+      if (!(t1 > t0)) b.fail_key("end_s", "must be after start_s");
+      b.done();
+      ac.blackouts_ns.emplace_back(seconds_to_ns(t0), seconds_to_ns(t1));
+    }
+    a.done();
+  }
+  std::set<std::string> names;
+  for (auto& s : top.sections("auvs", true)) {
+    m.auvs.push_back(read_auv(s));
+    if (!names.insert(m.auvs.back().name).second) s.fail_key("name", "duplicate vehicle name");
+  }
+  if (m.auvs.empty()) top.fail_key("auvs", "needs at least one AUV");
+  for (auto& s : top.sections("beacons", false)) {
+    m.beacons.push_back(read_beacon(s, m.duration_ns));
+    if (!names.insert(m.beacons.back().name).second) s.fail_key("name", "duplicate vehicle name");
+    for (const auto& served : m.beacons.back().serves) {
+      bool found = false;
+      for (const auto& a : m.auvs) found = found || a.name == served;
+      if (!found) s.fail_key("serves", "no AUV named '" + served + "'");
+    }
+  }
+  {
+    Section e = top.section("estimators");
+    read_estimators(e, m.estimators);
+  }
+  if (m.world_mode == WorldMode::kShared) {
+    const bool guide_on = (m.guide == "ekf" && m.estimators.ekf) ||
+                          (m.guide == "pf" && m.estimators.pf) || (m.guide == "dr" && m.estimators.dr);
+    if (!guide_on) top.fail_key("guide", "the guiding estimator is not enabled");
+  }
+  top.done();
+  return m;
+}
+
+}  // namespace
+
+Mission parse_mission(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    std::ostringstream os;
+    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1)
+       << ": YAML syntax error: " << e.msg;
+    throw MissionError(os.str());
+  }
+  try {
+    return read(root, source);
+  } catch (const YAML::Exception& e) {
+    std::ostringstream os;
+    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1) << ": " << e.msg;
+    throw MissionError(os.str());
+  }
+}
+
+Mission load_mission(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MissionError(path + ": cannot open mission file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_mission(ss.str(), path);
+}
+
+}  // namespace sbnav::sim
