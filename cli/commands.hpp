@@ -1,0 +1,11 @@
+#pragma once
+// Subcommands of sbnav. Each takes the arguments after `sbnav`, argv[0] being its own name,
+// and returns the process exit status: 0 success, 1 runtime failure, 2 bad usage or input.
+
+namespace sbnav::cli {
+
+int cmd_sim(int argc, char** argv);
+int cmd_sweep(int argc, char** argv);
+int cmd_bench(int argc, char** argv);
+
+}  // namespace sbnav::cli

@@ -1,0 +1,65 @@
+// sbnav: the one executable. The only code that knows every subsystem.
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <string>
+
+#include "commands.hpp"
+
+namespace {
+
+struct Command {
+  std::function<int(int, char**)> run;
+  const char* summary;
+};
+
+const std::map<std::string, Command>& commands() {
+  static const std::map<std::string, Command> table = {
+      {"sim", {sbnav::cli::cmd_sim, "run a mission in one process (no DDS) and report errors"}},
+      {"sweep", {sbnav::cli::cmd_sweep, "Monte Carlo over seeds, on all cores"}},
+      {"bench", {sbnav::cli::cmd_bench, "micro-benchmarks (bench pf)"}},
+  };
+  return table;
+}
+
+void usage(std::FILE* to) {
+  std::fprintf(to,
+               "usage: sbnav <command> [options]   (sbnav <command> --help for its options)\n\n"
+               "Single-beacon AUV navigation: EKF and particle filter on ranges to a moving "
+               "beacon.\n\ncommands:\n");
+  for (const auto& [name, c] : commands()) std::fprintf(to, "  %-8s %s\n", name.c_str(), c.summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return 2;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    usage(stdout);
+    return 0;
+  }
+  if (name == "--version") {
+    std::printf("sbnav %s\n", SBNAV_VERSION);
+    return 0;
+  }
+  const auto it = commands().find(name);
+  if (it == commands().end()) {
+    std::fprintf(stderr, "sbnav: unknown command '%s'\n\n", name.c_str());
+    usage(stderr);
+    return 2;
+  }
+  try {
+    return it->second.run(argc - 1, argv + 1);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sbnav %s: error: %s\n", name.c_str(), e.what());
+    return 1;
+  }
+}
