@@ -1,0 +1,41 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests of the pure cores (no DDS, no files beyond the missions folder).
+add_executable(sbnav_core_tests
+  test_rng.cpp
+  test_dead_reckoning.cpp
+  test_ekf.cpp
+  test_particle_filter.cpp
+  test_bank.cpp
+  test_planner.cpp
+  test_mission_loader.cpp
+  test_sim_models.cpp
+  test_simulator.cpp)
+target_link_libraries(sbnav_core_tests PRIVATE sbnav_sim_core GTest::gtest_main sbnav_warnings)
+target_compile_definitions(sbnav_core_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(sbnav_core_tests DISCOVERY_TIMEOUT 60)
+
+# Statistical acceptance: Monte Carlo over seeds, the numbers the issues ask for.
+add_executable(sbnav_acceptance_tests test_consistency.cpp test_acceptance.cpp)
+target_link_libraries(sbnav_acceptance_tests PRIVATE sbnav_sim_core GTest::gtest_main
+                      sbnav_warnings)
+target_compile_definitions(sbnav_acceptance_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(sbnav_acceptance_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS acceptance)
+
+# The sbnav executable, as a user runs it.
+add_executable(sbnav_cli_tests test_cli.cpp)
+target_link_libraries(sbnav_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
+                      sbnav_warnings)
+target_compile_definitions(sbnav_cli_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_cli_tests sbnav)
+gtest_discover_tests(sbnav_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+
+# The README promises one test command and .ci/run must run exactly it.
+add_test(NAME repo.readme_test_command_is_what_ci_runs
+  COMMAND bash -c "sed 's/^ *//' README.md | grep -qxF \"$(tail -n 1 .ci/run)\""
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

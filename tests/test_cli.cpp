@@ -1,0 +1,138 @@
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int status;
+  std::string output;
+};
+
+// Runs sbnav with `args` through the shell, stdout and stderr together.
+Outcome sbnav(const std::string& args) {
+  const std::string cmd = std::string(SBNAV_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return {-1, "popen failed"};
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("sbnav_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const std::string kMissions = SBNAV_SOURCE_DIR "/missions/";
+
+TEST(Cli, every_command_has_help) {
+  for (const std::string c : {"--help", "sim --help", "sweep --help", "bench --help",
+                              "bench pf --help"}) {
+    const Outcome r = sbnav(c);
+    EXPECT_EQ(r.status, 0) << c << ": " << r.output;
+    EXPECT_NE(r.output.find("usage"), std::string::npos) << c;
+  }
+}
+
+TEST(Cli, unknown_commands_and_options_are_usage_errors) {
+  EXPECT_EQ(sbnav("").status, 2);
+  EXPECT_EQ(sbnav("fly").status, 2);
+  EXPECT_EQ(sbnav("sim").status, 2);
+  EXPECT_EQ(sbnav("sim " + kMissions + "paper_sim.yaml --sed 3").status, 2);
+  EXPECT_EQ(sbnav("bench pf --particles 0").status, 2);
+}
+
+TEST(Cli, invalid_mission_exits_2_naming_the_key_and_line) {
+  const fs::path d = temp_dir("bad");
+  std::ofstream(d / "bad.yaml") << "mission: bad\nduration_s: 100\nacoustic: {cycle_s: 10}\n"
+                                   "auvs:\n  - name: a\n    depth_m: -4\n    speed_mps: 1\n"
+                                   "    path: {straight: {}}\n";
+  const Outcome r = sbnav("sim " + (d / "bad.yaml").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("bad.yaml:6:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("auvs[0].depth_m"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  const Outcome missing = sbnav("sim " + (d / "none.yaml").string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("cannot open"), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(Cli, sim_writes_summary_and_estimates_and_is_reproducible) {
+  const fs::path d = temp_dir("sim");
+  const std::string m = kMissions + "novik_bay_2014.yaml";
+  const Outcome a = sbnav("sim " + m + " --seed 7 --out " + (d / "a").string());
+  const Outcome b = sbnav("sim " + m + " --seed 7 --out " + (d / "b").string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  ASSERT_EQ(b.status, 0) << b.output;
+  EXPECT_NE(a.output.find("ekf"), std::string::npos);  // the result table
+  auto ja = nlohmann::json::parse(slurp(d / "a" / "summary.json"));
+  auto jb = nlohmann::json::parse(slurp(d / "b" / "summary.json"));
+  EXPECT_EQ(ja["mission"], "novik_bay_2014");
+  EXPECT_EQ(ja["seed"], 7);
+  EXPECT_DOUBLE_EQ(ja["sim_duration_s"].get<double>(), 935.0);
+  EXPECT_TRUE(ja["wall_s"].is_number());
+  for (const std::string e : {"dr", "ekf", "pf"}) {
+    const auto& x = ja["vehicles"]["auv1"][e];
+    for (const std::string k : {"rms_m", "max_m", "final_m", "final_dx_m", "final_dy_m"})
+      EXPECT_TRUE(x[k].is_number()) << e << "." << k;
+    EXPECT_TRUE(x["at_s"].is_object());
+  }
+  ja.erase("wall_s");
+  jb.erase("wall_s");
+  EXPECT_EQ(ja.dump(), jb.dump());
+  EXPECT_EQ(slurp(d / "a" / "estimates.csv"), slurp(d / "b" / "estimates.csv"));
+  const std::string csv = slurp(d / "a" / "estimates.csv");
+  EXPECT_EQ(csv.rfind("t_s,vehicle,estimator", 0), 0u);
+  fs::remove_all(d);
+}
+
+TEST(Cli, sweep_writes_per_seed_summaries_and_statistics) {
+  const fs::path d = temp_dir("sweep");
+  const Outcome r = sbnav("sweep " + kMissions + "novik_bay_2014.yaml --runs 4 --jobs 2 --out " +
+                      d.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("rms_med"), std::string::npos);
+  const auto j = nlohmann::json::parse(slurp(d / "sweep.json"));
+  EXPECT_EQ(j["runs"], 4);
+  EXPECT_EQ(j["per_seed"].size(), 4u);
+  EXPECT_TRUE(j["stats"]["auv1"]["pf"]["final_m"]["p95"].is_number());
+  // One thread gives the same numbers as two.
+  const Outcome r1 = sbnav("sweep " + kMissions + "novik_bay_2014.yaml --runs 4 --jobs 1 --out " +
+                       (d / "one").string());
+  ASSERT_EQ(r1.status, 0);
+  const auto j1 = nlohmann::json::parse(slurp(d / "one" / "sweep.json"));
+  EXPECT_EQ(j["per_seed"].dump(), j1["per_seed"].dump());
+  fs::remove_all(d);
+}
+
+TEST(Cli, bench_pf_prints_json) {
+  const Outcome r = sbnav("bench pf --particles 1000 --cycles 5 --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["particles"], 1000);
+  EXPECT_EQ(j["cycles"], 5);
+  EXPECT_GT(j["ns_per_particle_cycle"].get<double>(), 0.0);
+}
+
+}  // namespace
