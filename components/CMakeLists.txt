@@ -1,2 +1,3 @@
 add_subdirectory(estimator/core)
 add_subdirectory(beacon_planner/core)
+add_subdirectory(runtime)

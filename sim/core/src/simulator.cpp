@@ -4,16 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
-#include <set>
 
 #include "sbnav/common/rng.hpp"
 #include "sbnav/common/units.hpp"
-#include "sbnav/sim/models.hpp"
+#include "sbnav/sim/world.hpp"
 
 namespace sbnav::sim {
 namespace {
-
 constexpr std::int64_t kHourNs = 3600 * kNsPerS;
+}  // namespace
 
 est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
                             const std::set<std::string>& enabled) {
@@ -42,172 +41,190 @@ est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t se
   return c;
 }
 
-struct Ping {
-  std::size_t beacon;
-  std::size_t auv;
-  std::int64_t offset_ns;
-};
+BankLink::BankLink(const Mission& m, std::uint64_t seed, const std::set<std::string>& enabled) {
+  for (const auto& a : m.auvs) banks_.emplace_back(bank_config(m, a, seed, enabled));
+}
 
-/// One world: every AUV and beacon of the mission, with banks running `enabled` estimators,
-/// recording `recorded` ones, and adaptive beacons guided by `guide`.
-class World {
- public:
-  World(const Mission& m, std::uint64_t seed, std::string name, std::set<std::string> enabled,
-        std::set<std::string> recorded, std::string guide)
-      : m_(m), name_(std::move(name)), recorded_(std::move(recorded)), guide_(std::move(guide)) {
-    for (const auto& a : m.auvs) {
-      auvs_.push_back({AuvMotion(a), DrSensorModel(a.sensors, seed, a.name),
-                       est::EstimatorBank(bank_config(m, a, seed, enabled)), {}});
-    }
-    for (std::size_t b = 0; b < m.beacons.size(); ++b) {
-      const auto& spec = m.beacons[b];
-      beacons_.push_back({BeaconMotion(spec), planner::BeaconPlanner(spec.planner),
-                          Rng(stream_seed(seed, "beacon/" + spec.name + "/gnss")), {}});
-      for (std::size_t a = 0; a < m.auvs.size(); ++a) {
-        const bool serves = spec.serves.empty() ||
-                            std::find(spec.serves.begin(), spec.serves.end(), m.auvs[a].name) !=
-                                spec.serves.end();
-        if (!serves) continue;
-        beacons_.back().served.push_back(a);
-        channels_.emplace_back(m.acoustic, seed, spec.name + "/" + m.auvs[a].name);
-        pings_.push_back({b, a, 0});
-      }
-    }
-    const std::int64_t slot =
-        m.acoustic.slot_ns > 0
-            ? m.acoustic.slot_ns
-            : (pings_.empty() ? 0 : m.acoustic.cycle_ns / static_cast<std::int64_t>(pings_.size()));
-    for (std::size_t i = 0; i < pings_.size(); ++i) {
-      // Keep slots on the DR grid.
-      const std::int64_t off = static_cast<std::int64_t>(i) * slot;
-      pings_[i].offset_ns = off - off % m.dr_period_ns;
-    }
-    for (std::size_t i = 0; i < auvs_.size(); ++i) {
-      for (const auto& e : auvs_[i].bank.names()) {
-        if (recorded_.count(e)) {
-          series_.push_back({m.auvs[i].name, e, name_, {}});
-          auvs_[i].series.push_back(series_.size() - 1);
-        }
-      }
-    }
-    reports_.resize(auvs_.size());
-  }
+void BankLink::dr_sample(std::size_t auv, const est::DrSample& s) { banks_[auv].add_dr(s); }
 
-  std::int64_t steps() const { return m_.duration_ns / m_.dr_period_ns; }
+void BankLink::ping(std::size_t auv, std::int64_t, const std::optional<est::RangeObs>& obs) {
+  if (obs) banks_[auv].add_range(*obs);
+}
 
-  void start() {
-    for (auto& a : auvs_) a.bank.add_dr(a.sensors.sample(0, a.motion.state()));
-    for (std::size_t b = 0; b < beacons_.size(); ++b) plan(b, 0);
-  }
+std::optional<est::Estimate> BankLink::estimate(std::size_t auv, const std::string& estimator,
+                                                std::int64_t t_ns) {
+  return banks_[auv].estimate_at(estimator, t_ns);
+}
 
-  void step(std::int64_t n) {
-    const std::int64_t t = n * m_.dr_period_ns;
-    const double dt = ns_to_s(m_.dr_period_ns);
-    for (auto& a : auvs_) {
-      a.motion.step(dt);
-      a.bank.add_dr(a.sensors.sample(t, a.motion.state()));
-    }
-    for (auto& b : beacons_) b.motion.step(t, dt);
-    const std::int64_t cycle = m_.acoustic.cycle_ns;
-    for (std::size_t i = 0; i < pings_.size(); ++i) {
-      const Ping& p = pings_[i];
-      if (t - p.offset_ns < cycle || (t - p.offset_ns) % cycle != 0) continue;
-      transmit(i, t);
-      // The beacon plans once per cycle, after its first ping.
-      if (i == 0 || pings_[i - 1].beacon != p.beacon) plan(p.beacon, t);
-    }
-    if (t % cycle == 0 || t % kHourNs == 0) evaluate(t);
-  }
+est::BankCounters BankLink::counters(std::size_t auv) const { return banks_[auv].counters(); }
 
-  std::vector<Series> take_series() { return std::move(series_); }
-  std::vector<WorldReport> reports() const {
-    std::vector<WorldReport> out;
-    for (std::size_t i = 0; i < auvs_.size(); ++i) {
-      out.push_back({name_, m_.auvs[i].name, reports_[i], auvs_[i].bank.counters()});
-    }
+std::vector<WorldPlan> plan_worlds(const Mission& m) {
+  const auto& e = m.estimators;
+  std::vector<WorldPlan> out;
+  if (m.world_mode == WorldMode::kShared) {
+    std::set<std::string> all;
+    if (e.dr) all.insert("dr");
+    if (e.ekf) all.insert("ekf");
+    if (e.pf) all.insert("pf");
+    out.push_back({"shared", all, all, m.guide});
     return out;
   }
-
- private:
-  struct Auv {
-    AuvMotion motion;
-    DrSensorModel sensors;
-    est::EstimatorBank bank;
-    std::vector<std::size_t> series;
-  };
-  struct Beacon {
-    BeaconMotion motion;
-    planner::BeaconPlanner planner;
-    Rng gnss;
-    std::vector<std::size_t> served;
-  };
-
-  void plan(std::size_t b, std::int64_t t) {
-    Beacon& bc = beacons_[b];
-    if (!m_.beacons[b].adaptive || bc.served.empty()) return;
-    // Target from the guide's estimate (the centroid, when it serves several AUVs).
-    Eigen::Vector2d est = Eigen::Vector2d::Zero(), vel = Eigen::Vector2d::Zero();
-    for (std::size_t a : bc.served) {
-      const auto e = auvs_[a].bank.estimate_at(guide_, t);
-      const auto& last = auvs_[a].bank.dead_reckoner().last_sample();
-      est += e ? e->x_m : auvs_[a].motion.state().xy_m;
-      vel += last.speed_mps * Eigen::Vector2d(std::cos(last.heading_rad), std::sin(last.heading_rad));
+  std::vector<std::string> filters;
+  if (e.ekf) filters.push_back("ekf");
+  if (e.pf) filters.push_back("pf");
+  if (filters.empty()) out.push_back({"dr", {"dr"}, {"dr"}, "dr"});
+  for (std::size_t i = 0; i < filters.size(); ++i) {
+    WorldPlan p{filters[i], {filters[i]}, {filters[i]}, filters[i]};
+    if (e.dr) {
+      p.enabled.insert("dr");
+      if (i == 0) p.recorded.insert("dr");  // identical in every world
     }
-    const double k = 1.0 / static_cast<double>(bc.served.size());
-    const double cycle_s = ns_to_s(m_.acoustic.cycle_ns);
-    const Eigen::Vector2d target = bc.planner.next_target(bc.motion.xy_m(), k * est, k * vel, cycle_s);
-    bc.motion.set_target(target, t + m_.acoustic.cycle_ns);
+    out.push_back(p);
   }
+  return out;
+}
 
-  void transmit(std::size_t i, std::int64_t t) {
-    const Ping& p = pings_[i];
-    Beacon& bc = beacons_[p.beacon];
-    const double depth = m_.beacons[p.beacon].depth_m;
-    const double sg = m_.beacons[p.beacon].gnss_sigma_m;
-    const double gx = bc.gnss.normal(), gy = bc.gnss.normal();
-    const Eigen::Vector3d truth(bc.motion.xy_m().x(), bc.motion.xy_m().y(), depth);
-    const Eigen::Vector3d reported(truth.x() + sg * gx, truth.y() + sg * gy, depth);
-    Auv& a = auvs_[p.auv];
-    const PingOutcome out =
-        channels_[i].ping(t, truth, reported, a.motion.state(), static_cast<int>(p.beacon));
-    AcousticCounters& c = reports_[p.auv];
-    ++c.pings;
-    switch (out.kind) {
-      case PingOutcome::Kind::kDelivered: ++c.delivered; break;
-      case PingOutcome::Kind::kLost: ++c.lost; break;
-      case PingOutcome::Kind::kFalse: ++c.false_responses; break;
-      case PingOutcome::Kind::kMultipath: ++c.multipath; break;
-      case PingOutcome::Kind::kBlackout: ++c.blackout; break;
-      case PingOutcome::Kind::kOutOfRange: ++c.out_of_range; break;
+struct World::Auv {
+  AuvMotion motion;
+  DrSensorModel sensors;
+  est::DrSample last{};
+  std::vector<std::size_t> series;
+};
+
+struct World::Beacon {
+  BeaconMotion motion;
+  planner::BeaconPlanner planner;
+  Rng gnss;
+  std::vector<std::size_t> served;
+};
+
+World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
+             std::unique_ptr<NavigationLink> link)
+    : m_(m), plan_(std::move(plan)), link_(std::move(link)) {
+  for (const auto& a : m.auvs) auvs_.push_back({AuvMotion(a), DrSensorModel(a.sensors, seed, a.name), {}, {}});
+  for (std::size_t b = 0; b < m.beacons.size(); ++b) {
+    const auto& spec = m.beacons[b];
+    beacons_.push_back({BeaconMotion(spec), planner::BeaconPlanner(spec.planner),
+                        Rng(stream_seed(seed, "beacon/" + spec.name + "/gnss")), {}});
+    for (std::size_t a = 0; a < m.auvs.size(); ++a) {
+      const bool serves = spec.serves.empty() ||
+                          std::find(spec.serves.begin(), spec.serves.end(), m.auvs[a].name) !=
+                              spec.serves.end();
+      if (!serves) continue;
+      beacons_.back().served.push_back(a);
+      channels_.emplace_back(m.acoustic, seed, spec.name + "/" + m.auvs[a].name);
+      pings_.push_back({b, a, 0});
     }
-    if (out.obs) a.bank.add_range(*out.obs);
   }
-
-  void evaluate(std::int64_t t) {
-    for (std::size_t i = 0; i < auvs_.size(); ++i) {
-      Auv& a = auvs_[i];
-      for (std::size_t s : a.series) {
-        Series& se = series_[s];
-        const auto e = a.bank.estimate_at(se.estimator, t);
-        if (!e) continue;
-        se.samples.push_back({t, e->x_m, a.motion.state().xy_m, e->p_m2, e->n_eff});
+  const std::int64_t slot =
+      m.acoustic.slot_ns > 0
+          ? m.acoustic.slot_ns
+          : (pings_.empty() ? 0 : m.acoustic.cycle_ns / static_cast<std::int64_t>(pings_.size()));
+  for (std::size_t i = 0; i < pings_.size(); ++i) {
+    const std::int64_t off = static_cast<std::int64_t>(i) * slot;
+    pings_[i].offset_ns = off - off % m.dr_period_ns;  // keep slots on the DR grid
+  }
+  // Series in a fixed order: dr, ekf, pf per AUV.
+  for (std::size_t i = 0; i < auvs_.size(); ++i) {
+    for (const char* e : {"dr", "ekf", "pf"}) {
+      if (plan_.recorded.count(e) && plan_.enabled.count(e)) {
+        series_.push_back({m.auvs[i].name, e, plan_.name, {}});
+        auvs_[i].series.push_back(series_.size() - 1);
       }
     }
   }
+  acoustic_.resize(auvs_.size());
+}
 
-  const Mission& m_;
-  std::string name_;
-  std::set<std::string> recorded_;
-  std::string guide_;
-  std::vector<Auv> auvs_;
-  std::vector<Beacon> beacons_;
-  std::vector<AcousticChannel> channels_;
-  std::vector<Ping> pings_;
-  std::vector<Series> series_;
-  std::vector<AcousticCounters> reports_;
-};
+World::~World() = default;
 
-}  // namespace
+void World::start() {
+  for (std::size_t i = 0; i < auvs_.size(); ++i) {
+    auvs_[i].last = auvs_[i].sensors.sample(0, auvs_[i].motion.state());
+    link_->dr_sample(i, auvs_[i].last);
+  }
+  for (std::size_t b = 0; b < beacons_.size(); ++b) plan_beacon(b, 0);
+}
+
+void World::step(std::int64_t n) {
+  const std::int64_t t = n * m_.dr_period_ns;
+  const double dt = ns_to_s(m_.dr_period_ns);
+  for (std::size_t i = 0; i < auvs_.size(); ++i) {
+    Auv& a = auvs_[i];
+    a.motion.step(dt);
+    a.last = a.sensors.sample(t, a.motion.state());
+    link_->dr_sample(i, a.last);
+  }
+  for (auto& b : beacons_) b.motion.step(t, dt);
+  const std::int64_t cycle = m_.acoustic.cycle_ns;
+  for (std::size_t i = 0; i < pings_.size(); ++i) {
+    const Ping& p = pings_[i];
+    if (t - p.offset_ns < cycle || (t - p.offset_ns) % cycle != 0) continue;
+    transmit(i, t);
+    // The beacon plans once per cycle, after its first ping.
+    if (i == 0 || pings_[i - 1].beacon != p.beacon) plan_beacon(p.beacon, t);
+  }
+  if (t % cycle == 0 || t % kHourNs == 0) evaluate(t);
+}
+
+std::vector<WorldReport> World::reports() const {
+  std::vector<WorldReport> out;
+  for (std::size_t i = 0; i < auvs_.size(); ++i)
+    out.push_back({plan_.name, m_.auvs[i].name, acoustic_[i], link_->counters(i)});
+  return out;
+}
+
+void World::plan_beacon(std::size_t b, std::int64_t t) {
+  Beacon& bc = beacons_[b];
+  if (!m_.beacons[b].adaptive || bc.served.empty()) return;
+  // Target from the guide's estimate (the centroid, when it serves several AUVs), leading by
+  // the DR velocity.
+  Eigen::Vector2d est = Eigen::Vector2d::Zero(), vel = Eigen::Vector2d::Zero();
+  for (std::size_t a : bc.served) {
+    const auto e = link_->estimate(a, plan_.guide, t);
+    const auto& last = auvs_[a].last;
+    est += e ? e->x_m : auvs_[a].motion.state().xy_m;
+    vel += last.speed_mps * Eigen::Vector2d(std::cos(last.heading_rad), std::sin(last.heading_rad));
+  }
+  const double k = 1.0 / static_cast<double>(bc.served.size());
+  const double cycle_s = ns_to_s(m_.acoustic.cycle_ns);
+  const Eigen::Vector2d target = bc.planner.next_target(bc.motion.xy_m(), k * est, k * vel, cycle_s);
+  bc.motion.set_target(target, t + m_.acoustic.cycle_ns);
+}
+
+void World::transmit(std::size_t i, std::int64_t t) {
+  const Ping& p = pings_[i];
+  Beacon& bc = beacons_[p.beacon];
+  const double depth = m_.beacons[p.beacon].depth_m;
+  const double sg = m_.beacons[p.beacon].gnss_sigma_m;
+  const double gx = bc.gnss.normal(), gy = bc.gnss.normal();
+  const Eigen::Vector3d truth(bc.motion.xy_m().x(), bc.motion.xy_m().y(), depth);
+  const Eigen::Vector3d reported(truth.x() + sg * gx, truth.y() + sg * gy, depth);
+  const PingOutcome out =
+      channels_[i].ping(t, truth, reported, auvs_[p.auv].motion.state(), static_cast<int>(p.beacon));
+  AcousticCounters& c = acoustic_[p.auv];
+  ++c.pings;
+  switch (out.kind) {
+    case PingOutcome::Kind::kDelivered: ++c.delivered; break;
+    case PingOutcome::Kind::kLost: ++c.lost; break;
+    case PingOutcome::Kind::kFalse: ++c.false_responses; break;
+    case PingOutcome::Kind::kMultipath: ++c.multipath; break;
+    case PingOutcome::Kind::kBlackout: ++c.blackout; break;
+    case PingOutcome::Kind::kOutOfRange: ++c.out_of_range; break;
+  }
+  link_->ping(p.auv, t, out.obs);
+}
+
+void World::evaluate(std::int64_t t) {
+  for (std::size_t i = 0; i < auvs_.size(); ++i) {
+    for (std::size_t s : auvs_[i].series) {
+      Series& se = series_[s];
+      const auto e = link_->estimate(i, se.estimator, t);
+      if (!e) continue;
+      se.samples.push_back({t, e->x_m, auvs_[i].motion.state().xy_m, e->p_m2, e->n_eff});
+    }
+  }
+}
 
 std::vector<std::int64_t> evaluation_times(const Mission& m) {
   std::vector<std::int64_t> out;
@@ -221,30 +238,9 @@ MissionResult run_mission(const Mission& m, std::uint64_t seed,
                           const std::function<void(double)>& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<World>> worlds;
-  const auto& e = m.estimators;
-  if (m.world_mode == WorldMode::kShared) {
-    std::set<std::string> all;
-    if (e.dr) all.insert("dr");
-    if (e.ekf) all.insert("ekf");
-    if (e.pf) all.insert("pf");
-    worlds.push_back(std::make_unique<World>(m, seed, "shared", all, all, m.guide));
-  } else {
-    std::vector<std::string> filters;
-    if (e.ekf) filters.push_back("ekf");
-    if (e.pf) filters.push_back("pf");
-    if (filters.empty()) {
-      worlds.push_back(std::make_unique<World>(m, seed, "dr", std::set<std::string>{"dr"},
-                                               std::set<std::string>{"dr"}, "dr"));
-    }
-    for (std::size_t i = 0; i < filters.size(); ++i) {
-      std::set<std::string> enabled{filters[i]};
-      std::set<std::string> recorded{filters[i]};
-      if (e.dr) {
-        enabled.insert("dr");
-        if (i == 0) recorded.insert("dr");  // identical in every world
-      }
-      worlds.push_back(std::make_unique<World>(m, seed, filters[i], enabled, recorded, filters[i]));
-    }
+  for (auto& plan : plan_worlds(m)) {
+    auto link = std::make_unique<BankLink>(m, seed, plan.enabled);
+    worlds.push_back(std::make_unique<World>(m, seed, plan, std::move(link)));
   }
   const std::int64_t steps = m.duration_ns / m.dr_period_ns;
   const std::int64_t total = steps * static_cast<std::int64_t>(worlds.size());

@@ -1,0 +1,104 @@
+#pragma once
+/// @file
+/// One simulated world and the link through which its AUVs reach their estimators. In
+/// `sbnav sim` the link is an in-process EstimatorBank per AUV; in `sbnav run` it is a DDS link
+/// to estimator processes. The world cannot tell the two apart, which is what makes both runs
+/// give the same numbers.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "sbnav/estimator/bank.hpp"
+#include "sbnav/sim/mission.hpp"
+#include "sbnav/sim/models.hpp"
+#include "sbnav/sim/simulator.hpp"
+
+namespace sbnav::sim {
+
+/// What the world sends to, and asks of, the estimators of its AUVs.
+class NavigationLink {
+ public:
+  virtual ~NavigationLink() = default;
+  virtual void dr_sample(std::size_t auv, const est::DrSample& s) = 0;
+  /// A ping of cycle `ping_ns` (transmit time); `obs` is empty when nothing was received.
+  virtual void ping(std::size_t auv, std::int64_t ping_ns, const std::optional<est::RangeObs>& obs) = 0;
+  /// The estimate of `estimator` for `auv` at `t_ns`, once DR up to `t_ns` has been sent.
+  virtual std::optional<est::Estimate> estimate(std::size_t auv, const std::string& estimator,
+                                                std::int64_t t_ns) = 0;
+  /// Counters of the estimators of `auv` (empty when the link cannot know them).
+  virtual est::BankCounters counters(std::size_t auv) const = 0;
+};
+
+/// The estimator configuration the simulator derives for an AUV: models from the mission (or
+/// the AUV's own sensor errors), the prior drawn from the mission seed.
+est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+                            const std::set<std::string>& enabled);
+
+/// In-process link: one EstimatorBank per AUV.
+class BankLink : public NavigationLink {
+ public:
+  BankLink(const Mission& m, std::uint64_t seed, const std::set<std::string>& enabled);
+  void dr_sample(std::size_t auv, const est::DrSample& s) override;
+  void ping(std::size_t auv, std::int64_t ping_ns, const std::optional<est::RangeObs>& obs) override;
+  std::optional<est::Estimate> estimate(std::size_t auv, const std::string& estimator,
+                                        std::int64_t t_ns) override;
+  est::BankCounters counters(std::size_t auv) const override;
+
+ private:
+  std::vector<est::EstimatorBank> banks_;
+};
+
+/// Which worlds a mission has: name, estimators it runs, estimators it records, guide.
+struct WorldPlan {
+  std::string name;
+  std::set<std::string> enabled;
+  std::set<std::string> recorded;
+  std::string guide;
+};
+std::vector<WorldPlan> plan_worlds(const Mission& m);
+
+/// Every AUV and beacon of the mission, stepped at the DR rate.
+class World {
+ public:
+  World(const Mission& m, std::uint64_t seed, WorldPlan plan, std::unique_ptr<NavigationLink> link);
+  ~World();
+
+  std::int64_t steps() const { return m_.duration_ns / m_.dr_period_ns; }
+  /// Sends the samples of t = 0 and lets adaptive beacons plan their first leg.
+  void start();
+  /// Advances to t = n * dr_period.
+  void step(std::int64_t n);
+
+  const WorldPlan& plan() const { return plan_; }
+  std::vector<Series> take_series() { return std::move(series_); }
+  std::vector<WorldReport> reports() const;
+  NavigationLink& link() { return *link_; }
+
+ private:
+  struct Auv;
+  struct Beacon;
+  struct Ping {
+    std::size_t beacon;
+    std::size_t auv;
+    std::int64_t offset_ns;
+  };
+  void plan_beacon(std::size_t b, std::int64_t t);
+  void transmit(std::size_t i, std::int64_t t);
+  void evaluate(std::int64_t t);
+
+  const Mission& m_;
+  WorldPlan plan_;
+  std::unique_ptr<NavigationLink> link_;
+  std::vector<Auv> auvs_;
+  std::vector<Beacon> beacons_;
+  std::vector<AcousticChannel> channels_;
+  std::vector<Ping> pings_;
+  std::vector<Series> series_;
+  std::vector<AcousticCounters> acoustic_;
+};
+
+}  // namespace sbnav::sim
