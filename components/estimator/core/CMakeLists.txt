@@ -3,6 +3,7 @@ add_library(sbnav_estimator_core
   src/ekf.cpp
   src/particle_filter.cpp
   src/pf_kernels.cpp
+  src/fusion.cpp
   src/bank.cpp)
 target_include_directories(sbnav_estimator_core PUBLIC include)
 target_link_libraries(sbnav_estimator_core PUBLIC sbnav_common Eigen3::Eigen PRIVATE sbnav_warnings)

@@ -1,9 +1,13 @@
 #include "sbnav/sim/simulator.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <mutex>
+#include <numeric>
+#include <thread>
 
 #include "sbnav/common/rng.hpp"
 #include "sbnav/common/units.hpp"
@@ -47,7 +51,8 @@ BankLink::BankLink(const Mission& m, std::uint64_t seed, const std::set<std::str
 
 void BankLink::dr_sample(std::size_t auv, const est::DrSample& s) { banks_[auv].add_dr(s); }
 
-void BankLink::ping(std::size_t auv, std::int64_t, const std::optional<est::RangeObs>& obs) {
+void BankLink::ping(std::size_t auv, int, std::int64_t, std::int64_t,
+                    const std::optional<est::RangeObs>& obs) {
   if (obs) banks_[auv].add_range(*obs);
 }
 
@@ -143,6 +148,8 @@ void World::start() {
     auvs_[i].last = auvs_[i].sensors.sample(0, auvs_[i].motion.state());
     link_->dr_sample(i, auvs_[i].last);
   }
+  for (const Ping& p : pings_)
+    link_->schedule(p.auv, static_cast<int>(p.beacon), p.offset_ns + m_.acoustic.cycle_ns);
   for (std::size_t b = 0; b < beacons_.size(); ++b) plan_beacon(b, 0);
 }
 
@@ -212,7 +219,7 @@ void World::transmit(std::size_t i, std::int64_t t) {
     case PingOutcome::Kind::kBlackout: ++c.blackout; break;
     case PingOutcome::Kind::kOutOfRange: ++c.out_of_range; break;
   }
-  link_->ping(p.auv, t, out.obs);
+  link_->ping(p.auv, static_cast<int>(p.beacon), t, t + m_.acoustic.cycle_ns, out.obs);
 }
 
 void World::evaluate(std::int64_t t) {
@@ -234,29 +241,54 @@ std::vector<std::int64_t> evaluation_times(const Mission& m) {
   return out;
 }
 
-MissionResult run_mission(const Mission& m, std::uint64_t seed,
-                          const std::function<void(double)>& progress) {
+std::int64_t output_period_ns(const Mission& m) {
+  return std::gcd(m.acoustic.cycle_ns, kHourNs);
+}
+
+MissionResult run_with_links(const Mission& m, std::uint64_t seed, const LinkFactory& make_link,
+                             const std::function<void(double)>& progress, int threads) {
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<World>> worlds;
-  for (auto& plan : plan_worlds(m)) {
-    auto link = std::make_unique<BankLink>(m, seed, plan.enabled);
-    worlds.push_back(std::make_unique<World>(m, seed, plan, std::move(link)));
-  }
+  for (auto& plan : plan_worlds(m)) worlds.push_back(std::make_unique<World>(m, seed, plan, make_link(plan)));
   const std::int64_t steps = m.duration_ns / m.dr_period_ns;
   const std::int64_t total = steps * static_cast<std::int64_t>(worlds.size());
   const std::int64_t report_every = std::max<std::int64_t>(total / 100, 1);
-  std::int64_t done = 0;
+  std::atomic<std::int64_t> done{0};
+  std::mutex progress_mutex;
+  auto run_world = [&](World& w) {
+    w.start();
+    for (std::int64_t n = 1; n <= steps; ++n) {
+      w.step(n);
+      if (progress && (++done % report_every == 0)) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(static_cast<double>(done.load()) / static_cast<double>(total));
+      }
+    }
+  };
+  if (threads > 1 && worlds.size() > 1) {
+    std::vector<std::thread> pool;
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    for (auto& w : worlds) {
+      pool.emplace_back([&, wp = w.get()] {
+        try {
+          run_world(*wp);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+        }
+      });
+    }
+    for (auto& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+  } else {
+    for (auto& w : worlds) run_world(*w);
+  }
   MissionResult r;
   r.mission = m.name;
   r.seed = seed;
   r.duration_ns = m.duration_ns;
   for (auto& w : worlds) {
-    w->start();
-    for (std::int64_t n = 1; n <= steps; ++n) {
-      w->step(n);
-      if (progress && (++done % report_every == 0))
-        progress(static_cast<double>(done) / static_cast<double>(total));
-    }
     for (auto& s : w->take_series()) r.series.push_back(std::move(s));
     for (auto& rep : w->reports()) r.reports.push_back(std::move(rep));
   }
@@ -272,6 +304,14 @@ MissionResult run_mission(const Mission& m, std::uint64_t seed,
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (progress) progress(1.0);
   return r;
+}
+
+MissionResult run_mission(const Mission& m, std::uint64_t seed,
+                          const std::function<void(double)>& progress) {
+  return run_with_links(
+      m, seed,
+      [&](const WorldPlan& plan) { return std::make_unique<BankLink>(m, seed, plan.enabled); },
+      progress);
 }
 
 }  // namespace sbnav::sim

@@ -6,6 +6,7 @@
 /// give the same numbers.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <set>
@@ -24,8 +25,12 @@ class NavigationLink {
  public:
   virtual ~NavigationLink() = default;
   virtual void dr_sample(std::size_t auv, const est::DrSample& s) = 0;
-  /// A ping of cycle `ping_ns` (transmit time); `obs` is empty when nothing was received.
-  virtual void ping(std::size_t auv, std::int64_t ping_ns, const std::optional<est::RangeObs>& obs) = 0;
+  /// Before the first ping: beacon `beacon` will first ping `auv` at `first_ping_ns`.
+  virtual void schedule(std::size_t auv, int beacon, std::int64_t first_ping_ns) = 0;
+  /// A ping transmitted at `ping_ns`, the next one at `next_ping_ns`; `obs` is empty when
+  /// nothing was received.
+  virtual void ping(std::size_t auv, int beacon, std::int64_t ping_ns, std::int64_t next_ping_ns,
+                    const std::optional<est::RangeObs>& obs) = 0;
   /// The estimate of `estimator` for `auv` at `t_ns`, once DR up to `t_ns` has been sent.
   virtual std::optional<est::Estimate> estimate(std::size_t auv, const std::string& estimator,
                                                 std::int64_t t_ns) = 0;
@@ -43,7 +48,9 @@ class BankLink : public NavigationLink {
  public:
   BankLink(const Mission& m, std::uint64_t seed, const std::set<std::string>& enabled);
   void dr_sample(std::size_t auv, const est::DrSample& s) override;
-  void ping(std::size_t auv, std::int64_t ping_ns, const std::optional<est::RangeObs>& obs) override;
+  void schedule(std::size_t, int, std::int64_t) override {}
+  void ping(std::size_t auv, int beacon, std::int64_t ping_ns, std::int64_t next_ping_ns,
+            const std::optional<est::RangeObs>& obs) override;
   std::optional<est::Estimate> estimate(std::size_t auv, const std::string& estimator,
                                         std::int64_t t_ns) override;
   est::BankCounters counters(std::size_t auv) const override;
@@ -100,5 +107,17 @@ class World {
   std::vector<Series> series_;
   std::vector<AcousticCounters> acoustic_;
 };
+
+/// Makes the link of one world.
+using LinkFactory = std::function<std::unique_ptr<NavigationLink>(const WorldPlan&)>;
+
+/// Runs every world of the mission, each through the link `make_link` gives it. Worlds run one
+/// after the other, or on `threads` threads when the links allow it.
+MissionResult run_with_links(const Mission& m, std::uint64_t seed, const LinkFactory& make_link,
+                             const std::function<void(double)>& progress = {}, int threads = 1);
+
+/// Output period an estimator must use so that every evaluation instant of `m` (each ranging
+/// cycle and each full hour) is one of its output instants.
+std::int64_t output_period_ns(const Mission& m);
 
 }  // namespace sbnav::sim

@@ -1,0 +1,85 @@
+#pragma once
+/// @file
+/// The estimator component's input logic, free of middleware: joins the DR sensor streams into
+/// DR samples, orders ranges and output instants by stamp, and decides when each may be applied
+/// so that the output depends only on the inputs, never on how transport interleaved them.
+///
+/// Rules:
+/// - a DR sample is complete when velocity, attitude and depth of the same stamp are in
+///   (each stream arrives in order: DDS reliable, one writer);
+/// - a range, or an output instant, at time t is processed once DR covers t and the ranging
+///   schedule guarantees no range stamped before t is still to come: every AcousticRange
+///   (measured, failed or schedule-only) carries the next ping time of its beacon, and a
+///   range's stamp is never before its transmission;
+/// - at equal times ranges come before output instants (as in the in-process simulator).
+/// With `wait_for_schedule` false (live use without a schedule) ranges and outputs go as soon
+/// as DR covers them, and a range older than the last one applied is counted late and dropped.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "sbnav/estimator/bank.hpp"
+
+namespace sbnav::est {
+
+struct FusionConfig {
+  std::int64_t output_period_ns = 0;  ///< estimates at every multiple of it (0: none)
+  bool wait_for_schedule = true;
+};
+
+/// A range message as the modem driver (or simulator) publishes it.
+struct RangeInput {
+  enum class Status { kMeasured = 0, kFailed = 1, kSchedule = 2 };
+  Status status = Status::kMeasured;
+  std::int64_t transmit_ns = 0;
+  std::int64_t next_ping_ns = 0;
+  RangeObs obs;
+};
+
+struct FusionCounters {
+  std::uint64_t dr_incomplete = 0;   ///< partial DR samples dropped (a stream lost a sample)
+  std::uint64_t dr_invalid_velocity = 0;
+  std::uint64_t ranges_failed = 0;   ///< cycles the modem reported without a range
+  std::uint64_t inputs_rejected = 0; ///< non-finite or absurd values at the input
+};
+
+class FusionEstimator {
+ public:
+  FusionEstimator(BankConfig bank, FusionConfig cfg);
+
+  void on_velocity(std::int64_t stamp_ns, double speed_mps, bool valid);
+  void on_attitude(std::int64_t stamp_ns, double heading_rad);
+  void on_depth(std::int64_t stamp_ns, double depth_m);
+  void on_range(const RangeInput& r);
+
+  /// Estimates that became ready since the last call, in stamp order (all estimators per
+  /// instant).
+  std::vector<Estimate> take_ready();
+
+  const EstimatorBank& bank() const { return bank_; }
+  const FusionCounters& counters() const { return counters_; }
+  std::int64_t next_output_ns() const { return next_output_ns_; }
+
+ private:
+  struct Partial {
+    std::optional<double> speed, heading, depth;
+    bool valid = true;
+  };
+  void complete(std::int64_t stamp_ns);
+  void process();
+  bool scheduled_past(std::int64_t t_ns) const;
+
+  FusionConfig cfg_;
+  EstimatorBank bank_;
+  std::map<std::int64_t, Partial> partial_;
+  std::multimap<std::int64_t, RangeObs> ranges_;  // waiting, by stamp
+  std::map<int, std::int64_t> next_ping_;         // per beacon
+  std::int64_t next_output_ns_ = 0;
+  double last_valid_speed_mps_ = 0.0;
+  std::vector<Estimate> ready_;
+  FusionCounters counters_;
+};
+
+}  // namespace sbnav::est

@@ -1,0 +1,205 @@
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <map>
+#include <variant>
+
+#include "sbnav/common/rng.hpp"
+#include "sbnav/estimator/fusion.hpp"
+#include "sbnav/sim/mission_loader.hpp"
+#include "sbnav/sim/report.hpp"
+#include "sbnav/sim/world.hpp"
+
+namespace {
+using namespace sbnav;
+using namespace sbnav::sim;
+
+// A stand-in for DDS between the simulator and the estimator: four streams (velocity,
+// attitude, depth, range), each delivered in order but interleaved with the others at random
+// and delayed by a random number of messages, as separate reliable writers may be.
+class ShuffledFusionLink : public NavigationLink {
+ public:
+  ShuffledFusionLink(const Mission& m, std::uint64_t seed, const WorldPlan& plan,
+                     std::uint64_t shuffle_seed)
+      : rng_(shuffle_seed) {
+    for (const auto& a : m.auvs) {
+      est::FusionConfig fc;
+      fc.output_period_ns = output_period_ns(m);
+      estimators_.emplace_back(bank_config(m, a, seed, plan.enabled), fc);
+      streams_.emplace_back();
+      ready_.emplace_back();
+    }
+  }
+  void dr_sample(std::size_t auv, const est::DrSample& s) override {
+    streams_[auv][0].push_back(s);
+    streams_[auv][1].push_back(s);
+    streams_[auv][2].push_back(s);
+    deliver_some(auv);
+  }
+  void schedule(std::size_t auv, int beacon, std::int64_t first) override {
+    est::RangeInput r;
+    r.status = est::RangeInput::Status::kSchedule;
+    r.next_ping_ns = first;
+    r.obs.beacon_id = beacon;
+    streams_[auv][3].push_back(r);
+    deliver_some(auv);
+  }
+  void ping(std::size_t auv, int beacon, std::int64_t t, std::int64_t next,
+            const std::optional<est::RangeObs>& obs) override {
+    est::RangeInput r;
+    r.status = obs ? est::RangeInput::Status::kMeasured : est::RangeInput::Status::kFailed;
+    r.transmit_ns = t;
+    r.next_ping_ns = next;
+    if (obs) r.obs = *obs;
+    r.obs.beacon_id = beacon;
+    streams_[auv][3].push_back(r);
+    deliver_some(auv);
+  }
+  std::optional<est::Estimate> estimate(std::size_t auv, const std::string& name,
+                                        std::int64_t t) override {
+    // Like waiting on a DDS reader: deliver until the estimate of instant t is out.
+    for (;;) {
+      const auto it = ready_[auv].find({name, t});
+      if (it != ready_[auv].end()) return it->second;
+      if (!deliver_one(auv)) return std::nullopt;
+    }
+  }
+  est::BankCounters counters(std::size_t auv) const override {
+    return estimators_[auv].bank().counters();
+  }
+
+ private:
+  using Msg = std::variant<est::DrSample, est::RangeInput>;
+  void deliver_some(std::size_t auv) {
+    const int n = static_cast<int>(rng_.uniform() * 3.0);  // 0, 1 or 2: messages stay in flight
+    for (int i = 0; i < n; ++i) deliver_one(auv);
+  }
+  bool deliver_one(std::size_t auv) {
+    auto& q = streams_[auv];
+    const bool dr_waiting = !q[0].empty() || !q[1].empty() || !q[2].empty();
+    if (!dr_waiting && q[3].empty()) return false;
+    // Ranges lag: while DR is waiting, the range stream is served only 0.2 % of the time.
+    int k = 3;
+    if (dr_waiting && (q[3].empty() || rng_.uniform() >= 0.002)) {
+      do {
+        k = static_cast<int>(rng_.uniform() * 3.0);
+      } while (q[k].empty());
+    }
+    const Msg msg = q[k].front();
+    q[k].pop_front();
+    auto& f = estimators_[auv];
+    if (k == 0) f.on_velocity(std::get<0>(msg).stamp_ns, std::get<0>(msg).speed_mps, true);
+    if (k == 1) f.on_attitude(std::get<0>(msg).stamp_ns, std::get<0>(msg).heading_rad);
+    if (k == 2) f.on_depth(std::get<0>(msg).stamp_ns, std::get<0>(msg).depth_m);
+    if (k == 3) f.on_range(std::get<1>(msg));
+    for (auto& e : f.take_ready()) ready_[auv][{e.estimator, e.stamp_ns}] = e;
+    return true;
+  }
+  Rng rng_;
+  std::vector<est::FusionEstimator> estimators_;
+  std::vector<std::array<std::deque<Msg>, 4>> streams_;
+  std::vector<std::map<std::pair<std::string, std::int64_t>, est::Estimate>> ready_;
+};
+
+void expect_identical(const MissionResult& a, const MissionResult& b) {
+  ASSERT_EQ(a.series.size(), b.series.size());
+  for (std::size_t i = 0; i < a.series.size(); ++i) {
+    const auto& sa = a.series[i].samples;
+    const auto& sb = b.series[i].samples;
+    ASSERT_EQ(sa.size(), sb.size()) << a.series[i].estimator;
+    for (std::size_t k = 0; k < sa.size(); ++k) {
+      ASSERT_EQ(sa[k].t_ns, sb[k].t_ns);
+      ASSERT_EQ(sa[k].est_m, sb[k].est_m) << a.series[i].vehicle << "/" << a.series[i].estimator
+                                          << " sample " << k;
+      ASSERT_EQ(sa[k].p_m2, sb[k].p_m2);
+    }
+  }
+}
+
+Mission shortened(const std::string& name, std::int64_t max_duration_s) {
+  Mission m = load_mission(std::string(SBNAV_SOURCE_DIR "/missions/") + name + ".yaml");
+  m.duration_ns = std::min<std::int64_t>(m.duration_ns, max_duration_s * 1'000'000'000LL);
+  return m;
+}
+
+class FusionMatchesInProcess : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FusionMatchesInProcess, shuffled_and_delayed_inputs_give_bit_identical_estimates) {
+  const Mission m = shortened(GetParam(), 3600);
+  const MissionResult direct = run_mission(m, 3);
+  for (std::uint64_t shuffle : {1u, 2u}) {
+    const MissionResult fused = run_with_links(m, 3, [&](const WorldPlan& plan) {
+      return std::make_unique<ShuffledFusionLink>(m, 3, plan, shuffle);
+    });
+    expect_identical(direct, fused);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Missions, FusionMatchesInProcess,
+                         ::testing::Values("paper_sim", "novik_bay_2014", "unknown_start",
+                                           "multi_auv"));
+
+TEST(FusionEstimator, rejects_garbage_inputs_and_counts_them) {
+  est::BankConfig bc;
+  bc.pf_config.particles = 100;
+  est::FusionConfig fc;
+  fc.output_period_ns = 1'000'000'000;
+  est::FusionEstimator f(bc, fc);
+  f.on_velocity(0, std::nan(""), true);
+  f.on_attitude(0, INFINITY);
+  f.on_depth(0, -1e6);
+  f.on_velocity(0, 1.0, true);
+  f.on_attitude(0, 0.0);
+  f.on_depth(0, 10.0);
+  est::RangeInput r;
+  r.transmit_ns = 0;
+  r.next_ping_ns = 10'000'000'000;
+  r.obs.stamp_ns = 5;
+  r.obs.range_m = -4.0;
+  f.on_range(r);
+  r.obs.range_m = 100.0;
+  r.obs.beacon_m.x() = std::nan("");
+  f.on_range(r);
+  r.obs.beacon_m.x() = 0.0;
+  r.obs.stamp_ns = -10;  // received before it was sent
+  f.on_range(r);
+  EXPECT_EQ(f.counters().inputs_rejected, 6u);
+  const auto ready = f.take_ready();
+  ASSERT_EQ(ready.size(), 3u);  // dr, ekf, pf at t = 0
+  for (const auto& e : ready) EXPECT_TRUE(e.x_m.allFinite());
+}
+
+TEST(FusionEstimator, waits_for_the_schedule_before_publishing) {
+  est::BankConfig bc;
+  bc.pf = false;
+  est::FusionConfig fc;
+  fc.output_period_ns = 1'000'000'000;
+  est::FusionEstimator f(bc, fc);
+  for (std::int64_t k = 0; k <= 20; ++k) {
+    f.on_velocity(k * 100'000'000, 1.0, true);
+    f.on_attitude(k * 100'000'000, 0.0);
+    f.on_depth(k * 100'000'000, 5.0);
+  }
+  EXPECT_TRUE(f.take_ready().empty());  // a range stamped before 1 s might still come
+  est::RangeInput r;
+  r.status = est::RangeInput::Status::kSchedule;
+  r.next_ping_ns = 1'500'000'000;
+  f.on_range(r);
+  EXPECT_EQ(f.take_ready().size(), 4u);  // t = 0 and 1 s, dr and ekf
+}
+
+TEST(FusionEstimator, an_incomplete_dr_sample_is_dropped_and_counted) {
+  est::BankConfig bc;
+  est::FusionConfig fc;
+  fc.wait_for_schedule = false;
+  est::FusionEstimator f(bc, fc);
+  f.on_velocity(0, 1.0, true);
+  f.on_attitude(0, 0.0);  // depth of t = 0 never comes
+  f.on_velocity(1, 1.0, true);
+  f.on_attitude(1, 0.0);
+  f.on_depth(1, 3.0);
+  EXPECT_EQ(f.counters().dr_incomplete, 1u);
+  EXPECT_EQ(f.bank().dead_reckoner().last_stamp_ns(), 1);
+}
+
+}  // namespace
