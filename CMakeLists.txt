@@ -20,9 +20,28 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(Threads REQUIRED)
 
+# Fast DDS 2.9: by default the Release rebuild of Debian's source package that
+# scripts/build-fastdds-release.sh caches (see docs/fastdds-build.md); with
+# SBNAV_FASTDDS_PREFIX empty, Debian's stock libfastrtps-dev.
+set(SBNAV_FASTDDS_PREFIX "" CACHE PATH "Prefix of the Release Fast DDS build (empty: system)")
+if(NOT "${SBNAV_FASTDDS_PREFIX}" STREQUAL "${SBNAV_FASTDDS_PREFIX_USED}")
+  unset(fastrtps_DIR CACHE)  # switching between the Release build and the stock package
+  unset(fastcdr_DIR CACHE)
+  set(SBNAV_FASTDDS_PREFIX_USED "${SBNAV_FASTDDS_PREFIX}" CACHE INTERNAL "")
+endif()
+if(SBNAV_FASTDDS_PREFIX)
+  list(PREPEND CMAKE_PREFIX_PATH ${SBNAV_FASTDDS_PREFIX})
+  # Same soname as Debian's library: pin the cached one in installed binaries too.
+  set(CMAKE_INSTALL_RPATH ${SBNAV_FASTDDS_PREFIX}/lib)
+endif()
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+message(STATUS "sbnav: Fast DDS from ${fastrtps_DIR}")
+
+add_subdirectory(idl)
 add_subdirectory(common)
-add_subdirectory(components)
 add_subdirectory(sim)
+add_subdirectory(components)
 add_subdirectory(cli)
 
 if(SBNAV_BUILD_TESTS)
