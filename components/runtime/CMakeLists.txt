@@ -1,4 +1,5 @@
-# Runtime: launch/supervision (no DDS), and the DDS runtime (added with the Fast DDS build).
+# Runtime: launch/supervision (no DDS) and the DDS runtime (the only code touching DDS).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/launch/CMakeLists.txt)
   add_subdirectory(launch)
 endif()
+add_subdirectory(dds)

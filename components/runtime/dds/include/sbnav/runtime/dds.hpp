@@ -1,0 +1,220 @@
+#pragma once
+/// @file
+/// The only place that touches Fast DDS entities: an RAII participant and typed, lossless
+/// writers and readers. Writers never drop silently: write() retries while the reliable
+/// history is full (back-pressure) and throws when the writer is gone or stopping.
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace sbnav::rt {
+
+/// Loads sbnav's QoS profiles once per process: $SBNAV_QOS_FILE, else the file shipped with the
+/// sources. Returns the path loaded. Fast DDS also honours FASTRTPS_DEFAULT_PROFILES_FILE.
+std::string load_profiles();
+
+/// DDS domain of sbnav processes: $SBNAV_DOMAIN, else 0.
+int domain_id();
+
+/// "rt/sbnav/[<ns>/]<vehicle>/<stream>" (ROS 2 naming; `ns` may be empty).
+std::string topic_name(const std::string& ns, const std::string& vehicle,
+                       const std::string& stream);
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A domain participant with one publisher and one subscriber. Deletes everything it created.
+class Participant {
+ public:
+  explicit Participant(const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// The topic of `name` for type PST (registered once).
+  template <class PST>
+  eprosima::fastdds::dds::Topic* topic(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    eprosima::fastdds::dds::TypeSupport type(new PST());
+    const std::string type_name = type.get_type_name();
+    if (!registered_.count(type_name)) {
+      if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
+        throw DdsError("cannot register type " + type_name);
+      registered_.insert({type_name, true});
+    }
+    auto* t = participant_->create_topic(name, type_name, eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+    if (!t) throw DdsError("cannot create topic " + name);
+    topics_[name] = t;
+    return t;
+  }
+
+  eprosima::fastdds::dds::DomainParticipant* get() { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
+  const std::string& name() const { return name_; }
+
+ private:
+  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+  std::string name_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<std::string, bool> registered_;
+};
+
+/// Counts matched remote endpoints of a writer or reader.
+class MatchCounter {
+ public:
+  void add(int change) {
+    std::lock_guard<std::mutex> lock(m_);
+    matched_ += change;
+    cv_.notify_all();
+  }
+  int matched() const {
+    std::lock_guard<std::mutex> lock(m_);
+    return matched_;
+  }
+  bool wait_for(int n, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(m_);
+    return cv_.wait_for(lock, timeout, [&] { return matched_ >= n; });
+  }
+
+ private:
+  mutable std::mutex m_;
+  std::condition_variable cv_;
+  int matched_ = 0;
+};
+
+/// Lossless typed writer on a topic.
+template <class T, class PST>
+class Writer {
+ public:
+  Writer(Participant& p, const std::string& topic_name,
+         const std::string& profile = "sbnav_reliable_writer")
+      : p_(p), topic_(topic_name) {
+    writer_ = p.publisher()->create_datawriter_with_profile(p.topic<PST>(topic_name), profile,
+                                                            &listener_);
+    if (!writer_) throw DdsError("cannot create writer on " + topic_name + " (profile " + profile + ")");
+  }
+  ~Writer() { p_.publisher()->delete_datawriter(writer_); }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  /// Publishes `sample`, waiting while the readers' history is full. Throws if the writer fails
+  /// or `stop` becomes true while waiting.
+  void write(const T& sample, const std::atomic<bool>* stop = nullptr) {
+    for (;;) {
+      if (writer_->write(const_cast<T*>(&sample))) {
+        ++published_;
+        return;
+      }
+      ++blocked_;  // max_blocking_time elapsed with the history full: a slow reader
+      if (stop && stop->load()) throw DdsError("stopped while writing on " + topic_);
+      if (listener_.counter.matched() == 0 && blocked_ > 600)
+        throw DdsError("write on " + topic_ + " keeps failing with no reader");
+    }
+  }
+
+  bool wait_for_readers(int n, std::chrono::milliseconds timeout) {
+    return listener_.counter.wait_for(n, timeout);
+  }
+  int matched() const { return listener_.counter.matched(); }
+  std::uint64_t published() const { return published_; }
+  std::uint64_t blocked() const { return blocked_; }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  struct Listener : eprosima::fastdds::dds::DataWriterListener {
+    void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                                const eprosima::fastdds::dds::PublicationMatchedStatus& s) override {
+      counter.add(s.current_count_change);
+    }
+    MatchCounter counter;
+  };
+  Participant& p_;
+  std::string topic_;
+  Listener listener_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::atomic<std::uint64_t> published_{0};
+  std::atomic<std::uint64_t> blocked_{0};
+};
+
+/// Typed reader calling `on_sample` for every valid sample, from Fast DDS's threads (callers
+/// synchronise their own state).
+template <class T, class PST>
+class Reader {
+ public:
+  Reader(Participant& p, const std::string& topic_name, std::function<void(const T&)> on_sample,
+         const std::string& profile = "sbnav_reliable_reader")
+      : p_(p), topic_(topic_name), listener_(std::move(on_sample)) {
+    reader_ = p.subscriber()->create_datareader_with_profile(p.topic<PST>(topic_name), profile,
+                                                             &listener_);
+    if (!reader_) throw DdsError("cannot create reader on " + topic_name + " (profile " + profile + ")");
+  }
+  ~Reader() {
+    reader_->set_listener(nullptr);
+    p_.subscriber()->delete_datareader(reader_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  bool wait_for_writers(int n, std::chrono::milliseconds timeout) {
+    return listener_.counter.wait_for(n, timeout);
+  }
+  int matched() const { return listener_.counter.matched(); }
+  std::uint64_t received() const { return listener_.received; }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  struct Listener : eprosima::fastdds::dds::DataReaderListener {
+    explicit Listener(std::function<void(const T&)> f) : on_sample(std::move(f)) {}
+    void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+      T sample;
+      eprosima::fastdds::dds::SampleInfo info;
+      while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        ++received;
+        on_sample(sample);
+      }
+    }
+    void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                                 const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
+      counter.add(s.current_count_change);
+    }
+    using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+    std::function<void(const T&)> on_sample;
+    MatchCounter counter;
+    std::atomic<std::uint64_t> received{0};
+  };
+  Participant& p_;
+  std::string topic_;
+  Listener listener_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+}  // namespace sbnav::rt

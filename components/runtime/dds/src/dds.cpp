@@ -1,0 +1,66 @@
+#include "sbnav/runtime/dds.hpp"
+
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+#include <cstdlib>
+#include <fstream>
+#include <mutex>
+
+namespace sbnav::rt {
+
+using eprosima::fastdds::dds::DomainParticipantFactory;
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+
+std::string load_profiles() {
+  static std::once_flag once;
+  static std::string path;
+  std::call_once(once, [] {
+    const char* env = std::getenv("SBNAV_QOS_FILE");
+    path = env && *env ? env : SBNAV_QOS_FILE_DEFAULT;
+    if (!std::ifstream(path)) throw DdsError("QoS profiles file not found: " + path);
+    if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
+        ReturnCode_t::RETCODE_OK)
+      throw DdsError("cannot load QoS profiles from " + path);
+  });
+  return path;
+}
+
+int domain_id() {
+  const char* env = std::getenv("SBNAV_DOMAIN");
+  if (!env || !*env) return 0;
+  char* end = nullptr;
+  const long d = std::strtol(env, &end, 10);
+  if (*end != '\0' || d < 0 || d > 232) throw DdsError("SBNAV_DOMAIN must be 0..232");
+  return static_cast<int>(d);
+}
+
+std::string topic_name(const std::string& ns, const std::string& vehicle,
+                       const std::string& stream) {
+  return "rt/sbnav/" + (ns.empty() ? "" : ns + "/") + vehicle + "/" + stream;
+}
+
+Participant::Participant(const std::string& name) : name_(name) {
+  load_profiles();
+  auto* f = DomainParticipantFactory::get_instance();
+  eprosima::fastdds::dds::DomainParticipantQos qos;
+  if (f->get_participant_qos_from_profile("sbnav_participant", qos) != ReturnCode_t::RETCODE_OK)
+    throw DdsError("QoS profile sbnav_participant missing");
+  qos.name(name);
+  participant_ = f->create_participant(domain_id(), qos);
+  if (!participant_) throw DdsError("cannot create participant " + name);
+  publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) {
+    participant_->delete_contained_entities();
+    f->delete_participant(participant_);
+    throw DdsError("cannot create publisher/subscriber for " + name);
+  }
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+}  // namespace sbnav::rt

@@ -1,0 +1,3 @@
+add_executable(sbnav_runtime_tests test_dds.cpp)
+target_link_libraries(sbnav_runtime_tests PRIVATE sbnav_runtime GTest::gtest_main sbnav_warnings)
+gtest_discover_tests(sbnav_runtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
