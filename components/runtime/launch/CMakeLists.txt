@@ -1,0 +1,9 @@
+# Launch and supervision: starts, supervises and stops processes (POSIX + /proc, no DDS).
+add_library(sbnav_launch
+  src/spec.cpp
+  src/shm_cleaner.cpp
+  src/signals.cpp
+  src/procfs.cpp
+  src/supervisor.cpp)
+target_include_directories(sbnav_launch PUBLIC include)
+target_link_libraries(sbnav_launch PRIVATE yaml-cpp sbnav_warnings)

@@ -1,0 +1,82 @@
+#pragma once
+/// @file
+/// What a launch starts: the processes, their commands, environment, role, restart policy and
+/// output. Built in memory (`sbnav run`) or read from a launch file (YAML, `sbnav launch`),
+/// which is validated like a mission: a bad value, a missing required key or an unknown key
+/// raises LaunchError naming the file, line, column and dotted key.
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sbnav::launch {
+
+class LaunchError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A "main" process that exits 0 completes the launch (once every main has); a "service" that
+/// exits 0 is only recorded.
+enum class Role { kService, kMain };
+
+/// Where a process's stdout and stderr go.
+enum class Output { kInherit, kDiscard, kFile };
+
+/// Restarts after a death by a signal or a non-zero exit. Restart k (1-based) waits
+/// `min(backoff_s * 2^(k-1), backoff_max_s)`; the next failure after `max_restarts` restarts
+/// fails the launch. The count is never reset.
+struct RestartPolicy {
+  int max_restarts = 3;
+  double backoff_s = 0.5;
+  double backoff_max_s = 8.0;
+};
+
+struct ProcessSpec {
+  std::string name;                        ///< unique in the launch, [A-Za-z0-9_]{1,64}
+  std::vector<std::string> command;        ///< argv; a first word "sbnav" is the sbnav executable
+  std::map<std::string, std::string> env;  ///< on top of the launch's env
+  Role role = Role::kService;
+  RestartPolicy restart;
+  Output output = Output::kInherit;
+  std::string output_path;  ///< Output::kFile: stdout + stderr appended (relative to the cwd)
+};
+
+struct LaunchSpec {
+  std::string name;
+  std::string source;    ///< the file it came from, for messages ("" when built in memory)
+  double grace_s = 5.0;  ///< SIGTERM -> SIGKILL grace period when stopping
+  std::map<std::string, std::string> env;  ///< applied to every process
+  std::vector<ProcessSpec> processes;
+};
+
+/// Loads and validates a launch file.
+LaunchSpec load_launch(const std::string& path);
+/// Same from YAML text; `source` names it in messages.
+LaunchSpec parse_launch(const std::string& yaml_text, const std::string& source);
+/// Checks a spec built in memory with the same rules as a file (names, commands, numbers,
+/// environment names); throws LaunchError.
+void validate(const LaunchSpec& spec);
+
+/// Delay before restart number `restart` (1-based) under `p`, in seconds.
+double backoff_delay_s(const RestartPolicy& p, int restart);
+
+/// The running executable (/proc/self/exe); throws LaunchError if it cannot be read.
+std::string self_executable();
+
+/// This process's environment as a map.
+std::map<std::string, std::string> current_environment();
+/// The environment `p` starts with: `base` (usually current_environment()), then the launch's
+/// env, then the process's env, then SBNAV_PROCESS_NAME (SBNAV_LAUNCH_RESTART is added per
+/// start).
+std::map<std::string, std::string> process_environment(const LaunchSpec& spec, const ProcessSpec& p,
+                                                       std::map<std::string, std::string> base);
+
+/// argv with its first word made an executable path: "sbnav" becomes `sbnav_executable`, a
+/// word with a '/' is kept, any other is searched in `path_env` (a PATH value). Throws
+/// LaunchError naming the process when nothing executable is found.
+std::vector<std::string> resolve_command(const ProcessSpec& p, const std::string& sbnav_executable,
+                                         const std::string& path_env);
+
+}  // namespace sbnav::launch
