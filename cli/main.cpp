@@ -22,6 +22,9 @@ const std::map<std::string, Command>& commands() {
       {"sim", {sbnav::cli::cmd_sim, "run a mission in one process (no DDS) and report errors"}},
       {"sweep", {sbnav::cli::cmd_sweep, "Monte Carlo over seeds, on all cores"}},
       {"bench", {sbnav::cli::cmd_bench, "micro-benchmarks (bench pf)"}},
+      {"run", {sbnav::cli::cmd_run, "run a mission over DDS, every component its own process"}},
+      {"component", {sbnav::cli::cmd_component, "run one or several components in this process"}},
+      {"launch", {sbnav::cli::cmd_launch, "start, supervise and stop the processes of a launch file"}},
   };
   return table;
 }

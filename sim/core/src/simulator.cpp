@@ -160,6 +160,7 @@ void World::step(std::int64_t n) {
     Auv& a = auvs_[i];
     a.motion.step(dt);
     a.last = a.sensors.sample(t, a.motion.state());
+    link_->truth(i, t, a.motion.state());
     link_->dr_sample(i, a.last);
   }
   for (auto& b : beacons_) b.motion.step(t, dt);

@@ -36,6 +36,8 @@ class NavigationLink {
                                                 std::int64_t t_ns) = 0;
   /// Counters of the estimators of `auv` (empty when the link cannot know them).
   virtual est::BankCounters counters(std::size_t auv) const = 0;
+  /// The true state of `auv` at `t_ns`, after every step (for ground-truth topics).
+  virtual void truth(std::size_t /*auv*/, std::int64_t /*t_ns*/, const AuvState& /*s*/) {}
 };
 
 /// The estimator configuration the simulator derives for an AUV: models from the mission (or

@@ -1,0 +1,72 @@
+// sbnav component: one component, or several in one process (a container).
+
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "registry.hpp"
+
+namespace sbnav::cli {
+namespace {
+std::atomic<bool> g_stop{false};  // set from the signal handler (lock-free atomic)
+void on_component_signal(int) { g_stop = true; }
+
+void usage(std::FILE* to) {
+  std::fprintf(to,
+               "usage: sbnav component NAME --params FILE [NAME --params FILE ...]\n"
+               "       sbnav component --list\n\n"
+               "Runs the named components in this process until they finish (a simulator at\n"
+               "mission end) or SIGINT/SIGTERM. Exit status: 0 ok, 1 a component failed, 2 bad\n"
+               "usage or parameters.\n\ncomponents:\n");
+  for (const auto& [n, s] : component_registry().list()) std::fprintf(to, "  %-10s %s\n", n.c_str(), s.c_str());
+}
+}  // namespace
+
+int cmd_component(int argc, char** argv) {
+  const rt::Registry reg = component_registry();
+  if (argc < 2) {
+    usage(stderr);
+    return 2;
+  }
+  const std::string first = argv[1];
+  if (first == "--help" || first == "-h" || first == "--list") {
+    usage(stdout);
+    return 0;
+  }
+  std::vector<std::pair<std::unique_ptr<rt::Component>, rt::Params>> comps;
+  try {
+    for (int i = 1; i < argc;) {
+      const std::string name = argv[i];
+      if (i + 2 >= argc || std::string(argv[i + 1]) != "--params") {
+        std::fprintf(stderr, "sbnav component: expected '%s --params FILE'\n", name.c_str());
+        return 2;
+      }
+      comps.emplace_back(reg.make(name), rt::Params::from_file(argv[i + 2]));
+      i += 3;
+    }
+  } catch (const rt::ParamError& e) {
+    std::fprintf(stderr, "sbnav component: %s\n", e.what());
+    return 2;
+  }
+  // Configuration errors are input errors (exit 2); anything later is a failure (exit 1).
+  for (auto& [c, p] : comps) {
+    try {
+      c->configure(p);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "sbnav component %s: %s\n", c->name().c_str(), e.what());
+      for (auto& [c2, p2] : comps) c2->release();
+      return 2;
+    }
+  }
+  std::signal(SIGINT, on_component_signal);
+  std::signal(SIGTERM, on_component_signal);
+  const std::string failure = rt::run_container(comps, g_stop);
+  if (!failure.empty()) {
+    std::fprintf(stderr, "sbnav component: %s\n", failure.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace sbnav::cli

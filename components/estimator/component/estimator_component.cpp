@@ -1,0 +1,245 @@
+#include "estimator_component.hpp"
+
+#include <sbnav/msg/AcousticRangePubSubTypes.h>
+#include <sbnav/msg/AttitudePubSubTypes.h>
+#include <sbnav/msg/DepthPubSubTypes.h>
+#include <sbnav/msg/DvlVelocityPubSubTypes.h>
+#include <sbnav/msg/HealthPubSubTypes.h>
+#include <sbnav/msg/NavEstimatePubSubTypes.h>
+
+#include <nlohmann/json.hpp>
+
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include "sbnav/estimator/fusion.hpp"
+#include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/health.hpp"
+#include "sbnav/sim/mission_loader.hpp"
+#include "sbnav/sim/world.hpp"
+
+namespace sbnav::estimator {
+namespace {
+
+est::RangeInput to_core(const msg::AcousticRange& m) {
+  est::RangeInput r;
+  r.status = m.status() == 1   ? est::RangeInput::Status::kFailed
+             : m.status() == 2 ? est::RangeInput::Status::kSchedule
+                               : est::RangeInput::Status::kMeasured;
+  r.transmit_ns = m.transmit_ns();
+  r.next_ping_ns = m.next_ping_ns();
+  r.obs.stamp_ns = m.stamp_ns();
+  r.obs.beacon_m = {m.beacon_x_m(), m.beacon_y_m(), m.beacon_z_m()};
+  r.obs.range_m = m.range_m();
+  r.obs.beacon_id = m.beacon_id();
+  return r;
+}
+
+msg::NavEstimate to_msg(const est::Estimate& e, const est::BankCounters& c) {
+  msg::NavEstimate m;
+  m.stamp_ns(e.stamp_ns);
+  m.estimator(e.estimator);
+  m.x_m(e.x_m.x());
+  m.y_m(e.x_m.y());
+  m.lat_deg(std::nan(""));
+  m.lon_deg(std::nan(""));
+  m.cov_xx_m2(e.p_m2(0, 0));
+  m.cov_xy_m2(e.p_m2(0, 1));
+  m.cov_yy_m2(e.p_m2(1, 1));
+  m.n_eff(e.n_eff);
+  m.initialised(e.initialised);
+  const auto acc = c.accepted.find(e.estimator);
+  m.ranges_accepted(static_cast<std::uint32_t>(acc == c.accepted.end() ? 0 : acc->second));
+  std::uint64_t rej = 0;
+  if (const auto it = c.rejected.find(e.estimator); it != c.rejected.end())
+    for (const auto& [why, n] : it->second) rej += n;
+  m.ranges_rejected(static_cast<std::uint32_t>(rej));
+  return m;
+}
+
+class EstimatorComponent : public rt::Component {
+ public:
+  EstimatorComponent() : Component("estimator") {}
+
+ protected:
+  void on_configure(rt::Params& p) override {
+    const std::string mission_path = p.string("mission", "", "mission file the estimator's models come from", true);
+    mission_ = std::make_unique<sim::Mission>(sim::load_mission(mission_path));
+    seed_ = static_cast<std::uint64_t>(p.integer("seed", static_cast<std::int64_t>(mission_->seed), 0, INT64_MAX, "mission seed (the prior and the PF streams derive from it)"));
+    const std::string world = p.string("world", "", "world of the mission (per-estimator missions: the filter's name)");
+    vehicle_ = p.string("vehicle", "", "vehicle name", true);
+    ns_ = p.string("ns", "", "topic namespace");
+    stats_file_ = p.string("stats_file", "", "where to write message counters at release (JSON)");
+    health_period_ns_ = static_cast<std::int64_t>(1e9 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period (wall clock)"));
+    const auto plans = sim::plan_worlds(*mission_);
+    const sim::WorldPlan* plan = &plans.front();
+    for (const auto& pl : plans) if (pl.name == world) plan = &pl;
+    if (!world.empty() && plan->name != world) throw rt::ParamError("no world '" + world + "' in " + mission_path);
+    std::size_t auv = mission_->auvs.size();
+    for (std::size_t i = 0; i < mission_->auvs.size(); ++i) if (mission_->auvs[i].name == vehicle_) auv = i;
+    if (auv == mission_->auvs.size()) throw rt::ParamError("no vehicle '" + vehicle_ + "' in " + mission_path);
+    est::FusionConfig fc;
+    fc.output_period_ns = sim::output_period_ns(*mission_);
+    fusion_ = std::make_unique<est::FusionEstimator>(
+        sim::bank_config(*mission_, mission_->auvs[auv], seed_, plan->enabled), fc);
+    participant_ = std::make_unique<rt::Participant>("estimator_" + (ns_.empty() ? "" : ns_ + "_") + vehicle_);
+    nav_ = std::make_unique<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>>(
+        *participant_, rt::topic_name(ns_, vehicle_, "nav"));
+    health_ = std::make_unique<rt::HealthPublisher>(*participant_, "estimator/" + (ns_.empty() ? "" : ns_ + "/") + vehicle_);
+  }
+
+  void on_activate() override {
+    stop_ = false;
+    publisher_ = std::thread([this] { publish_loop(); });
+    auto feed = [this](auto&& f) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      f();
+      for (auto& e : fusion_->take_ready()) outbox_.push_back(to_msg(e, fusion_->bank().counters()));
+      cv_.notify_all();
+    };
+    dvl_ = std::make_unique<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
+        *participant_, rt::topic_name(ns_, vehicle_, "dvl"), [this, feed](const msg::DvlVelocity& m) {
+          feed([&] { fusion_->on_velocity(m.stamp_ns(), m.vx_mps(), m.valid()); });
+        });
+    attitude_ = std::make_unique<rt::Reader<msg::Attitude, msg::AttitudePubSubType>>(
+        *participant_, rt::topic_name(ns_, vehicle_, "attitude"), [this, feed](const msg::Attitude& m) {
+          feed([&] { fusion_->on_attitude(m.stamp_ns(), m.heading_rad()); });
+        });
+    depth_ = std::make_unique<rt::Reader<msg::Depth, msg::DepthPubSubType>>(
+        *participant_, rt::topic_name(ns_, vehicle_, "depth"), [this, feed](const msg::Depth& m) {
+          feed([&] { fusion_->on_depth(m.stamp_ns(), m.depth_m()); });
+        });
+    range_ = std::make_unique<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>>(
+        *participant_, rt::topic_name(ns_, vehicle_, "range"), [this, feed](const msg::AcousticRange& m) {
+          feed([&] { fusion_->on_range(to_core(m)); });
+        });
+  }
+
+  void on_deactivate() override {
+    if (dvl_) received_[dvl_->topic()] = dvl_->received();
+    if (attitude_) received_[attitude_->topic()] = attitude_->received();
+    if (depth_) received_[depth_->topic()] = depth_->received();
+    if (range_) received_[range_->topic()] = range_->received();
+    dvl_.reset();
+    attitude_.reset();
+    depth_.reset();
+    range_.reset();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+      stop_flag_ = true;
+      cv_.notify_all();
+    }
+    if (publisher_.joinable()) publisher_.join();
+    publish_health();
+    write_stats();
+  }
+
+  void on_release() override {
+    health_.reset();
+    nav_.reset();
+    participant_.reset();
+  }
+
+  std::string failure() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return failure_;
+  }
+
+ private:
+  void publish_loop() {
+    auto next_health = std::chrono::steady_clock::now();
+    bool matched = false;
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      cv_.wait_until(lock, next_health, [&] { return stop_ || !outbox_.empty(); });
+      while (!outbox_.empty()) {
+        msg::NavEstimate m = std::move(outbox_.front());
+        outbox_.pop_front();
+        lock.unlock();
+        try {
+          // A volatile writer only delivers to readers it has matched: wait for the first.
+          if (!matched) matched = nav_->wait_for_readers(1, std::chrono::seconds(60));
+          nav_->write(m, &stop_flag_);
+        } catch (const std::exception& e) {
+          lock.lock();
+          failure_ = e.what();
+          return;
+        }
+        lock.lock();
+      }
+      if (stop_) return;
+      if (std::chrono::steady_clock::now() >= next_health) {
+        lock.unlock();
+        publish_health();
+        lock.lock();
+        next_health += std::chrono::nanoseconds(health_period_ns_);
+      }
+    }
+  }
+
+  void publish_health() {
+    std::map<std::string, std::uint64_t> c;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto& f = fusion_->counters();
+      const auto& b = fusion_->bank().counters();
+      c["dr_incomplete"] = f.dr_incomplete;
+      c["dr_invalid_velocity"] = f.dr_invalid_velocity;
+      c["ranges_failed"] = f.ranges_failed;
+      c["inputs_rejected"] = f.inputs_rejected;
+      c["ranges_in"] = b.ranges_in;
+      c["ranges_late"] = b.ranges_late;
+      c["ranges_invalid"] = b.ranges_invalid;
+      c["dr_rejected"] = b.dr_rejected;
+      for (const auto& [e, n] : b.accepted) c[e + ".accepted"] = n;
+      for (const auto& [e, why] : b.rejected)
+        for (const auto& [r, n] : why) c[e + ".rejected." + r] = n;
+    }
+    const bool degraded = c["inputs_rejected"] + c["ranges_invalid"] + c["dr_rejected"] > 0;
+    health_->publish(degraded ? rt::HealthState::kDegraded : rt::HealthState::kNormal, c,
+                     degraded ? "rejected inputs, see counters" : "");
+  }
+
+  void write_stats() {
+    if (stats_file_.empty()) return;
+    nlohmann::json j;
+    j["component"] = name();
+    j["received"] = received_;
+    j["published"][nav_->topic()] = nav_->published();
+    j["published"][health_->topic()] = health_->published();
+    std::ofstream(stats_file_) << j.dump(2) << "\n";
+  }
+
+  std::unique_ptr<sim::Mission> mission_;
+  std::uint64_t seed_ = 0;
+  std::string vehicle_, ns_, stats_file_;
+  std::int64_t health_period_ns_ = 1'000'000'000;
+  std::unique_ptr<est::FusionEstimator> fusion_;
+  std::unique_ptr<rt::Participant> participant_;
+  std::unique_ptr<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>> nav_;
+  std::unique_ptr<rt::HealthPublisher> health_;
+  std::unique_ptr<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>> dvl_;
+  std::unique_ptr<rt::Reader<msg::Attitude, msg::AttitudePubSubType>> attitude_;
+  std::unique_ptr<rt::Reader<msg::Depth, msg::DepthPubSubType>> depth_;
+  std::unique_ptr<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>> range_;
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<msg::NavEstimate> outbox_;
+  bool stop_ = false;
+  std::atomic<bool> stop_flag_{false};
+  std::thread publisher_;
+  std::string failure_;
+  std::map<std::string, std::uint64_t> received_;
+};
+
+}  // namespace
+
+std::unique_ptr<rt::Component> make_estimator_component() {
+  return std::make_unique<EstimatorComponent>();
+}
+
+}  // namespace sbnav::estimator

@@ -1,0 +1,13 @@
+#pragma once
+// The simulator component: runs the mission's worlds and publishes what the AUVs' sensors and
+// modems would, plus GroundTruth; its worlds reach the estimator processes over DDS.
+
+#include <memory>
+
+#include "sbnav/runtime/component.hpp"
+
+namespace sbnav::simc {
+
+std::unique_ptr<rt::Component> make_sim_component();
+
+}  // namespace sbnav::simc
