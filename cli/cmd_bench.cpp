@@ -9,6 +9,14 @@
 #include "options.hpp"
 #include "sbnav/common/units.hpp"
 #include "sbnav/estimator/particle_filter.hpp"
+#include "sbnav/runtime/dds.hpp"
+
+#include <sbnav/msg/DvlVelocityPubSubTypes.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <condition_variable>
+#include <mutex>
 
 namespace sbnav::cli {
 namespace {
@@ -71,14 +79,98 @@ int bench_pf(int argc, char** argv) {
   return 0;
 }
 
+/// The bare pub/sub ceiling: one writer process, one reader process, reliable DvlVelocity
+/// samples with sbnav's QoS profiles, as fast as the reader accepts.
+int bench_dds(int argc, char** argv) {
+  po::options_description desc("options");
+  desc.add_options()("messages", po::value<int>()->default_value(200000), "samples to send")(
+      "json", po::bool_switch(), "print one JSON object");
+  po::positional_options_description pos;
+  auto p = parse_options(argc, argv, "sbnav bench dds [--messages N] [--json]", desc, pos,
+                         "Two processes over Fast DDS (SHM): prints messages per second and losses.");
+  if (p.exit_status) return *p.exit_status;
+  const int n = p.vm["messages"].as<int>();
+  if (n < 1) {
+    std::cerr << "sbnav bench dds: --messages must be >= 1\n";
+    return 2;
+  }
+  if (!std::getenv("SBNAV_DOMAIN")) setenv("SBNAV_DOMAIN", std::to_string(1 + getpid() % 200).c_str(), 1);
+  const std::string topic = "rt/sbnav/bench/" + std::to_string(getpid()) + "/dvl";
+  int pipefd[2];
+  if (pipe(pipefd) != 0) return 1;
+  const pid_t child = fork();
+  if (child == 0) {  // reader process: no DDS state was created before the fork
+    close(pipefd[0]);
+    std::mutex m;
+    std::condition_variable cv;
+    long got = 0, out_of_order = 0;
+    std::int64_t last = -1;
+    {
+      rt::Participant part("bench_reader");
+      rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType> r(part, topic, [&](const msg::DvlVelocity& d) {
+        std::lock_guard<std::mutex> lock(m);
+        if (d.stamp_ns() <= last) ++out_of_order;
+        last = d.stamp_ns();
+        if (++got == n) cv.notify_all();
+      });
+      std::unique_lock<std::mutex> lock(m);
+      cv.wait_for(lock, std::chrono::seconds(600), [&] { return got == n; });
+    }
+    const long result[2] = {got, out_of_order};
+    const ssize_t w = write(pipefd[1], result, sizeof result);
+    _exit(w == sizeof result ? 0 : 1);
+  }
+  close(pipefd[1]);
+  double s = 0.0;
+  {
+    rt::Participant part("bench_writer");
+    rt::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType> w(part, topic);
+    if (!w.wait_for_readers(1, std::chrono::seconds(30))) {
+      kill(child, SIGKILL);
+      waitpid(child, nullptr, 0);
+      std::cerr << "sbnav bench dds: reader not discovered\n";
+      return 1;
+    }
+    msg::DvlVelocity d;
+    d.valid(true);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) {
+      d.stamp_ns(i);
+      d.vx_mps(1.0 + 1e-6 * i);
+      w.write(d);
+    }
+    long result[2] = {0, 0};
+    const ssize_t r = read(pipefd[0], result, sizeof result);
+    s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (r != sizeof result) {
+      std::cerr << "sbnav bench dds: reader failed\n";
+      return 1;
+    }
+    const long lost = n - result[0];
+    if (p.vm["json"].as<bool>()) {
+      std::printf("{\"messages\": %d, \"seconds\": %.4f, \"messages_per_s\": %.0f, \"lost\": %ld, \"out_of_order\": %ld}\n",
+                  n, s, n / s, lost, result[1]);
+    } else {
+      std::printf("dds: %d samples writer -> reader process in %.3f s: %.0f msg/s, %ld lost, %ld out of order\n",
+                  n, s, n / s, lost, result[1]);
+    }
+    return lost == 0 ? 0 : 1;
+  }
+}
+
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "pf") return bench_pf(argc - 1, argv + 1);
+  if (argc >= 2 && std::string(argv[1]) == "dds") return bench_dds(argc - 1, argv + 1);
   const bool help = argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h");
   std::fprintf(help ? stdout : stderr,
-               "usage: sbnav bench pf --particles N [--cycles C] [--json]\n\n"
-               "benchmarks:\n  pf   full particle-filter cycles on one core\n");
+               "usage: sbnav bench pf --particles N [--cycles C] [--json]\n"
+               "       sbnav bench dds [--messages N] [--json]\n\n"
+               "benchmarks:\n  pf   full particle-filter cycles on one core\n"
+               "  dds  bare reliable pub/sub between two processes (the ceiling of sbnav run)\n");
   return help ? 0 : 2;
 }
 

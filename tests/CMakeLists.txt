@@ -42,3 +42,14 @@ add_test(NAME repo.readme_test_command_is_what_ci_runs
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_subdirectory(runtime)
 add_subdirectory(launch)
+
+# sbnav run end to end over Fast DDS (several processes; RUN_SERIAL so that its /dev/shm check
+# sees no other test's participants).
+add_executable(sbnav_run_tests test_run.cpp)
+target_link_libraries(sbnav_run_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
+                      sbnav_warnings)
+target_compile_definitions(sbnav_run_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_run_tests sbnav)
+gtest_discover_tests(sbnav_run_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds RUN_SERIAL TRUE)

@@ -47,7 +47,8 @@ const std::string kMissions = SBNAV_SOURCE_DIR "/missions/";
 
 TEST(Cli, every_command_has_help) {
   for (const std::string c : {"--help", "sim --help", "sweep --help", "bench --help",
-                              "bench pf --help"}) {
+                              "bench pf --help", "run --help", "component --help",
+                              "launch --help"}) {
     const Outcome r = sbnav(c);
     EXPECT_EQ(r.status, 0) << c << ": " << r.output;
     EXPECT_NE(r.output.find("usage"), std::string::npos) << c;
@@ -60,6 +61,8 @@ TEST(Cli, unknown_commands_and_options_are_usage_errors) {
   EXPECT_EQ(sbnav("sim").status, 2);
   EXPECT_EQ(sbnav("sim " + kMissions + "paper_sim.yaml --sed 3").status, 2);
   EXPECT_EQ(sbnav("bench pf --particles 0").status, 2);
+  EXPECT_EQ(sbnav("component nothing --params x.yaml").status, 2);
+  EXPECT_EQ(sbnav("component estimator").status, 2);
 }
 
 TEST(Cli, invalid_mission_exits_2_naming_the_key_and_line) {

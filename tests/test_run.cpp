@@ -1,0 +1,114 @@
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+// sbnav run end to end: every component in its own process over Fast DDS, compared with the
+// in-process sbnav sim of the same mission and seed.
+
+namespace {
+namespace fs = std::filesystem;
+
+int run(const std::string& args, std::string* output = nullptr) {
+  const std::string cmd = std::string(SBNAV_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int st = pclose(p);
+  if (output) *output = out;
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::set<std::string> shm_files() {
+  std::set<std::string> s;
+  for (const auto& f : fs::directory_iterator("/dev/shm")) {
+    const std::string n = f.path().filename().string();
+    if (n.find("fastrtps") != std::string::npos || n.find("fast_datasharing") != std::string::npos) s.insert(n);
+  }
+  return s;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sbnav_run_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Runs `mission` both ways and checks the DDS run against the in-process one.
+void expect_run_matches_sim(const fs::path& mission, const fs::path& dir, std::size_t processes) {
+  const auto shm_before = shm_files();
+  std::string out;
+  ASSERT_EQ(run("run " + mission.string() + " --seed 4 --out " + (dir / "run").string(), &out), 0) << out;
+  ASSERT_EQ(run("sim " + mission.string() + " --seed 4 -q --out " + (dir / "sim").string(), &out), 0) << out;
+  // Every estimate identical, bit for bit (estimates.csv prints shortest round-trip numbers).
+  const std::string a = slurp(dir / "run" / "estimates.csv"), b = slurp(dir / "sim" / "estimates.csv");
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "estimates differ between sbnav run and sbnav sim";
+  auto ja = nlohmann::json::parse(slurp(dir / "run" / "summary.json"));
+  auto jb = nlohmann::json::parse(slurp(dir / "sim" / "summary.json"));
+  EXPECT_EQ(ja["vehicles"].dump(), jb["vehicles"].dump());
+  // Nothing lost: every read topic has published == received.
+  EXPECT_EQ(ja["messages_lost"], 0);
+  int read_topics = 0;
+  for (const auto& [topic, m] : ja["messages"].items()) {
+    if (m["received"].is_null()) continue;
+    ++read_topics;
+    EXPECT_EQ(m["published"], m["received"]) << topic;
+    EXPECT_GT(m["published"].get<long long>(), 0) << topic;
+  }
+  EXPECT_GE(read_topics, 5);
+  ASSERT_EQ(ja["processes"].size(), processes);
+  std::set<long long> pids;
+  for (const auto& p : ja["processes"]) {
+    EXPECT_EQ(p["exit"], "exit 0") << p["name"];
+    EXPECT_EQ(p["restarts"], 0);
+    pids.insert(p["pids"][0].get<long long>());
+  }
+  EXPECT_EQ(pids.size(), processes);  // each component in its own OS process
+  // Participants deleted cleanly: no shared-memory file of the run is left.
+  for (const auto& f : shm_files()) EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
+}
+
+TEST(RunOverDds, novik_bay_over_dds_equals_sbnav_sim_bit_for_bit_with_nothing_lost) {
+  const fs::path d = temp_dir("novik");
+  expect_run_matches_sim(SBNAV_SOURCE_DIR "/missions/novik_bay_2014.yaml", d, 3);  // sim + 2 worlds
+  fs::remove_all(d);
+}
+
+TEST(RunOverDds, three_auvs_in_a_shared_world_over_dds_equal_sbnav_sim) {
+  const fs::path d = temp_dir("multi");
+  std::string yaml = slurp(SBNAV_SOURCE_DIR "/missions/multi_auv.yaml");
+  const auto pos = yaml.find("duration_s: 7200");
+  ASSERT_NE(pos, std::string::npos);
+  yaml.replace(pos, 16, "duration_s: 1200");
+  std::ofstream(d / "multi_short.yaml") << yaml;
+  expect_run_matches_sim(d / "multi_short.yaml", d, 4);  // sim + one estimator per AUV
+  fs::remove_all(d);
+}
+
+TEST(RunOverDds, invalid_mission_is_refused_before_any_process_starts) {
+  const fs::path d = temp_dir("bad");
+  std::ofstream(d / "bad.yaml") << "mission: bad\nduration_s: -1\n";
+  std::string out;
+  EXPECT_EQ(run("run " + (d / "bad.yaml").string() + " --out " + (d / "out").string(), &out), 2);
+  EXPECT_NE(out.find("duration_s"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(d / "out" / "logs"));
+  fs::remove_all(d);
+}
+
+}  // namespace
