@@ -4,6 +4,7 @@
 #include <sbnav/msg/AttitudePubSubTypes.h>
 #include <sbnav/msg/DepthPubSubTypes.h>
 #include <sbnav/msg/DvlVelocityPubSubTypes.h>
+#include <sbnav/msg/GnssFixPubSubTypes.h>
 #include <sbnav/msg/GroundTruthPubSubTypes.h>
 #include <sbnav/msg/NavEstimatePubSubTypes.h>
 
@@ -60,6 +61,10 @@ class DdsLink : public sim::NavigationLink {
             cv_.notify_all();
           });
       vehicles_.push_back(std::move(v));
+    }
+    for (const auto& b : m.beacons) {
+      beacons_.push_back({std::make_unique<rt::Writer<msg::GnssFix, msg::GnssFixPubSubType>>(p, rt::topic_name(ns, b.name, "gnss")),
+                          std::make_unique<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, rt::topic_name(ns, b.name, "truth"))});
     }
   }
 
@@ -141,6 +146,27 @@ class DdsLink : public sim::NavigationLink {
     vehicles_[auv]->truth->write(g, &stop_);
   }
 
+  void beacon_fix(std::size_t b, std::int64_t t, const Eigen::Vector2d& true_m,
+                  const Eigen::Vector2d& fix_m, double sigma_m) override {
+    msg::GnssFix f;
+    f.stamp_ns(t);
+    f.lat_deg(std::nan(""));  // simulated missions have no geodetic datum yet
+    f.lon_deg(std::nan(""));
+    f.alt_m(0.0);
+    f.x_m(fix_m.x());
+    f.y_m(fix_m.y());
+    f.fix_type(sigma_m < 0.1 ? 6 : 3);  // RTK fixed for centimetre sigmas, else 3-D
+    f.hdop(1.0);
+    f.sigma_h_m(sigma_m);
+    beacons_[b].gnss->write(f, &stop_);
+    msg::GroundTruth g;
+    g.stamp_ns(t);
+    g.x_m(true_m.x());
+    g.y_m(true_m.y());
+    g.depth_m(m_.beacons[b].depth_m);
+    beacons_[b].truth->write(g, &stop_);
+  }
+
   std::optional<est::Estimate> estimate(std::size_t auv, const std::string& name,
                                         std::int64_t t) override {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -173,6 +199,10 @@ class DdsLink : public sim::NavigationLink {
       published[v->truth->topic()] = v->truth->published();
       received[v->nav->topic()] = v->nav->received();
     }
+    for (const auto& b : beacons_) {
+      published[b.gnss->topic()] = b.gnss->published();
+      published[b.truth->topic()] = b.truth->published();
+    }
   }
 
  private:
@@ -203,6 +233,11 @@ class DdsLink : public sim::NavigationLink {
   std::condition_variable cv_;
   // Last: its readers' callbacks use mutex_ and cv_, so they must go first.
   std::vector<std::unique_ptr<Vehicle>> vehicles_;
+  struct Beacon {
+    WriterPtr<msg::GnssFix, msg::GnssFixPubSubType> gnss;
+    WriterPtr<msg::GroundTruth, msg::GroundTruthPubSubType> truth;
+  };
+  std::vector<Beacon> beacons_;
 };
 
 class SimComponent : public rt::Component {

@@ -99,7 +99,8 @@ struct World::Auv {
 struct World::Beacon {
   BeaconMotion motion;
   planner::BeaconPlanner planner;
-  Rng gnss;
+  Rng gnss;      // the position sent with each ping
+  Rng gnss_fix;  // the 1 Hz fixes of the ASV's receiver (a stream of its own)
   std::vector<std::size_t> served;
 };
 
@@ -110,7 +111,8 @@ World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
   for (std::size_t b = 0; b < m.beacons.size(); ++b) {
     const auto& spec = m.beacons[b];
     beacons_.push_back({BeaconMotion(spec), planner::BeaconPlanner(spec.planner),
-                        Rng(stream_seed(seed, "beacon/" + spec.name + "/gnss")), {}});
+                        Rng(stream_seed(seed, "beacon/" + spec.name + "/gnss")),
+                        Rng(stream_seed(seed, "beacon/" + spec.name + "/gnss_fix")), {}});
     for (std::size_t a = 0; a < m.auvs.size(); ++a) {
       const bool serves = spec.serves.empty() ||
                           std::find(spec.serves.begin(), spec.serves.end(), m.auvs[a].name) !=
@@ -163,7 +165,15 @@ void World::step(std::int64_t n) {
     link_->truth(i, t, a.motion.state());
     link_->dr_sample(i, a.last);
   }
-  for (auto& b : beacons_) b.motion.step(t, dt);
+  for (std::size_t b = 0; b < beacons_.size(); ++b) {
+    Beacon& bc = beacons_[b];
+    bc.motion.step(t, dt);
+    if (t % kNsPerS == 0) {
+      const double sg = m_.beacons[b].gnss_sigma_m;
+      const double gx = bc.gnss_fix.normal(), gy = bc.gnss_fix.normal();
+      link_->beacon_fix(b, t, bc.motion.xy_m(), bc.motion.xy_m() + sg * Eigen::Vector2d(gx, gy), sg);
+    }
+  }
   const std::int64_t cycle = m_.acoustic.cycle_ns;
   for (std::size_t i = 0; i < pings_.size(); ++i) {
     const Ping& p = pings_[i];
