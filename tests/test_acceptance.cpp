@@ -53,6 +53,46 @@ TEST(Acceptance, unknown_start_pf_converges_below_10_m_within_10_cycles) {
   }
 }
 
+// The robustness issue's faulty channel: 15 % lost, 5 % multipath (+5..+100 m), a 10-minute
+// blackout at 3 h. The filters must keep within 1.5 x their clean RMS and recover after the
+// blackout.
+TEST(Acceptance, faulty_channel_costs_at_most_half_again_the_clean_rms_and_recovers_after_blackout) {
+  const auto faulty = sweep("faulty_channel", 20);
+  const auto clean = sweep("paper_sim", 20);
+  for (const std::string e : {"ekf", "pf"}) {
+    const double f = faulty["stats"]["auv1"][e]["rms_m"]["median"].get<double>();
+    const double c = clean["stats"]["auv1"][e]["rms_m"]["median"].get<double>();
+    EXPECT_LE(f, 1.5 * c) << e;
+  }
+  std::uint64_t gated = 0;
+  for (const auto& p : faulty["per_seed"]) {
+    for (const auto& w : p["worlds"]) {
+      EXPECT_GT(w["acoustic"]["multipath"].get<int>(), 0);
+      EXPECT_GT(w["acoustic"]["blackout"].get<int>(), 0);
+      if (w["estimator"]["rejected"].contains("ekf"))
+        gated += w["estimator"]["rejected"]["ekf"].value("gate", 0ULL);
+    }
+  }
+  EXPECT_GT(gated, 0u);  // the EKF's gate did reject outliers
+  const Mission m = load_mission(SBNAV_SOURCE_DIR "/missions/faulty_channel.yaml");
+  const std::int64_t end_ns = 11400LL * 1'000'000'000LL;  // blackout end
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const auto r = run_mission(m, seed);
+    for (const auto& s : r.series) {
+      if (s.estimator == "dr") continue;
+      std::int64_t back = -1;
+      for (const auto& x : s.samples) {
+        if (x.t_ns > end_ns && (x.est_m - x.truth_m).norm() < 5.0) {
+          back = x.t_ns;
+          break;
+        }
+      }
+      ASSERT_GT(back, 0) << s.estimator << " seed " << seed << " never back under 5 m";
+      EXPECT_LE(back - end_ns, 10 * m.acoustic.cycle_ns) << s.estimator << " seed " << seed;
+    }
+  }
+}
+
 TEST(Acceptance, multi_auv_each_vehicle_is_navigated_by_the_shared_beacon) {
   const auto j = sweep("multi_auv", 4);
   for (const auto& [vehicle, ests] : j["stats"].items()) {
