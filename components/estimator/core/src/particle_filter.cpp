@@ -184,15 +184,32 @@ std::vector<int> ParticleFilter::systematic_indices(double u0) const {
 }
 
 void ParticleFilter::systematic_into(double u0, std::vector<int>& idx) const {
+  systematic_marks(u0, idx);
+  int running = 0;
+  for (int& v : idx) {
+    running += v;
+    v = running;
+  }
+}
+
+void ParticleFilter::systematic_marks(double u0, std::vector<int>& idx) const {
   const std::size_t n = w_.size();
-  idx.resize(n);
+  idx.assign(n, 0);
+  if (n == 0) return;
   const double step = 1.0 / static_cast<double>(n);
-  double cum = w_.empty() ? 0.0 : w_[0];
-  std::size_t j = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double u = (u0 + static_cast<double>(i)) * step;
-    while (u >= cum && j + 1 < n) cum += w_[++j];
-    idx[i] = static_cast<int>(j);
+  auto pointer = [&](std::size_t i) { return (u0 + static_cast<double>(i)) * step; };
+  // Pointer i goes to the first particle j whose cumulative weight C_j exceeds it (the last
+  // particle takes the rest). Equivalently idx[i] = #{j < n-1 : C_j <= u_i}: for each j, find
+  // the first pointer at or above C_j (an estimate, corrected by exact comparisons) and count
+  // it there; a prefix sum then gives every idx. No loop-carried branch per pointer.
+  double cum = 0.0;
+  for (std::size_t j = 0; j + 1 < n; ++j) {
+    cum += w_[j];
+    double est = std::ceil(cum * static_cast<double>(n) - u0);
+    std::size_t m = est <= 0.0 ? 0 : est >= static_cast<double>(n) ? n : static_cast<std::size_t>(est);
+    while (m > 0 && pointer(m - 1) >= cum) --m;
+    while (m < n && pointer(m) < cum) ++m;
+    if (m < n) ++idx[m];
   }
 }
 
@@ -211,9 +228,10 @@ void ParticleFilter::resample() {
   }
   tmp_x_.resize(n);
   tmp_y_.resize(n);
-  systematic_into(rng_.uniform(), idx_);
+  systematic_marks(rng_.uniform(), idx_);
+  std::size_t j = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto j = static_cast<std::size_t>(idx_[i]);
+    j += static_cast<std::size_t>(idx_[i]);  // prefix sum of the marks: the source particle
     tmp_x_[i] = x_[j];
     tmp_y_[i] = y_[j];
   }

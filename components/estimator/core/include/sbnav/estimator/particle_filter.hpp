@@ -98,6 +98,8 @@ class ParticleFilter {
   void normalise_with_moments(double scale);
   void update_moments() const;
   void systematic_into(double u0, std::vector<int>& idx) const;
+  /// idx[i] = how many particles' cumulative weights pointer i is the first to reach.
+  void systematic_marks(double u0, std::vector<int>& idx) const;
 
   PfConfig cfg_;
   Rng rng_;
