@@ -188,6 +188,42 @@ TEST(FusionEstimator, waits_for_the_schedule_before_publishing) {
   EXPECT_EQ(f.take_ready().size(), 4u);  // t = 0 and 1 s, dr and ekf
 }
 
+// The counters an estimate carries are those of its instant, whatever the arrival order.
+TEST(FusionEstimator, estimates_carry_the_range_counters_of_their_instant) {
+  auto run = [](bool range_first) {
+    est::BankConfig bc;
+    bc.pf = false;
+    est::FusionConfig fc;
+    fc.output_period_ns = 5'000'000'000;
+    est::FusionEstimator f(bc, fc);
+    est::RangeInput r;
+    r.status = est::RangeInput::Status::kMeasured;
+    r.transmit_ns = 7'000'000'000;
+    r.next_ping_ns = 100'000'000'000;
+    r.obs.stamp_ns = 7'000'000'000;
+    r.obs.beacon_m = {7.0, 60.0, 1.5};
+    r.obs.range_m = est::expected_range({7.0, 0.0}, 3.0, r.obs.beacon_m);
+    est::RangeInput sched;
+    sched.status = est::RangeInput::Status::kSchedule;
+    sched.next_ping_ns = 7'000'000'000;
+    f.on_range(sched);
+    if (range_first) f.on_range(r);
+    for (std::int64_t k = 0; k <= 100; ++k) {
+      f.on_velocity(k * 100'000'000, 1.0, true);
+      f.on_attitude(k * 100'000'000, 0.0);
+      f.on_depth(k * 100'000'000, 3.0);
+    }
+    if (!range_first) f.on_range(r);
+    std::vector<std::uint64_t> accepted;
+    for (const auto& e : f.take_ready())
+      if (e.estimator == "ekf") accepted.push_back(e.ranges_accepted);
+    return accepted;
+  };
+  const std::vector<std::uint64_t> expected = {0, 0, 1};  // t = 0, 5, 10 s
+  EXPECT_EQ(run(true), expected);
+  EXPECT_EQ(run(false), expected);
+}
+
 TEST(FusionEstimator, an_incomplete_dr_sample_is_dropped_and_counted) {
   est::BankConfig bc;
   est::FusionConfig fc;

@@ -38,7 +38,7 @@ est::RangeInput to_core(const msg::AcousticRange& m) {
   return r;
 }
 
-msg::NavEstimate to_msg(const est::Estimate& e, const est::BankCounters& c) {
+msg::NavEstimate to_msg(const est::Estimate& e) {
   msg::NavEstimate m;
   m.stamp_ns(e.stamp_ns);
   m.estimator(e.estimator);
@@ -51,12 +51,10 @@ msg::NavEstimate to_msg(const est::Estimate& e, const est::BankCounters& c) {
   m.cov_yy_m2(e.p_m2(1, 1));
   m.n_eff(e.n_eff);
   m.initialised(e.initialised);
-  const auto acc = c.accepted.find(e.estimator);
-  m.ranges_accepted(static_cast<std::uint32_t>(acc == c.accepted.end() ? 0 : acc->second));
-  std::uint64_t rej = 0;
-  if (const auto it = c.rejected.find(e.estimator); it != c.rejected.end())
-    for (const auto& [why, n] : it->second) rej += n;
-  m.ranges_rejected(static_cast<std::uint32_t>(rej));
+  m.depth_m(e.depth_m);
+  // Counters as of the estimate's instant (not of its publication): output depends on inputs only.
+  m.ranges_accepted(static_cast<std::uint32_t>(e.ranges_accepted));
+  m.ranges_rejected(static_cast<std::uint32_t>(e.ranges_rejected));
   return m;
 }
 
@@ -74,6 +72,7 @@ class EstimatorComponent : public rt::Component {
     ns_ = p.string("ns", "", "topic namespace");
     stats_file_ = p.string("stats_file", "", "where to write message counters at release (JSON)");
     health_period_ns_ = static_cast<std::int64_t>(1e9 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period (wall clock)"));
+    match_timeout_ = std::chrono::milliseconds(static_cast<std::int64_t>(1000.0 * p.number("match_timeout_s", 10.0, "s", 0.0, 3600.0, "how long the first estimates wait for a nav reader to match")));
     const auto plans = sim::plan_worlds(*mission_);
     const sim::WorldPlan* plan = &plans.front();
     for (const auto& pl : plans) if (pl.name == world) plan = &pl;
@@ -93,11 +92,11 @@ class EstimatorComponent : public rt::Component {
 
   void on_activate() override {
     stop_ = false;
-    publisher_ = std::thread([this] { publish_loop(); });
+    stop_flag_ = false;
     auto feed = [this](auto&& f) {
       std::lock_guard<std::mutex> lock(mutex_);
       f();
-      for (auto& e : fusion_->take_ready()) outbox_.push_back(to_msg(e, fusion_->bank().counters()));
+      for (auto& e : fusion_->take_ready()) outbox_.push_back(to_msg(e));
       cv_.notify_all();
     };
     dvl_ = std::make_unique<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
@@ -116,6 +115,8 @@ class EstimatorComponent : public rt::Component {
         *participant_, rt::topic_name(ns_, vehicle_, "range"), [this, feed](const msg::AcousticRange& m) {
           feed([&] { fusion_->on_range(to_core(m)); });
         });
+    // Last, so that a reader that cannot be created leaves no thread behind.
+    publisher_ = std::thread([this] { publish_loop(); });
   }
 
   void on_deactivate() override {
@@ -151,18 +152,22 @@ class EstimatorComponent : public rt::Component {
 
  private:
   void publish_loop() {
-    auto next_health = std::chrono::steady_clock::now();
-    bool matched = false;
+    using Clock = std::chrono::steady_clock;
+    auto next_health = Clock::now();
+    // A volatile writer only delivers to readers it has matched. The first estimates follow
+    // the simulator's first samples, whose reader may still be matching the writer: hold them
+    // for up to match_timeout, then publish whether or not anybody listens.
+    const auto give_up_waiting = Clock::now() + match_timeout_;
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
-      cv_.wait_until(lock, next_health, [&] { return stop_ || !outbox_.empty(); });
-      while (!outbox_.empty()) {
+      const bool can_write = nav_->matched() > 0 || Clock::now() >= give_up_waiting;
+      const auto wake = std::min(next_health, Clock::now() + std::chrono::milliseconds(20));
+      cv_.wait_until(lock, wake, [&] { return stop_ || (can_write && !outbox_.empty()); });
+      while (!outbox_.empty() && (nav_->matched() > 0 || Clock::now() >= give_up_waiting)) {
         msg::NavEstimate m = std::move(outbox_.front());
         outbox_.pop_front();
         lock.unlock();
         try {
-          // A volatile writer only delivers to readers it has matched: wait for the first.
-          if (!matched) matched = nav_->wait_for_readers(1, std::chrono::seconds(60));
           nav_->write(m, &stop_flag_);
         } catch (const std::exception& e) {
           lock.lock();
@@ -171,8 +176,12 @@ class EstimatorComponent : public rt::Component {
         }
         lock.lock();
       }
-      if (stop_) return;
-      if (std::chrono::steady_clock::now() >= next_health) {
+      if (stop_) {
+        unsent_ += outbox_.size();
+        outbox_.clear();
+        return;
+      }
+      if (Clock::now() >= next_health) {
         lock.unlock();
         publish_health();
         lock.lock();
@@ -195,6 +204,7 @@ class EstimatorComponent : public rt::Component {
       c["ranges_late"] = b.ranges_late;
       c["ranges_invalid"] = b.ranges_invalid;
       c["dr_rejected"] = b.dr_rejected;
+      c["estimates_unsent"] = unsent_;
       for (const auto& [e, n] : b.accepted) c[e + ".accepted"] = n;
       for (const auto& [e, why] : b.rejected)
         for (const auto& [r, n] : why) c[e + ".rejected." + r] = n;
@@ -234,6 +244,8 @@ class EstimatorComponent : public rt::Component {
   std::thread publisher_;
   std::string failure_;
   std::map<std::string, std::uint64_t> received_;
+  std::chrono::milliseconds match_timeout_{10000};
+  std::uint64_t unsent_ = 0;
 };
 
 }  // namespace

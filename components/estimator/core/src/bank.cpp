@@ -117,6 +117,11 @@ std::optional<Estimate> EstimatorBank::estimate_at(const std::string& name,
   Estimate e;
   e.estimator = name;
   e.stamp_ns = t_ns;
+  e.depth_m = dr_.depth_at(t_ns);
+  if (const auto a = counters_.accepted.find(name); a != counters_.accepted.end())
+    e.ranges_accepted = a->second;
+  if (const auto r = counters_.rejected.find(name); r != counters_.rejected.end())
+    for (const auto& [why, n] : r->second) e.ranges_rejected += n;
   if (name == "dr") {
     // Plain DR from the dive point; its covariance is N over the whole mission.
     e.x_m = cfg_.initial_m + dr_.position_at(t_ns);

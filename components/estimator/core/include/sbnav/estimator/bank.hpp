@@ -41,6 +41,9 @@ struct Estimate {
   Eigen::Matrix2d p_m2 = Eigen::Matrix2d::Zero();
   double n_eff = 0.0;  ///< PF only
   bool initialised = true;
+  double depth_m = 0.0;                ///< measured depth at the instant
+  std::uint64_t ranges_accepted = 0;   ///< by this estimator, up to the instant
+  std::uint64_t ranges_rejected = 0;
 };
 
 struct RangeOutcome {
