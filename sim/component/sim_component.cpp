@@ -18,6 +18,7 @@
 
 #include "sbnav/common/units.hpp"
 #include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/health.hpp"
 #include "sbnav/sim/mission_loader.hpp"
 #include "sbnav/sim/report.hpp"
 #include "sbnav/sim/world.hpp"
@@ -262,6 +263,7 @@ class SimComponent : public rt::Component {
     truth_period_ns_ = static_cast<std::int64_t>(1e9 * p.number("truth_period_s", 1.0, "s", 0.0, 3600.0, "GroundTruth publication period (0: none)"));
     threads_ = static_cast<int>(p.integer("threads", 2, 1, 64, "worlds simulated in parallel"));
     participant_ = std::make_unique<rt::Participant>("sim_" + mission_->name);
+    health_ = std::make_unique<rt::HealthPublisher>(*participant_, "sim/" + mission_->name);
     for (const auto& plan : sim::plan_worlds(*mission_)) {
       const std::string ns = mission_->world_mode == sim::WorldMode::kShared ? "" : plan.name;
       namespaces_[plan.name] = ns;
@@ -279,7 +281,10 @@ class SimComponent : public rt::Component {
     if (thread_.joinable()) thread_.join();
   }
 
-  void on_release() override { participant_.reset(); }
+  void on_release() override {
+    health_.reset();
+    participant_.reset();
+  }
 
  private:
   void run() {
@@ -303,9 +308,25 @@ class SimComponent : public rt::Component {
         sim::write_outputs(*mission_, result, out_);
         std::ofstream(out_ + "/stats-sim.json") << stats.dump(2) << "\n";
       }
+      std::map<std::string, std::uint64_t> c;
+      for (const auto& w : result.reports) {
+        const std::string k = w.world + "." + w.vehicle + ".";
+        c[k + "pings"] = w.acoustic.pings;
+        c[k + "delivered"] = w.acoustic.delivered;
+        c[k + "lost"] = w.acoustic.lost + w.acoustic.blackout + w.acoustic.out_of_range;
+        c[k + "outliers"] = w.acoustic.false_responses + w.acoustic.multipath;
+      }
+      health_->publish(rt::HealthState::kNormal, c, "");
     } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      failure_ = e.what();
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        failure_ = e.what();
+      }
+      try {
+        health_->publish(rt::HealthState::kError, {}, e.what());
+      } catch (const std::exception&) {
+        // the failure itself is reported through failure()
+      }
     }
     done_ = true;
   }
@@ -319,6 +340,7 @@ class SimComponent : public rt::Component {
   std::int64_t truth_period_ns_ = 0;
   int threads_ = 2;
   std::unique_ptr<rt::Participant> participant_;
+  std::unique_ptr<rt::HealthPublisher> health_;
   std::map<std::string, std::string> namespaces_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> done_{false};
