@@ -7,4 +7,4 @@ add_library(sbnav_sim_core
 target_include_directories(sbnav_sim_core PUBLIC include)
 target_link_libraries(sbnav_sim_core
   PUBLIC sbnav_estimator_core sbnav_beacon_planner_core sbnav_common nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp Threads::Threads sbnav_warnings)
+  PRIVATE sbnav_yaml yaml-cpp Threads::Threads sbnav_warnings)

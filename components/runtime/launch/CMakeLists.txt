@@ -6,4 +6,4 @@ add_library(sbnav_launch
   src/procfs.cpp
   src/supervisor.cpp)
 target_include_directories(sbnav_launch PUBLIC include)
-target_link_libraries(sbnav_launch PRIVATE yaml-cpp sbnav_warnings)
+target_link_libraries(sbnav_launch PRIVATE sbnav_yaml yaml-cpp sbnav_warnings)

@@ -9,203 +9,20 @@
 #include <sstream>
 
 #include "sbnav/common/units.hpp"
+#include "sbnav/common/yaml_schema.hpp"
 
 namespace sbnav::sim {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// Allowed interval of a number; `lo_open` excludes the lower bound.
-struct Limits {
-  double lo = -kInf;
-  double hi = kInf;
-  bool lo_open = false;
-};
-constexpr Limits kPositive{0.0, kInf, true};
-constexpr Limits kNonNegative{0.0, kInf, false};
-constexpr Limits kFraction{0.0, 1.0, false};
-
-std::string describe(const Limits& l) {
-  std::ostringstream os;
-  if (l.hi == kInf) {
-    os << (l.lo_open ? "> " : ">= ") << l.lo;
-  } else if (l.lo == -kInf) {
-    os << "<= " << l.hi;
-  } else {
-    os << "in " << (l.lo_open ? "(" : "[") << l.lo << ", " << l.hi << "]";
-  }
-  return os.str();
-}
-
-/// A YAML map with its dotted path; remembers which keys were read so that the rest can be
-/// reported as unknown.
-class Section {
- public:
-  Section(YAML::Node node, std::string path, const std::string* source)
-      : node_(std::move(node)), path_(std::move(path)), source_(source) {
-    if (!node_.IsMap()) fail(node_, path_.empty() ? "mission must be a YAML map" : "must be a map");
-  }
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& msg) const {
-    fail_at(at.Mark(), path_, msg);
-  }
-  [[noreturn]] void fail_key(const std::string& key, const std::string& msg) const {
-    const YAML::Node n = node_[key];
-    fail_at(n.IsDefined() ? n.Mark() : node_.Mark(), join(key), msg);
-  }
-  [[noreturn]] void fail_at(const YAML::Mark& m, const std::string& key,
-                            const std::string& msg) const {
-    std::ostringstream os;
-    os << *source_ << ":" << (m.line + 1) << ":" << (m.column + 1) << ": '"
-       << (key.empty() ? "<top>" : key) << "': " << msg;
-    throw MissionError(os.str());
-  }
-
-  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  bool has(const std::string& key) const { return node_[key].IsDefined() && !node_[key].IsNull(); }
-
-  YAML::Node take(const std::string& key) {
-    used_.insert(key);
-    return node_[key];
-  }
-
-  double number(const std::string& key, double def, Limits lim, bool required = false) {
-    const YAML::Node n = take(key);
-    if (!n.IsDefined() || n.IsNull()) {
-      if (required) fail_key(key, "required key is missing");
-      return def;
-    }
-    return check_number(n, join(key), lim);
-  }
-  double required(const std::string& key, Limits lim) { return number(key, 0.0, lim, true); }
-
-  double check_number(const YAML::Node& n, const std::string& key, Limits lim) const {
-    if (!n.IsScalar()) fail_at(n.Mark(), key, "must be a number");
-    double v = 0.0;
-    const std::string& s = n.Scalar();
-    if (s == ".nan" || s == ".NaN" || s == ".NAN" || s == "nan" || s == "NaN") {
-      fail_at(n.Mark(), key, "NaN is not a valid value");
-    }
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail_at(n.Mark(), key, "must be a number, got '" + s + "'");
-    }
-    if (!std::isfinite(v)) fail_at(n.Mark(), key, "must be finite, got '" + s + "'");
-    const bool below = lim.lo_open ? !(v > lim.lo) : !(v >= lim.lo);
-    if (below || v > lim.hi) {
-      std::ostringstream os;
-      os << "value " << s << " out of range: must be " << describe(lim);
-      fail_at(n.Mark(), key, os.str());
-    }
-    return v;
-  }
-
-  std::int64_t integer(const std::string& key, std::int64_t def, std::int64_t lo,
-                       std::int64_t hi) {
-    const YAML::Node n = take(key);
-    if (!n.IsDefined() || n.IsNull()) return def;
-    if (!n.IsScalar()) fail_key(key, "must be an integer");
-    long long v = 0;
-    try {
-      v = n.as<long long>();
-    } catch (const YAML::Exception&) {
-      fail_key(key, "must be an integer, got '" + n.Scalar() + "'");
-    }
-    if (v < lo || v > hi) {
-      std::ostringstream os;
-      os << "value " << v << " out of range: must be in [" << lo << ", " << hi << "]";
-      fail_key(key, os.str());
-    }
-    return v;
-  }
-
-  bool boolean(const std::string& key, bool def) {
-    const YAML::Node n = take(key);
-    if (!n.IsDefined() || n.IsNull()) return def;
-    try {
-      return n.as<bool>();
-    } catch (const YAML::Exception&) {
-      fail_key(key, "must be true or false, got '" + (n.IsScalar() ? n.Scalar() : "?") + "'");
-    }
-  }
-
-  std::string string(const std::string& key, const std::string& def,
-                     const std::vector<std::string>& allowed = {}, bool required = false) {
-    const YAML::Node n = take(key);
-    if (!n.IsDefined() || n.IsNull()) {
-      if (required) fail_key(key, "required key is missing");
-      return def;
-    }
-    if (!n.IsScalar()) fail_key(key, "must be a string");
-    const std::string v = n.Scalar();
-    if (!allowed.empty()) {
-      bool ok = false;
-      std::string list;
-      for (const auto& a : allowed) {
-        ok = ok || a == v;
-        list += (list.empty() ? "" : ", ") + a;
-      }
-      if (!ok) fail_key(key, "'" + v + "' is not one of: " + list);
-    }
-    return v;
-  }
-
-  Section section(const std::string& key) {
-    const YAML::Node n = take(key);
-    if (!n.IsDefined() || n.IsNull()) return Section(YAML::Node(YAML::NodeType::Map), join(key), source_);
-    if (!n.IsMap()) fail_key(key, "must be a map");
-    return Section(n, join(key), source_);
-  }
-
-  std::vector<Section> sections(const std::string& key, bool required) {
-    const YAML::Node n = take(key);
-    std::vector<Section> out;
-    if (!n.IsDefined() || n.IsNull()) {
-      if (required) fail_key(key, "required key is missing");
-      return out;
-    }
-    if (!n.IsSequence()) fail_key(key, "must be a list");
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      if (!n[i].IsMap()) fail_at(n[i].Mark(), join(key) + "[" + std::to_string(i) + "]", "must be a map");
-      out.emplace_back(n[i], join(key) + "[" + std::to_string(i) + "]", source_);
-    }
-    return out;
-  }
-
-  YAML::Node raw(const std::string& key) { return take(key); }
-
-  /// Reports keys that were never read.
-  void done() const {
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!used_.count(k)) {
-        fail_at(kv.first.Mark(), join(k), "unknown key");
-      }
-    }
-  }
-
-  const std::string& path() const { return path_; }
-  const YAML::Node& node() const { return node_; }
-  const std::string* source() const { return source_; }
-
- private:
-  YAML::Node node_;
-  std::string path_;
-  const std::string* source_;
-  std::set<std::string> used_;
-};
+using yaml::kFraction;
+using yaml::kNonNegative;
+using yaml::kPositive;
+using yaml::Limits;
+using yaml::Section;
+using yaml::valid_name;
 
 std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
-
-bool valid_name(const std::string& s) {
-  if (s.empty() || s.size() > 64) return false;
-  for (char c : s) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
-  }
-  return true;
-}
 
 Eigen::Vector2d read_xy(Section& parent, const std::string& key, Eigen::Vector2d def) {
   Section s = parent.section(key);
@@ -240,7 +57,7 @@ void read_path(Section& auv_sec, AuvSpec& a, double depth, double speed) {
     const double leg = l.required("leg_length_m", kPositive);
     const double spacing = l.required("spacing_m", kPositive);
     const auto legs = l.integer("legs", 4, 1, 10000);
-    const std::string side = l.string("side", "right", {"right", "left"});
+    const std::string side = l.choice("side", "right", {"right", "left"});
     l.done();
     const Eigen::Vector2d along(std::cos(h), std::sin(h));
     // Right of the heading in NED is heading + 90 deg: (-sin h, cos h).
@@ -261,7 +78,7 @@ void read_path(Section& auv_sec, AuvSpec& a, double depth, double speed) {
 
 AuvSpec read_auv(Section& s) {
   AuvSpec a;
-  a.name = s.string("name", "", {}, true);
+  a.name = s.string("name", "", true);
   if (!valid_name(a.name)) s.fail_key("name", "must be 1-64 letters, digits or '_'");
   {
     Section st = s.section("start");
@@ -297,25 +114,25 @@ AuvSpec read_auv(Section& s) {
 
 BeaconSpec read_beacon(Section& s, std::int64_t duration_ns) {
   BeaconSpec b;
-  b.name = s.string("name", "", {}, true);
+  b.name = s.string("name", "", true);
   if (!valid_name(b.name)) s.fail_key("name", "must be 1-64 letters, digits or '_'");
   b.depth_m = s.number("depth_m", 1.0, {0.0, 11000.0});
   b.max_speed_mps = s.number("max_speed_mps", 4.0, {0.0, 50.0, true});
   b.start_m = read_xy(s, "start", Eigen::Vector2d::Zero());
   b.gnss_sigma_m = s.number("gnss_sigma_m", 0.0, kNonNegative);
   if (s.has("serves")) {
-    const YAML::Node n = s.raw("serves");
+    const YAML::Node n = s.take("serves");
     if (!n.IsSequence()) s.fail_key("serves", "must be a list of AUV names");
     for (const auto& e : n) b.serves.push_back(e.as<std::string>());
   } else {
-    s.raw("serves");
+    s.take("serves");
   }
   const bool adaptive = s.has("adaptive"), rigid = s.has("rigid");
   if (adaptive == rigid) s.fail(s.node(), "give exactly one of adaptive, rigid");
   b.adaptive = adaptive;
   if (adaptive) {
     Section a = s.section("adaptive");
-    const std::string pat = a.string("pattern", "circle", {"circle", "zigzag"});
+    const std::string pat = a.choice("pattern", "circle", {"circle", "zigzag"});
     b.planner.pattern = pat == "circle" ? planner::Pattern::kCircle : planner::Pattern::kZigzag;
     b.planner.radius_m = a.number("radius_m", 500.0, kPositive);
     b.planner.step_rad = deg_to_rad(a.number("step_deg", 20.0, {0.0, 180.0, true}));
@@ -372,12 +189,12 @@ void read_estimators(Section& s, EstimatorSpec& e) {
     e.pf = p.boolean("enabled", true);
     auto& c = e.pf_config;
     c.particles = static_cast<int>(p.integer("particles", 1000, 1, 10'000'000));
-    c.init = p.string("init", "disc", {"disc", "ring"}) == "disc" ? est::PfInit::kDisc
+    c.init = p.choice("init", "disc", {"disc", "ring"}) == "disc" ? est::PfInit::kDisc
                                                                    : est::PfInit::kRing;
     c.disc_radius_m = p.number("disc_radius_m", 0.0, kNonNegative);
     c.ring_width_m = p.number("ring_width_m", 0.0, kNonNegative);
     c.resample_threshold = p.number("resample_threshold", 0.5, {0.0, 1.0, true});
-    c.estimate = p.string("estimate", "mean", {"mean", "max_weight"}) == "mean"
+    c.estimate = p.choice("estimate", "mean", {"mean", "max_weight"}) == "mean"
                      ? est::PfEstimate::kMean
                      : est::PfEstimate::kMaxWeight;
     c.max_weight_threshold = p.number("max_weight_threshold", 0.05, {0.0, 1.0, true});
@@ -399,7 +216,7 @@ void read_estimators(Section& s, EstimatorSpec& e) {
     e.dr_model.random_walk_m2ps = d.number("random_walk_m2ps", 0.0, kNonNegative);
     d.done();
   } else {
-    s.raw("dr_model");
+    s.take("dr_model");
   }
   if (s.has("range_model")) {
     Section r = s.section("range_model");
@@ -410,26 +227,26 @@ void read_estimators(Section& s, EstimatorSpec& e) {
       r.fail(r.node(), "sigma_m or fraction must be > 0");
     r.done();
   } else {
-    s.raw("range_model");
+    s.take("range_model");
   }
   s.done();
 }
 
 Mission read(const YAML::Node& root, const std::string& source) {
-  Section top(root, "", &source);
+  Section top(root, "", &source, "mission");
   Mission m;
   m.source = source;
-  m.name = top.string("mission", "", {}, true);
+  m.name = top.string("mission", "", true);
   if (!valid_name(m.name)) top.fail_key("mission", "must be 1-64 letters, digits or '_'");
   m.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
   m.duration_ns = seconds_to_ns(top.required("duration_s", {0.0, 30.0 * 86400.0, true}));
   m.dr_period_ns = seconds_to_ns(top.number("dr_period_s", 0.1, {0.001, 10.0}));
   if (m.duration_ns % m.dr_period_ns != 0)
     top.fail_key("duration_s", "must be a whole number of dr_period_s");
-  m.world_mode = top.string("world", "per_estimator", {"per_estimator", "shared"}) == "shared"
+  m.world_mode = top.choice("world", "per_estimator", {"per_estimator", "shared"}) == "shared"
                      ? WorldMode::kShared
                      : WorldMode::kPerEstimator;
-  m.guide = top.string("guide", "ekf", {"ekf", "pf", "dr"});
+  m.guide = top.choice("guide", "ekf", {"ekf", "pf", "dr"});
   {
     Section a = top.section("acoustic");
     auto& ac = m.acoustic;
@@ -447,13 +264,13 @@ Mission read(const YAML::Node& root, const std::string& source) {
     if (ac.lost_fraction + ac.false_fraction + ac.multipath_fraction > 1.0)
       a.fail(a.node(), "lost_fraction + false_fraction + multipath_fraction must be <= 1");
     if (a.has("multipath_extra_m")) {
-      const YAML::Node n = a.raw("multipath_extra_m");
+      const YAML::Node n = a.take("multipath_extra_m");
       if (!n.IsSequence() || n.size() != 2) a.fail_key("multipath_extra_m", "must be [min, max]");
       ac.multipath_min_m = a.check_number(n[0], a.join("multipath_extra_m[0]"), kNonNegative);
       ac.multipath_max_m = a.check_number(n[1], a.join("multipath_extra_m[1]"), kNonNegative);
       if (ac.multipath_max_m < ac.multipath_min_m) a.fail_key("multipath_extra_m", "max < min");
     } else {
-      a.raw("multipath_extra_m");
+      a.take("multipath_extra_m");
     }
     ac.max_range_m = a.number("max_range_m", 5000.0, kPositive);
     for (auto& b : a.sections("blackouts", false)) {
@@ -496,17 +313,10 @@ Mission read(const YAML::Node& root, const std::string& source) {
 }  // namespace
 
 Mission parse_mission(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    std::ostringstream os;
-    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1)
-       << ": YAML syntax error: " << e.msg;
-    throw MissionError(os.str());
-  }
-  try {
-    return read(root, source);
+    return read(yaml::parse(yaml_text, source), source);
+  } catch (const yaml::SchemaError& e) {
+    throw MissionError(e.what());
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
     os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1) << ": " << e.msg;
@@ -515,11 +325,13 @@ Mission parse_mission(const std::string& yaml_text, const std::string& source) {
 }
 
 Mission load_mission(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MissionError(path + ": cannot open mission file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_mission(ss.str(), path);
+  std::string text;
+  try {
+    text = yaml::read_file(path, "mission file");
+  } catch (const yaml::SchemaError& e) {
+    throw MissionError(e.what());
+  }
+  return parse_mission(text, path);
 }
 
 }  // namespace sbnav::sim

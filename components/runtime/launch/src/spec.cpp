@@ -4,6 +4,8 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include "sbnav/common/yaml_schema.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -17,13 +19,8 @@ namespace {
 constexpr double kMaxSeconds = 86400.0;
 constexpr long long kMaxRestarts = 1'000'000;
 
-bool valid_name(const std::string& s) {
-  if (s.empty() || s.size() > 64) return false;
-  for (char c : s) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
-  }
-  return true;
-}
+using yaml::Section;
+using yaml::valid_name;
 
 bool valid_env_name(const std::string& s) {
   if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
@@ -37,163 +34,45 @@ bool reserved_env_name(const std::string& s) {
   return s == "SBNAV_PROCESS_NAME" || s == "SBNAV_LAUNCH_RESTART";
 }
 
-/// A YAML map with its dotted path; remembers which keys were read so that the rest can be
-/// reported as unknown (the same rules as the mission loader).
-class Section {
- public:
-  Section(YAML::Node node, std::string path, const std::string* source)
-      : node_(std::move(node)), path_(std::move(path)), source_(source) {
-    if (!node_.IsMap())
-      fail_at(node_.Mark(), path_,
-              path_.empty() ? "launch file must be a YAML map" : "must be a map");
+/// `key` as a map of environment variables.
+std::map<std::string, std::string> env_map(Section& s, const std::string& key) {
+  const YAML::Node n = s.take(key);
+  std::map<std::string, std::string> out;
+  if (!n.IsDefined() || n.IsNull()) return out;
+  if (!n.IsMap()) s.fail_key(key, "must be a map of NAME: value");
+  for (const auto& kv : n) {
+    const std::string name = kv.first.Scalar();
+    const std::string k = s.join(key) + "." + name;
+    if (!valid_env_name(name)) s.fail_at(kv.first.Mark(), k, "not a valid environment variable name");
+    if (reserved_env_name(name)) s.fail_at(kv.first.Mark(), k, "is set by the launcher");
+    if (!kv.second.IsScalar()) s.fail_at(kv.second.Mark(), k, "must be a string");
+    out[name] = kv.second.Scalar();
   }
+  return out;
+}
 
-  [[noreturn]] void fail_at(const YAML::Mark& m, const std::string& key,
-                            const std::string& msg) const {
-    std::ostringstream os;
-    os << *source_ << ":" << (m.line + 1) << ":" << (m.column + 1) << ": '"
-       << (key.empty() ? "<top>" : key) << "': " << msg;
-    throw LaunchError(os.str());
+/// `key` as a non-empty argv.
+std::vector<std::string> words(Section& s, const std::string& key) {
+  const YAML::Node n = s.take(key);
+  if (!n.IsDefined() || n.IsNull()) s.fail_key(key, "required key is missing");
+  if (!n.IsSequence()) s.fail_key(key, "must be a list of words (argv)");
+  if (n.size() == 0) s.fail_key(key, "must not be empty");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string k = s.join(key) + "[" + std::to_string(i) + "]";
+    if (!n[i].IsScalar()) s.fail_at(n[i].Mark(), k, "must be a string");
+    out.push_back(n[i].Scalar());
   }
-  [[noreturn]] void fail_key(const std::string& key, const std::string& msg) const {
-    const YAML::Node n = node_[key];
-    fail_at(n.IsDefined() ? n.Mark() : node_.Mark(), join(key), msg);
-  }
-
-  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  YAML::Node take(const std::string& key) {
-    used_.insert(key);
-    return node_[key];
-  }
-
-  static bool absent(const YAML::Node& n) { return !n.IsDefined() || n.IsNull(); }
-
-  double number(const std::string& key, double def, double lo, double hi) {
-    const YAML::Node n = take(key);
-    if (absent(n)) return def;
-    const std::string k = join(key);
-    if (!n.IsScalar()) fail_at(n.Mark(), k, "must be a number");
-    const std::string& s = n.Scalar();
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail_at(n.Mark(), k, "must be a number, got '" + s + "'");
-    }
-    if (std::isnan(v)) fail_at(n.Mark(), k, "NaN is not a valid value");
-    if (!std::isfinite(v)) fail_at(n.Mark(), k, "must be finite, got '" + s + "'");
-    if (v < lo || v > hi) {
-      std::ostringstream os;
-      os << "value " << s << " out of range: must be in [" << lo << ", " << hi << "]";
-      fail_at(n.Mark(), k, os.str());
-    }
-    return v;
-  }
-
-  long long integer(const std::string& key, long long def, long long lo, long long hi) {
-    const YAML::Node n = take(key);
-    if (absent(n)) return def;
-    if (!n.IsScalar()) fail_key(key, "must be an integer");
-    long long v = 0;
-    try {
-      v = n.as<long long>();
-    } catch (const YAML::Exception&) {
-      fail_key(key, "must be an integer, got '" + n.Scalar() + "'");
-    }
-    if (v < lo || v > hi) {
-      std::ostringstream os;
-      os << "value " << v << " out of range: must be in [" << lo << ", " << hi << "]";
-      fail_key(key, os.str());
-    }
-    return v;
-  }
-
-  std::string string(const std::string& key, const std::string& def, bool required = false) {
-    const YAML::Node n = take(key);
-    if (absent(n)) {
-      if (required) fail_key(key, "required key is missing");
-      return def;
-    }
-    if (!n.IsScalar()) fail_key(key, "must be a string");
-    return n.Scalar();
-  }
-
-  std::map<std::string, std::string> env(const std::string& key) {
-    const YAML::Node n = take(key);
-    std::map<std::string, std::string> out;
-    if (absent(n)) return out;
-    if (!n.IsMap()) fail_key(key, "must be a map of NAME: value");
-    for (const auto& kv : n) {
-      const std::string name = kv.first.Scalar();
-      const std::string k = join(key) + "." + name;
-      if (!valid_env_name(name))
-        fail_at(kv.first.Mark(), k, "not a valid environment variable name");
-      if (reserved_env_name(name)) fail_at(kv.first.Mark(), k, "is set by the launcher");
-      if (!kv.second.IsScalar()) fail_at(kv.second.Mark(), k, "must be a string");
-      out[name] = kv.second.Scalar();
-    }
-    return out;
-  }
-
-  std::vector<std::string> words(const std::string& key) {
-    const YAML::Node n = take(key);
-    if (absent(n)) fail_key(key, "required key is missing");
-    if (!n.IsSequence()) fail_key(key, "must be a list of words (argv)");
-    if (n.size() == 0) fail_key(key, "must not be empty");
-    std::vector<std::string> out;
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      const std::string k = join(key) + "[" + std::to_string(i) + "]";
-      if (!n[i].IsScalar()) fail_at(n[i].Mark(), k, "must be a string");
-      out.push_back(n[i].Scalar());
-    }
-    if (out.front().empty()) fail_at(n[0].Mark(), join(key) + "[0]", "must not be empty");
-    return out;
-  }
-
-  Section section(const std::string& key) {
-    const YAML::Node n = take(key);
-    if (absent(n)) return Section(YAML::Node(YAML::NodeType::Map), join(key), source_);
-    if (!n.IsMap()) fail_key(key, "must be a map");
-    return Section(n, join(key), source_);
-  }
-
-  std::vector<Section> sections(const std::string& key) {
-    const YAML::Node n = take(key);
-    if (absent(n)) fail_key(key, "required key is missing");
-    if (!n.IsSequence()) fail_key(key, "must be a list");
-    std::vector<Section> out;
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      const std::string k = join(key) + "[" + std::to_string(i) + "]";
-      if (!n[i].IsMap()) fail_at(n[i].Mark(), k, "must be a map");
-      out.emplace_back(n[i], k, source_);
-    }
-    return out;
-  }
-
-  /// Reports keys that were never read.
-  void done() const {
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.Scalar();
-      if (!used_.count(k)) fail_at(kv.first.Mark(), join(k), "unknown key");
-    }
-  }
-
-  const YAML::Node& node() const { return node_; }
-
- private:
-  YAML::Node node_;
-  std::string path_;
-  const std::string* source_;
-  std::set<std::string> used_;
-};
+  if (out.front().empty()) s.fail_at(n[0].Mark(), s.join(key) + "[0]", "must not be empty");
+  return out;
+}
 
 ProcessSpec read_process(Section& s) {
   ProcessSpec p;
   p.name = s.string("name", "", true);
   if (!valid_name(p.name)) s.fail_key("name", "must be 1-64 letters, digits or '_'");
-  p.command = s.words("command");
-  p.env = s.env("env");
+  p.command = words(s, "command");
+  p.env = env_map(s, "env");
   const std::string role = s.string("role", "service");
   if (role == "main") {
     p.role = Role::kMain;
@@ -227,15 +106,15 @@ ProcessSpec read_process(Section& s) {
 }
 
 LaunchSpec read(const YAML::Node& root, const std::string& source) {
-  Section top(root, "", &source);
+  Section top(root, "", &source, "launch file");
   LaunchSpec l;
   l.source = source;
   l.name = top.string("launch", "", true);
   if (!valid_name(l.name)) top.fail_key("launch", "must be 1-64 letters, digits or '_'");
   l.grace_s = top.number("grace_s", l.grace_s, 0.0, 3600.0);
-  l.env = top.env("env");
+  l.env = env_map(top, "env");
   std::set<std::string> names;
-  for (auto& s : top.sections("processes")) {
+  for (auto& s : top.sections("processes", true)) {
     l.processes.push_back(read_process(s));
     if (!names.insert(l.processes.back().name).second) s.fail_key("name", "duplicate process name");
   }
@@ -252,17 +131,10 @@ bool is_executable_file(const std::string& path) {
 }  // namespace
 
 LaunchSpec parse_launch(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    std::ostringstream os;
-    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1)
-       << ": YAML syntax error: " << e.msg;
-    throw LaunchError(os.str());
-  }
-  try {
-    return read(root, source);
+    return read(yaml::parse(yaml_text, source), source);
+  } catch (const yaml::SchemaError& e) {
+    throw LaunchError(e.what());
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
     os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1) << ": " << e.msg;
@@ -271,11 +143,13 @@ LaunchSpec parse_launch(const std::string& yaml_text, const std::string& source)
 }
 
 LaunchSpec load_launch(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LaunchError(path + ": cannot open launch file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_launch(ss.str(), path);
+  std::string text;
+  try {
+    text = yaml::read_file(path, "launch file");
+  } catch (const yaml::SchemaError& e) {
+    throw LaunchError(e.what());
+  }
+  return parse_launch(text, path);
 }
 
 void validate(const LaunchSpec& spec) {
