@@ -14,7 +14,6 @@
 
 namespace sbnav::sim {
 namespace {
-constexpr std::int64_t kHourNs = 3600 * kNsPerS;
 constexpr double kChi2_2dof_95 = 5.991464547107979;
 }  // namespace
 
@@ -31,7 +30,7 @@ ErrorStats error_stats(const Series& s, std::int64_t cycle_ns) {
   for (const auto& smp : s.samples) {
     const Eigen::Vector2d e = smp.est_m - smp.truth_m;
     const double err = e.norm();
-    if (smp.t_ns % kHourNs == 0) st.at_s[smp.t_ns / kNsPerS] = err;
+    if (smp.t_ns % kNsPerHour == 0) st.at_s[smp.t_ns / kNsPerS] = err;
     if (smp.t_ns % cycle_ns != 0) continue;  // statistics over ranging cycles only
     ++st.samples;
     sum2 += err * err;

@@ -14,10 +14,6 @@
 #include "sbnav/sim/world.hpp"
 
 namespace sbnav::sim {
-namespace {
-constexpr std::int64_t kHourNs = 3600 * kNsPerS;
-}  // namespace
-
 est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
                             const std::set<std::string>& enabled) {
   est::BankConfig c;
@@ -182,7 +178,7 @@ void World::step(std::int64_t n) {
     // The beacon plans once per cycle, after its first ping.
     if (i == 0 || pings_[i - 1].beacon != p.beacon) plan_beacon(p.beacon, t);
   }
-  if (t % cycle == 0 || t % kHourNs == 0) evaluate(t);
+  if (t % cycle == 0 || t % kNsPerHour == 0) evaluate(t);
 }
 
 std::vector<WorldReport> World::reports() const {
@@ -247,13 +243,13 @@ void World::evaluate(std::int64_t t) {
 std::vector<std::int64_t> evaluation_times(const Mission& m) {
   std::vector<std::int64_t> out;
   for (std::int64_t t = m.dr_period_ns; t <= m.duration_ns; t += m.dr_period_ns) {
-    if (t % m.acoustic.cycle_ns == 0 || t % kHourNs == 0) out.push_back(t);
+    if (t % m.acoustic.cycle_ns == 0 || t % kNsPerHour == 0) out.push_back(t);
   }
   return out;
 }
 
 std::int64_t output_period_ns(const Mission& m) {
-  return std::gcd(m.acoustic.cycle_ns, kHourNs);
+  return std::gcd(m.acoustic.cycle_ns, kNsPerHour);
 }
 
 MissionResult run_with_links(const Mission& m, std::uint64_t seed, const LinkFactory& make_link,

@@ -11,6 +11,7 @@ inline constexpr double deg_to_rad(double deg) { return deg * kPi / 180.0; }
 inline constexpr double rad_to_deg(double rad) { return rad * 180.0 / kPi; }
 
 inline constexpr std::int64_t kNsPerS = 1'000'000'000;
+inline constexpr std::int64_t kNsPerHour = 3600 * kNsPerS;
 inline constexpr double ns_to_s(std::int64_t ns) { return static_cast<double>(ns) / 1e9; }
 
 }  // namespace sbnav

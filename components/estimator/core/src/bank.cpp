@@ -122,12 +122,14 @@ std::optional<Estimate> EstimatorBank::estimate_at(const std::string& name,
     e.ranges_accepted = a->second;
   if (const auto r = counters_.rejected.find(name); r != counters_.rejected.end())
     for (const auto& [why, n] : r->second) e.ranges_rejected += n;
-  if (name == "dr") {
-    // Plain DR from the dive point; its covariance is N over the whole mission.
+  // Plain DR from the dive point, its covariance N over the whole mission: the "dr" estimator,
+  // and what a ring-initialised PF reports before its first range.
+  auto dead_reckoned = [&] {
     e.x_m = cfg_.initial_m + dr_.position_at(t_ns);
     e.p_m2 = p0_ + dr_.cumulative_covariance(t_ns);
     return e;
-  }
+  };
+  if (name == "dr") return dead_reckoned();
   const Displacement d = dr_.between(last_update_ns_, t_ns);
   if (name == "ekf" && ekf_) {
     e.x_m = ekf_->x() + d.d_m;
@@ -137,9 +139,7 @@ std::optional<Estimate> EstimatorBank::estimate_at(const std::string& name,
   if (name == "pf" && pf_) {
     if (!pf_->initialised()) {
       e.initialised = false;
-      e.x_m = cfg_.initial_m + dr_.position_at(t_ns);
-      e.p_m2 = p0_ + dr_.cumulative_covariance(t_ns);
-      return e;
+      return dead_reckoned();
     }
     e.x_m = pf_->estimate() + d.d_m;
     e.p_m2 = pf_->covariance() + d.cov_m2;

@@ -68,22 +68,22 @@ Displacement DeadReckoner::between(std::int64_t t0_ns, std::int64_t t1_ns) const
   Displacement out;
   out.d_m = b.pos - a.pos;
   out.dt_s = 1e-9 * static_cast<double>(t1_ns - t0_ns);
-  const Eigen::Matrix2d jac = b.jac - a.jac;
+  out.cov_m2 = covariance(b.white - a.white, b.jac - a.jac, out.dt_s);  // N_k
+  return out;
+}
+
+Eigen::Matrix2d DeadReckoner::covariance(const Eigen::Matrix2d& white, const Eigen::Matrix2d& jac,
+                                         double dt_s) const {
   const Eigen::Vector2d bias_var(model_.speed_bias_sigma_mps * model_.speed_bias_sigma_mps,
                                  model_.heading_bias_sigma_rad * model_.heading_bias_sigma_rad);
-  // N_k: white noise + bias (fully correlated within the interval) + random walk.
-  out.cov_m2 = (b.white - a.white) + jac * bias_var.asDiagonal() * jac.transpose() +
-               model_.random_walk_m2ps * out.dt_s * Eigen::Matrix2d::Identity();
-  return out;
+  // White noise + bias (fully correlated over the span of `jac`) + random walk.
+  return white + jac * bias_var.asDiagonal() * jac.transpose() +
+         model_.random_walk_m2ps * dt_s * Eigen::Matrix2d::Identity();
 }
 
 Eigen::Matrix2d DeadReckoner::cumulative_covariance(std::int64_t t_ns) const {
   const Record r = interpolate(t_ns);
-  const Eigen::Vector2d bias_var(model_.speed_bias_sigma_mps * model_.speed_bias_sigma_mps,
-                                 model_.heading_bias_sigma_rad * model_.heading_bias_sigma_rad);
-  const double t_s = 1e-9 * static_cast<double>(t_ns - t0_ns_);
-  return r.white + r.jac * bias_var.asDiagonal() * r.jac.transpose() +
-         model_.random_walk_m2ps * t_s * Eigen::Matrix2d::Identity();
+  return covariance(r.white, r.jac, 1e-9 * static_cast<double>(t_ns - t0_ns_));
 }
 
 void DeadReckoner::forget_before(std::int64_t t_ns) {

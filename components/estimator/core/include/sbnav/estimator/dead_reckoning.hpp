@@ -83,6 +83,8 @@ class DeadReckoner {
     double depth_m;
   };
   Record interpolate(std::int64_t t_ns) const;
+  Eigen::Matrix2d covariance(const Eigen::Matrix2d& white, const Eigen::Matrix2d& jac,
+                             double dt_s) const;
 
   DrErrorModel model_;
   std::deque<Record> records_;
