@@ -53,13 +53,9 @@ int cmd_run(int argc, char** argv) {
                          "Exit status: 0 ok, 1 failure or lost messages, 2 bad usage or invalid mission.");
   if (p.exit_status) return *p.exit_status;
   const fs::path mission_path = fs::absolute(p.vm["mission"].as<std::string>());
-  sim::Mission m;
-  try {
-    m = sim::load_mission(mission_path.string());
-  } catch (const sim::MissionError& e) {
-    std::cerr << "sbnav: invalid mission: " << e.what() << "\n";
-    return 2;
-  }
+  const auto loaded = load_mission_arg(mission_path.string());
+  if (!loaded) return 2;
+  const sim::Mission& m = *loaded;
   const std::uint64_t seed = p.vm.count("seed") ? p.vm["seed"].as<std::uint64_t>() : m.seed;
   const fs::path out = fs::absolute(p.vm.count("out") ? p.vm["out"].as<std::string>() : "out/" + m.name + "-run");
   const double rate = p.vm["rate"].as<double>();

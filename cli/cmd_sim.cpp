@@ -18,16 +18,6 @@
 namespace sbnav::cli {
 namespace {
 
-/// Loads a mission, printing the error and returning nullopt on failure.
-std::optional<sim::Mission> load(const std::string& path) {
-  try {
-    return sim::load_mission(path);
-  } catch (const sim::MissionError& e) {
-    std::cerr << "sbnav: invalid mission: " << e.what() << "\n";
-    return std::nullopt;
-  }
-}
-
 /// A progress bar on stderr, only when stderr is a terminal.
 class ProgressBar {
  public:
@@ -61,7 +51,7 @@ int cmd_sim(int argc, char** argv) {
                          "Writes DIR/summary.json and DIR/estimates.csv and prints a result "
                          "table.\nExit status: 0 ok, 1 failure, 2 bad usage or invalid mission.");
   if (p.exit_status) return *p.exit_status;
-  const auto mission = load(p.vm["mission"].as<std::string>());
+  const auto mission = load_mission_arg(p.vm["mission"].as<std::string>());
   if (!mission) return 2;
   const std::uint64_t seed = p.vm.count("seed") ? p.vm["seed"].as<std::uint64_t>() : mission->seed;
   const std::string out = p.vm.count("out") ? p.vm["out"].as<std::string>() : "out/" + mission->name;
@@ -97,7 +87,7 @@ int cmd_sweep(int argc, char** argv) {
     std::cerr << "sbnav sweep: --runs and --jobs must be >= 1\n";
     return 2;
   }
-  const auto mission = load(p.vm["mission"].as<std::string>());
+  const auto mission = load_mission_arg(p.vm["mission"].as<std::string>());
   if (!mission) return 2;
   const std::uint64_t first = p.vm.count("first-seed") ? p.vm["first-seed"].as<std::uint64_t>()
                                                        : mission->seed;

@@ -1,11 +1,13 @@
 #pragma once
-// Shared option parsing for the subcommands (Boost.Program_options).
+// Shared option parsing for the subcommands (Boost.Program_options) and mission arguments.
 
 #include <boost/program_options.hpp>
 #include <cstdio>
 #include <iostream>
 #include <optional>
 #include <string>
+
+#include "sbnav/sim/mission_loader.hpp"
 
 namespace sbnav::cli {
 
@@ -39,6 +41,16 @@ inline Parsed parse_options(int argc, char** argv, const std::string& usage_line
     p.exit_status = 2;
   }
   return p;
+}
+
+/// Loads a mission, printing why it is invalid and returning nullopt (exit status 2) if it is.
+inline std::optional<sim::Mission> load_mission_arg(const std::string& path) {
+  try {
+    return sim::load_mission(path);
+  } catch (const sim::MissionError& e) {
+    std::cerr << "sbnav: invalid mission: " << e.what() << "\n";
+    return std::nullopt;
+  }
 }
 
 }  // namespace sbnav::cli

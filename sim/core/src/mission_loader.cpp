@@ -313,25 +313,12 @@ Mission read(const YAML::Node& root, const std::string& source) {
 }  // namespace
 
 Mission parse_mission(const std::string& yaml_text, const std::string& source) {
-  try {
-    return read(yaml::parse(yaml_text, source), source);
-  } catch (const yaml::SchemaError& e) {
-    throw MissionError(e.what());
-  } catch (const YAML::Exception& e) {
-    std::ostringstream os;
-    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1) << ": " << e.msg;
-    throw MissionError(os.str());
-  }
+  return yaml::read_document<MissionError>(yaml_text, source,
+                                           [&](const YAML::Node& root) { return read(root, source); });
 }
 
 Mission load_mission(const std::string& path) {
-  std::string text;
-  try {
-    text = yaml::read_file(path, "mission file");
-  } catch (const yaml::SchemaError& e) {
-    throw MissionError(e.what());
-  }
-  return parse_mission(text, path);
+  return parse_mission(yaml::read_file_or<MissionError>(path, "mission file"), path);
 }
 
 }  // namespace sbnav::sim

@@ -35,6 +35,30 @@ YAML::Node parse(const std::string& text, const std::string& source);
 /// The whole file at `path`; `what` names it in the error ("mission file").
 std::string read_file(const std::string& path, const std::string& what);
 
+/// Parses `text` and reads it with `read(root)`, turning every schema or yaml-cpp error into
+/// an `Error` (the caller's own exception type) that names `source`, line and column.
+template <class Error, class Read>
+auto read_document(const std::string& text, const std::string& source, Read&& read) {
+  try {
+    return read(parse(text, source));
+  } catch (const SchemaError& e) {
+    throw Error(e.what());
+  } catch (const YAML::Exception& e) {
+    throw Error(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+}
+
+/// The text of the file at `path`, or an `Error` saying it cannot be opened.
+template <class Error>
+std::string read_file_or(const std::string& path, const std::string& what) {
+  try {
+    return read_file(path, what);
+  } catch (const SchemaError& e) {
+    throw Error(e.what());
+  }
+}
+
 /// A YAML map with its dotted path; remembers the keys read so the rest can be reported.
 class Section {
  public:

@@ -131,25 +131,12 @@ bool is_executable_file(const std::string& path) {
 }  // namespace
 
 LaunchSpec parse_launch(const std::string& yaml_text, const std::string& source) {
-  try {
-    return read(yaml::parse(yaml_text, source), source);
-  } catch (const yaml::SchemaError& e) {
-    throw LaunchError(e.what());
-  } catch (const YAML::Exception& e) {
-    std::ostringstream os;
-    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1) << ": " << e.msg;
-    throw LaunchError(os.str());
-  }
+  return yaml::read_document<LaunchError>(yaml_text, source,
+                                          [&](const YAML::Node& root) { return read(root, source); });
 }
 
 LaunchSpec load_launch(const std::string& path) {
-  std::string text;
-  try {
-    text = yaml::read_file(path, "launch file");
-  } catch (const yaml::SchemaError& e) {
-    throw LaunchError(e.what());
-  }
-  return parse_launch(text, path);
+  return parse_launch(yaml::read_file_or<LaunchError>(path, "launch file"), path);
 }
 
 void validate(const LaunchSpec& spec) {
