@@ -13,6 +13,7 @@ option(SBNAV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SBNAV_WERROR "Treat warnings as errors" OFF)
 
 include(cmake/Warnings.cmake)
+include(cmake/Fuzz.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -48,3 +49,8 @@ if(SBNAV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The fuzz targets and their corpora, one "name=corpus" per line, for scripts/fuzz.sh.
+get_property(sbnav_fuzzers GLOBAL PROPERTY SBNAV_FUZZERS)
+string(REPLACE ";" "\n" sbnav_fuzzers "${sbnav_fuzzers}")
+file(WRITE ${CMAKE_BINARY_DIR}/fuzzers.txt "${sbnav_fuzzers}\n")

@@ -33,6 +33,9 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev libgeographiclib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fastddsgen libfastcdr-dev libssl-dev libtinyxml2-dev libasio-dev libfoonathan-memory-dev
+  libzstd-dev liblz4-dev openssl iproute2
+  clang libclang-rt-14-dev
+  gpsd gpsd-clients libgps-dev
 )
 [[ $fastdds == stock ]] && packages+=(libfastrtps-dev)
 
