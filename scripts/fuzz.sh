@@ -25,7 +25,7 @@ seconds="${2:-60}"
 shift $(( $# >= 2 ? 2 : 1 ))
 [[ "${1:-}" == "--" ]] && shift
 configure
-cmake --build "$bdir" -j "$(nproc)" --target "sbnav_fuzz_$name"
+cmake --build "$bdir" -j "${SBNAV_JOBS:-$(nproc)}" --target "sbnav_fuzz_$name"
 corpus_src="$(sed -n "s/^$name=//p" "$bdir/fuzzers.txt")"
 [[ -n "$corpus_src" ]] || { echo "fuzz.sh: no fuzz target $name (try --list)" >&2; exit 2; }
 mkdir -p "$bdir/corpus/$name"
