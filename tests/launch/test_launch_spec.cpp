@@ -29,6 +29,7 @@ processes:
   - name: est_1
     command: [estimator]
     output: discard
+    stop_stage: 2
   - name: plain
     command: [/bin/true]
 )";
@@ -60,6 +61,8 @@ TEST(LaunchParse, good_file_gives_every_field) {
   EXPECT_EQ(sim.env.at("LEVEL"), "3");
   EXPECT_EQ(sim.role, Role::kMain);
   EXPECT_EQ(sim.restart.max_restarts, 4);
+  EXPECT_EQ(sim.stop_stage, 0);
+  EXPECT_EQ(l.processes[1].stop_stage, 2);
   EXPECT_DOUBLE_EQ(sim.restart.backoff_s, 0.25);
   EXPECT_DOUBLE_EQ(sim.restart.backoff_max_s, 2.0);
   EXPECT_EQ(sim.output, Output::kFile);
@@ -126,6 +129,9 @@ TEST(LaunchParse, negative_and_nan_numbers_are_errors) {
   const std::string grace =
       error_of("launch: t\ngrace_s: -2\nprocesses:\n  - {name: a, command: [x]}\n");
   EXPECT_NE(grace.find("'grace_s': value -2 out of range"), std::string::npos) << grace;
+  const std::string stage = error_of(kHead + "    stop_stage: 10\n");
+  EXPECT_NE(stage.find("'processes[0].stop_stage': value 10 out of range"), std::string::npos)
+      << stage;
   const std::string inf = error_of(kHead + "    restart: {backoff_max_s: .inf}\n");
   EXPECT_NE(inf.find("must be finite"), std::string::npos) << inf;
   const std::string order = error_of(kHead + "    restart: {backoff_s: 4, backoff_max_s: 1}\n");

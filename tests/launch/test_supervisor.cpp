@@ -144,6 +144,34 @@ TEST(LaunchSupervisor, request_stop_kills_a_child_ignoring_sigterm_after_the_gra
   EXPECT_FALSE(alive(*polite));
 }
 
+TEST(LaunchSupervisor, stop_stages_stop_in_order_and_a_later_stage_outlives_an_earlier_one) {
+  TempDir d;
+  auto early = child("early", {"--ignore-term", "--pidfile", d.str(), "--sleep", "30"});
+  auto late = child("late", {"--pidfile", d.str(), "--sleep", "30"});
+  late.stop_stage = 1;
+  std::ostringstream log;
+  SupervisorOptions o = test_options();
+  o.log = &log;
+  Running run(launch_of({late, early}, 0.4), o);
+  const auto early_pid = d.pid("early.0.pid");
+  const auto late_pid = d.pid("late.0.pid");
+  ASSERT_TRUE(early_pid && late_pid);
+  const LaunchReport r = run.stop();
+  EXPECT_EQ(r.outcome, Outcome::kStopped) << r.table();
+  EXPECT_EQ(r.find("early")->last.signal, SIGKILL);  // ignored SIGTERM, killed after the grace
+  EXPECT_EQ(r.find("late")->last.signal, SIGTERM);   // got SIGTERM only then, and obeyed
+  const std::string text = log.str();
+  const auto s0 = text.find("stopping stage 0"), k0 = text.find("early: still running, SIGKILL"),
+             s1 = text.find("stopping stage 1");
+  ASSERT_NE(s0, std::string::npos) << text;
+  ASSERT_NE(k0, std::string::npos) << text;
+  ASSERT_NE(s1, std::string::npos) << text;
+  EXPECT_LT(s0, k0);
+  EXPECT_LT(k0, s1);
+  EXPECT_FALSE(alive(*early_pid));
+  EXPECT_FALSE(alive(*late_pid));
+}
+
 TEST(LaunchSupervisor, stop_sends_sigterm_to_the_whole_process_group) {
   test::become_subreaper();
   TempDir d;

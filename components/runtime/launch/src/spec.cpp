@@ -18,6 +18,7 @@ namespace {
 
 constexpr double kMaxSeconds = 86400.0;
 constexpr long long kMaxRestarts = 1'000'000;
+constexpr long long kMaxStopStage = 9;
 
 using yaml::Section;
 using yaml::valid_name;
@@ -90,6 +91,7 @@ ProcessSpec read_process(Section& s) {
       r.fail_key("backoff_max_s", "must be >= backoff_s");
     r.done();
   }
+  p.stop_stage = static_cast<int>(s.integer("stop_stage", 0, 0, kMaxStopStage));
   const std::string out = s.string("output", "inherit");
   if (out == "inherit") {
     p.output = Output::kInherit;
@@ -164,6 +166,8 @@ void validate(const LaunchSpec& spec) {
     check_env(p.env, key + ".env");
     const RestartPolicy& r = p.restart;
     if (r.max_restarts < 0) fail("'" + key + ".restart.max_restarts': must be >= 0");
+    if (p.stop_stage < 0 || p.stop_stage > kMaxStopStage)
+      fail("'" + key + ".stop_stage': must be in [0, 9]");
     if (!(r.backoff_s >= 0.0 && r.backoff_s <= kMaxSeconds))
       fail("'" + key + ".restart.backoff_s': must be in [0, 86400]");
     if (!(r.backoff_max_s >= r.backoff_s && r.backoff_max_s <= kMaxSeconds))

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+#include <set>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -455,34 +456,56 @@ struct Supervisor::Impl {
   void stop_all(std::unique_lock<std::mutex>& lk) {
     for (std::size_t i = 0; i < rt.size(); ++i) {
       ProcessReport& r = report.processes[i];
-      if (rt[i].pid > 0) {
-        ::kill(-rt[i].pid, SIGTERM);
-        r.state = ProcessState::kStopping;
-      } else if (r.state == ProcessState::kPending && r.starts > 0) {
+      if (rt[i].pid <= 0 && r.state == ProcessState::kPending && r.starts > 0)
         r.state = ProcessState::kStopped;  // a restart that will not happen
-      }
     }
-    if (!any_running()) return;
-    char msg[64];
-    std::snprintf(msg, sizeof msg, "stopping: SIGTERM sent, grace %g s", spec.grace_s);
+    std::set<int> stages;
+    for (const auto& p : spec.processes) stages.insert(p.stop_stage);
+    for (int stage : stages) {
+      if (!stop_stage(lk, stage, stages.size() > 1)) return;  // a second signal: all killed
+    }
+  }
+
+  /// SIGTERM to the running processes of one stop stage, SIGKILL after the grace period (or at
+  /// a second SIGINT / SIGTERM, which also kills every later stage: returns false then).
+  bool stop_stage(std::unique_lock<std::mutex>& lk, int stage, bool staged) {
+    auto in_stage = [&](std::size_t i) { return spec.processes[i].stop_stage == stage; };
+    auto stage_running = [&] {
+      for (std::size_t i = 0; i < rt.size(); ++i)
+        if (in_stage(i) && rt[i].pid > 0) return true;
+      return false;
+    };
+    for (std::size_t i = 0; i < rt.size(); ++i) {
+      if (!in_stage(i) || rt[i].pid <= 0) continue;
+      ::kill(-rt[i].pid, SIGTERM);
+      report.processes[i].state = ProcessState::kStopping;
+    }
+    if (!stage_running()) return true;
+    char msg[96];
+    if (staged)
+      std::snprintf(msg, sizeof msg, "stopping stage %d: SIGTERM sent, grace %g s", stage, spec.grace_s);
+    else
+      std::snprintf(msg, sizeof msg, "stopping: SIGTERM sent, grace %g s", spec.grace_s);
     log(msg);
     const auto deadline = Clock::now() + from_seconds(spec.grace_s);
     const unsigned signals_at = detail::terminate_count();
-    bool killed = false;
+    bool killed = false, again = false;
     for (;;) {
       reap(true, killed);
-      if (!any_running()) break;
-      const bool again = opts.handle_signals && detail::terminate_count() != signals_at;
+      if (!(again ? any_running() : stage_running())) break;
+      again = again || (opts.handle_signals && detail::terminate_count() != signals_at);
       if (!killed && (Clock::now() >= deadline || again)) {
         for (std::size_t i = 0; i < rt.size(); ++i) {
-          if (rt[i].pid <= 0) continue;
+          if (rt[i].pid <= 0 || !(again || in_stage(i))) continue;
           log(spec.processes[i].name + ": still running, SIGKILL");
           ::kill(-rt[i].pid, SIGKILL);
+          report.processes[i].state = ProcessState::kStopping;
         }
         killed = true;
       }
       wait_events(lk, killed ? kMaxWait_s : seconds(deadline - Clock::now()));
     }
+    return !again;
   }
 
   void kill_all_now() noexcept {

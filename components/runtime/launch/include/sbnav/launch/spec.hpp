@@ -41,6 +41,10 @@ struct ProcessSpec {
   RestartPolicy restart;
   Output output = Output::kInherit;
   std::string output_path;  ///< Output::kFile: stdout + stderr appended (relative to the cwd)
+  /// Stopping goes by stage, lowest first: stage k+1 gets SIGTERM once every process of stage
+  /// k has exited (each stage has the full grace period). A recorder at a later stage than the
+  /// components it records sees their last messages.
+  int stop_stage = 0;
 };
 
 struct LaunchSpec {
