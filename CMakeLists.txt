@@ -43,6 +43,7 @@ add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(sim)
 add_subdirectory(components)
+add_subdirectory(recorder)
 add_subdirectory(cli)
 
 if(SBNAV_BUILD_TESTS)

@@ -1,5 +1,6 @@
 #include "sim_component.hpp"
 
+#include <algorithm>
 #include <sbnav/msg/AcousticRangePubSubTypes.h>
 #include <sbnav/msg/AttitudePubSubTypes.h>
 #include <sbnav/msg/DepthPubSubTypes.h>
@@ -69,8 +70,17 @@ class DdsLink : public sim::NavigationLink {
     }
   }
 
-  /// Waits until every writer has `readers` readers and every reader a writer.
-  void wait_for_peers(int readers, std::chrono::milliseconds timeout) {
+  /// Waits until every sensor writer has `readers` readers, every reader a writer, and the
+  /// ground-truth and GNSS writers `other_readers` readers (a recorder).
+  void wait_for_peers(int readers, int other_readers, std::chrono::milliseconds timeout) {
+    for (auto& v : vehicles_) {
+      if (other_readers > 0 && !v->truth->wait_for_readers(other_readers, timeout))
+        throw rt::DdsError("no recorder on " + v->truth->topic() + " within the timeout");
+    }
+    for (auto& b : beacons_) {
+      for (bool ok : {b.gnss->wait_for_readers(other_readers, timeout), b.truth->wait_for_readers(other_readers, timeout)})
+        if (!ok) throw rt::DdsError("no recorder on " + b.gnss->topic() + " within the timeout");
+    }
     for (auto& v : vehicles_) {
       for (bool ok : {v->dvl->wait_for_readers(readers, timeout), v->attitude->wait_for_readers(readers, timeout),
                       v->depth->wait_for_readers(readers, timeout), v->range->wait_for_readers(readers, timeout),
@@ -189,6 +199,24 @@ class DdsLink : public sim::NavigationLink {
   est::BankCounters counters(std::size_t) const override { return {}; }
 
   ~DdsLink() override {
+    // Everything written reaches every reader still matched (a recorder outlives us) before
+    // the writers go.
+    const auto deadline = std::chrono::steady_clock::now() + timeout_;
+    auto left = [&] {
+      return std::max(std::chrono::milliseconds(0), std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                        deadline - std::chrono::steady_clock::now()));
+    };
+    for (const auto& v : vehicles_) {
+      v->dvl->wait_for_acknowledgments(left());
+      v->attitude->wait_for_acknowledgments(left());
+      v->depth->wait_for_acknowledgments(left());
+      v->range->wait_for_acknowledgments(left());
+      v->truth->wait_for_acknowledgments(left());
+    }
+    for (const auto& b : beacons_) {
+      b.gnss->wait_for_acknowledgments(left());
+      b.truth->wait_for_acknowledgments(left());
+    }
     if (!traffic_) return;
     auto& published = (*traffic_)["published"];
     auto& received = (*traffic_)["received"];
@@ -259,6 +287,7 @@ class SimComponent : public rt::Component {
     out_ = p.string("out", "", "output folder for summary.json, estimates.csv and stats (empty: none)");
     rate_ = p.number("rate", 0.0, "x real time", 0.0, 1e6, "pace at this multiple of real time; 0: as fast as the readers allow");
     readers_ = static_cast<int>(p.integer("readers", 1, 1, 64, "readers each sensor topic must have before the run starts"));
+    recorders_ = static_cast<int>(p.integer("recorders", 0, 0, 64, "readers the ground-truth, GNSS and health topics must have before the run starts (recorders)"));
     timeout_ms_ = static_cast<int>(1000.0 * p.number("timeout_s", 60.0, "s", 0.1, 3600.0, "longest wait for discovery or an estimate"));
     truth_period_ns_ = static_cast<std::int64_t>(1e9 * p.number("truth_period_s", 1.0, "s", 0.0, 3600.0, "GroundTruth publication period (0: none)"));
     threads_ = static_cast<int>(p.integer("threads", 2, 1, 64, "worlds simulated in parallel"));
@@ -290,6 +319,8 @@ class SimComponent : public rt::Component {
   void run() {
     try {
       // The links are made here, not in configure: each world's writers exist before discovery.
+      if (recorders_ > 0 && !health_->wait_for_readers(recorders_, std::chrono::milliseconds(timeout_ms_)))
+        throw rt::DdsError("no recorder on " + health_->topic() + " within the timeout");
       nlohmann::json stats;
       stats["component"] = "sim";
       stats["published"] = nlohmann::json::object();
@@ -299,15 +330,11 @@ class SimComponent : public rt::Component {
           [&](const sim::WorldPlan& plan) {
             auto link = std::make_unique<DdsLink>(*participant_, *mission_, namespaces_.at(plan.name), stop_, rate_,
                                                   truth_period_ns_, std::chrono::milliseconds(timeout_ms_), &stats);
-            link->wait_for_peers(readers_, std::chrono::milliseconds(timeout_ms_));
+            link->wait_for_peers(readers_, recorders_, std::chrono::milliseconds(timeout_ms_));
             link->start_clock();
             return link;
           },
           {}, threads_);
-      if (!out_.empty()) {
-        sim::write_outputs(*mission_, result, out_);
-        std::ofstream(out_ + "/stats-sim.json") << stats.dump(2) << "\n";
-      }
       std::map<std::string, std::uint64_t> c;
       for (const auto& w : result.reports) {
         const std::string k = w.world + "." + w.vehicle + ".";
@@ -317,6 +344,12 @@ class SimComponent : public rt::Component {
         c[k + "outliers"] = w.acoustic.false_responses + w.acoustic.multipath;
       }
       health_->publish(rt::HealthState::kNormal, c, "");
+      health_->wait_for_acknowledgments(std::chrono::milliseconds(timeout_ms_));
+      if (!out_.empty()) {
+        sim::write_outputs(*mission_, result, out_);
+        stats["published"][health_->topic()] = health_->published();
+        std::ofstream(out_ + "/stats-sim.json") << stats.dump(2) << "\n";
+      }
     } catch (const std::exception& e) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -336,6 +369,7 @@ class SimComponent : public rt::Component {
   std::string out_;
   double rate_ = 0.0;
   int readers_ = 1;
+  int recorders_ = 0;
   int timeout_ms_ = 60000;
   std::int64_t truth_period_ns_ = 0;
   int threads_ = 2;

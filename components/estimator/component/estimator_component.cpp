@@ -1,5 +1,6 @@
 #include "estimator_component.hpp"
 
+#include <algorithm>
 #include <sbnav/msg/AcousticRangePubSubTypes.h>
 #include <sbnav/msg/AttitudePubSubTypes.h>
 #include <sbnav/msg/DepthPubSubTypes.h>
@@ -72,6 +73,8 @@ class EstimatorComponent : public rt::Component {
     ns_ = p.string("ns", "", "topic namespace");
     stats_file_ = p.string("stats_file", "", "where to write message counters at release (JSON)");
     health_period_ns_ = static_cast<std::int64_t>(1e9 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period (wall clock)"));
+    nav_readers_ = static_cast<int>(p.integer("nav_readers", 0, 0, 64, "before subscribing to the sensors, wait (up to match_timeout_s) until the nav topic has this many readers: the simulator and a recorder"));
+    health_readers_ = static_cast<int>(p.integer("health_readers", 0, 0, 64, "same for the health topic (a recorder)"));
     match_timeout_ = std::chrono::milliseconds(static_cast<std::int64_t>(1000.0 * p.number("match_timeout_s", 10.0, "s", 0.0, 3600.0, "how long the first estimates wait for a nav reader to match")));
     const auto plans = sim::plan_worlds(*mission_);
     const sim::WorldPlan* plan = &plans.front();
@@ -93,6 +96,14 @@ class EstimatorComponent : public rt::Component {
   void on_activate() override {
     stop_ = false;
     stop_flag_ = false;
+    // Readers that must see every estimate (a recorder) match before any input can arrive:
+    // the simulator starts only once the sensor readers below exist.
+    if (nav_readers_ > 0 && !nav_->wait_for_readers(nav_readers_, match_timeout_))
+      throw rt::DdsError("fewer than " + std::to_string(nav_readers_) + " readers on " + nav_->topic() +
+                         " within match_timeout_s");
+    if (health_readers_ > 0 && !health_->wait_for_readers(health_readers_, match_timeout_))
+      throw rt::DdsError("fewer than " + std::to_string(health_readers_) + " readers on " +
+                         health_->topic() + " within match_timeout_s");
     auto feed = [this](auto&& f) {
       std::lock_guard<std::mutex> lock(mutex_);
       f();
@@ -136,6 +147,14 @@ class EstimatorComponent : public rt::Component {
     }
     if (publisher_.joinable()) publisher_.join();
     publish_health();
+    // Everything written reaches the readers still matched (a recorder stopped after us).
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    auto left = [&] {
+      return std::max(std::chrono::milliseconds(0), std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                        deadline - std::chrono::steady_clock::now()));
+    };
+    nav_->wait_for_acknowledgments(left());
+    health_->wait_for_acknowledgments(left());
     write_stats();
   }
 
@@ -228,6 +247,7 @@ class EstimatorComponent : public rt::Component {
   std::uint64_t seed_ = 0;
   std::string vehicle_, ns_, stats_file_;
   std::int64_t health_period_ns_ = 1'000'000'000;
+  int nav_readers_ = 0, health_readers_ = 0;
   std::unique_ptr<est::FusionEstimator> fusion_;
   std::unique_ptr<rt::Participant> participant_;
   std::unique_ptr<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>> nav_;

@@ -39,14 +39,17 @@ std::string topic_name(const std::string& ns, const std::string& vehicle,
   return "rt/sbnav/" + (ns.empty() ? "" : ns + "/") + vehicle + "/" + stream;
 }
 
-Participant::Participant(const std::string& name) : name_(name) {
+Participant::Participant(const std::string& name,
+                         eprosima::fastdds::dds::DomainParticipantListener* listener)
+    : name_(name) {
   load_profiles();
   auto* f = DomainParticipantFactory::get_instance();
   eprosima::fastdds::dds::DomainParticipantQos qos;
   if (f->get_participant_qos_from_profile("sbnav_participant", qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError("QoS profile sbnav_participant missing");
   qos.name(name);
-  participant_ = f->create_participant(domain_id(), qos);
+  participant_ = f->create_participant(domain_id(), qos, listener,
+                                       eprosima::fastdds::dds::StatusMask::none());
   if (!participant_) throw DdsError("cannot create participant " + name);
   publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);

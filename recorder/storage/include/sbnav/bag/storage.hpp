@@ -62,6 +62,9 @@ class Writer {
   // returns its id for write(). Ids are dense from 1 in registration order.
   virtual ChannelId add_channel(const Channel& channel) = 0;
   virtual void write(const MessageView& message) = 0;
+  // Closes the open chunk now and writes it out (the recorder calls it every second of
+  // mission time, so a crash loses at most that). No-op when nothing is buffered.
+  virtual void flush() = 0;
   // Named key/value metadata record ("sbnav" -> mission, seed, version...).
   virtual void add_metadata(const std::string& name,
                             const std::map<std::string, std::string>& values) = 0;

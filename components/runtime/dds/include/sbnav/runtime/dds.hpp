@@ -47,7 +47,10 @@ class DdsError : public std::runtime_error {
 /// A domain participant with one publisher and one subscriber. Deletes everything it created.
 class Participant {
  public:
-  explicit Participant(const std::string& name);
+  /// `listener` (optional, not owned, must outlive the participant) gets discovery callbacks
+  /// from the start, so no remote endpoint is missed.
+  explicit Participant(const std::string& name,
+                       eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -142,6 +145,14 @@ class Writer {
 
   bool wait_for_readers(int n, std::chrono::milliseconds timeout) {
     return listener_.counter.wait_for(n, timeout);
+  }
+  /// Waits until every matched reader acknowledged every sample written (a process that is
+  /// about to exit calls it so that no late reader, such as a recorder, misses the tail).
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ns / 1'000'000'000),
+                                           static_cast<uint32_t>(ns % 1'000'000'000));
+    return writer_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
   int matched() const { return listener_.counter.matched(); }
   std::uint64_t published() const { return published_; }

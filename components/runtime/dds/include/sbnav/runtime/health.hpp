@@ -39,6 +39,12 @@ class HealthPublisher {
   }
   const std::string& topic() const { return writer_.topic(); }
   std::uint64_t published() const { return writer_.published(); }
+  bool wait_for_readers(int n, std::chrono::milliseconds timeout) {
+    return writer_.wait_for_readers(n, timeout);
+  }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+    return writer_.wait_for_acknowledgments(timeout);
+  }
 
  private:
   std::string component_;

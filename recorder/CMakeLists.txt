@@ -1,0 +1,3 @@
+add_library(sbnav_bag_storage INTERFACE)
+target_include_directories(sbnav_bag_storage INTERFACE storage/include)
+add_subdirectory(dds)

@@ -1,0 +1,429 @@
+#include "sbnav/recorder/recorder.hpp"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
+
+#include <algorithm>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "sbnav/recorder/raw_type.hpp"
+#include "sbnav/runtime/dds.hpp"
+
+namespace sbnav::recorder {
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::string guid_string(const rtps::GUID_t& g) {
+  std::ostringstream s;
+  s << g;
+  return s.str();
+}
+
+std::uint64_t wall_ns() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
+
+std::uint64_t time_ns(const eprosima::fastrtps::rtps::Time_t& t) {
+  if (t.seconds() < 0) return 0;
+  return static_cast<std::uint64_t>(t.seconds()) * 1'000'000'000ull + t.nanosec();
+}
+
+const char* reliability_name(dds::ReliabilityQosPolicyKind k) {
+  return k == dds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort";
+}
+
+const char* durability_name(dds::DurabilityQosPolicyKind k) {
+  switch (k) {
+    case dds::VOLATILE_DURABILITY_QOS: return "volatile";
+    case dds::TRANSIENT_LOCAL_DURABILITY_QOS: return "transient_local";
+    case dds::TRANSIENT_DURABILITY_QOS: return "transient";
+    case dds::PERSISTENT_DURABILITY_QOS: return "persistent";
+  }
+  return "unknown";
+}
+
+}  // namespace
+
+nlohmann::json RecorderStats::to_json() const {
+  nlohmann::json j;
+  j["messages"] = messages;
+  j["bytes"] = bytes;
+  j["lost"] = lost;
+  nlohmann::json topics_json = nlohmann::json::object();
+  for (const auto& t : topics) {
+    nlohmann::json w = nlohmann::json::array();
+    for (const auto& x : t.writers)
+      w.push_back({{"guid", x.guid}, {"received", x.received}, {"lost", x.lost},
+                   {"first_sequence", x.first_sequence}, {"last_sequence", x.last_sequence}});
+    topics_json[t.topic] = {{"type", t.type}, {"reliability", t.reliability},
+                            {"durability", t.durability}, {"received", t.received},
+                            {"lost", t.lost}, {"bytes", t.bytes}, {"writers", w}};
+  }
+  j["topics"] = topics_json;
+  nlohmann::json r = nlohmann::json::object();
+  for (const auto& [topic, why] : refused) r[topic] = why;
+  j["refused"] = r;
+  if (!storage_error.empty()) j["storage_error"] = storage_error;
+  return j;
+}
+
+std::optional<std::int64_t> leading_int64(const uint8_t* data, std::size_t size) {
+  if (size < 12 || data[0] != 0 || data[1] > 1) return std::nullopt;
+  uint8_t b[8];
+  std::memcpy(b, data + 4, 8);
+  const bool little = data[1] == 1;
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(b[little ? i : 7 - i]) << (8 * i);
+  return static_cast<std::int64_t>(v);
+}
+
+bool mission_stamped(const std::string& type_name) {
+  return type_name.rfind("sbnav::msg::", 0) == 0 && type_name != "sbnav::msg::Health" &&
+         builtin_schema(type_name).has_value();
+}
+
+struct Recorder::Impl : dds::DomainParticipantListener {
+  struct Writer {
+    WriterCount count;
+    bool seen = false;
+  };
+  struct Topic;
+  struct Listener : dds::DataReaderListener {
+    Impl* impl = nullptr;
+    Topic* topic = nullptr;
+    void on_data_available(dds::DataReader* r) override { impl->take(*topic, r); }
+    void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+      std::lock_guard<std::mutex> lock(impl->mutex);
+      topic->matched = s.current_count;
+      impl->cv.notify_all();
+    }
+  };
+  struct Topic {
+    std::string name, type;
+    bag::ChannelId channel = 0;
+    bool stamped = false;
+    dds::ReliabilityQosPolicyKind reliability = dds::RELIABLE_RELIABILITY_QOS;
+    dds::DurabilityQosPolicyKind durability = dds::VOLATILE_DURABILITY_QOS;
+    dds::Topic* dds_topic = nullptr;
+    dds::DataReader* reader = nullptr;
+    Listener listener;
+    int matched = 0;
+    std::uint64_t received = 0, bytes = 0;
+    std::map<rtps::GUID_t, Writer> writers;
+    RawSample sample;  // reused buffer
+  };
+  struct Discovered {
+    std::string topic, type;
+    rtps::GUID_t guid;
+    dds::ReliabilityQosPolicyKind reliability;
+    dds::DurabilityQosPolicyKind durability;
+    bool keyed;
+  };
+
+  Impl(RecorderOptions o, bag::Writer& s) : opts(std::move(o)), storage(s) {
+    if (!opts.schema_for) opts.schema_for = builtin_schema;
+    if (!opts.exclude.empty()) exclude = std::regex(opts.exclude, std::regex::ECMAScript);
+    wanted.insert(opts.topics.begin(), opts.topics.end());
+    participant = std::make_unique<rt::Participant>(opts.participant_name, this);
+    worker = std::thread([this] { subscribe_loop(); });
+  }
+
+  ~Impl() override { stop(); }
+
+  // Discovery runs on Fast DDS's threads; creating entities there can deadlock, so the
+  // subscriptions are made on the worker thread.
+  void on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER) return;
+    Discovered d{info.info.topicName().to_string(), info.info.typeName().to_string(), info.info.guid(),
+                 info.info.m_qos.m_reliability.kind, info.info.m_qos.m_durability.kind,
+                 info.info.topicKind() == rtps::WITH_KEY};
+    std::lock_guard<std::mutex> lock(mutex);
+    pending.push_back(std::move(d));
+    cv.notify_all();
+  }
+
+  void subscribe_loop() {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (;;) {
+      cv.wait(lock, [&] { return stopping || !pending.empty(); });
+      if (stopping) return;
+      Discovered d = std::move(pending.front());
+      pending.pop_front();
+      lock.unlock();
+      try {
+        subscribe(d);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> l2(mutex);
+        refused[d.topic] = e.what();
+      }
+      lock.lock();
+    }
+  }
+
+  void subscribe(const Discovered& d) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (stopping) return;
+      auto it = topics.find(d.topic);
+      if (it != topics.end()) {
+        if (it->second->type != d.type)
+          refused[d.topic + " (writer " + guid_string(d.guid) + ")"] =
+              "type " + d.type + " differs from the recorded " + it->second->type;
+        else if (it->second->reliability == dds::RELIABLE_RELIABILITY_QOS &&
+                 d.reliability != dds::RELIABLE_RELIABILITY_QOS)
+          refused[d.topic + " (writer " + guid_string(d.guid) + ")"] =
+              "best-effort writer on a topic recorded reliably: not matched";
+        return;
+      }
+      if (refused.count(d.topic)) return;
+      if (!wanted.empty() && !wanted.count(d.topic)) return;  // not asked for: silently ignored
+      if (exclude && std::regex_search(d.topic, *exclude)) {
+        refused[d.topic] = "excluded";
+        return;
+      }
+      if (d.keyed) {
+        refused[d.topic] = "keyed type " + d.type + ": raw recording of keyed topics is not supported";
+        return;
+      }
+    }
+    auto t = std::make_unique<Topic>();
+    t->name = d.topic;
+    t->type = d.type;
+    t->reliability = d.reliability;
+    t->durability = d.durability == dds::VOLATILE_DURABILITY_QOS ? dds::VOLATILE_DURABILITY_QOS
+                                                                 : dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    t->stamped = opts.chunk_mission_ns > 0 && mission_stamped(d.type);
+    bag::Channel ch;
+    ch.topic = d.topic;
+    ch.message_encoding = "cdr";
+    if (auto s = opts.schema_for(d.type)) {
+      ch.schema = *s;
+    } else {
+      ch.schema.name = d.type;  // schemaless: the type name is kept, the IDL is unknown
+    }
+    ch.metadata["dds_type"] = d.type;
+    ch.metadata["reliability"] = reliability_name(t->reliability);
+    ch.metadata["durability"] = durability_name(t->durability);
+    {
+      std::lock_guard<std::mutex> lock(storage_mutex);
+      t->channel = storage.add_channel(ch);
+    }
+    auto* dp = participant->get();
+    if (!registered.count(d.type)) {
+      dds::TypeSupport ts(new RawPubSubType(d.type));
+      if (ts.register_type(dp) != ReturnCode_t::RETCODE_OK)
+        throw std::runtime_error("cannot register type " + d.type);
+      registered.insert(d.type);
+    }
+    t->dds_topic = dp->create_topic(d.topic, d.type, dds::TOPIC_QOS_DEFAULT);
+    if (!t->dds_topic) throw std::runtime_error("cannot create topic " + d.topic);
+    dds::DataReaderQos q;
+    if (participant->subscriber()->get_datareader_qos_from_profile("sbnav_reliable_reader", q) !=
+        ReturnCode_t::RETCODE_OK)
+      q = dds::DATAREADER_QOS_DEFAULT;
+    q.reliability().kind = t->reliability;
+    q.durability().kind = t->durability;
+    // Payloads of any size: grow the history's buffers on demand.
+    q.endpoint().history_memory_policy = rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+    t->listener.impl = this;
+    t->listener.topic = t.get();
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      Topic* raw = t.get();
+      topics[d.topic] = std::move(t);
+      order.push_back(raw);
+    }
+    Topic* raw = order.back();
+    raw->reader = participant->subscriber()->create_datareader(raw->dds_topic, q, &raw->listener);
+    if (!raw->reader) throw std::runtime_error("cannot create a reader on " + d.topic);
+  }
+
+  void take(Topic& t, dds::DataReader* r) {
+    std::lock_guard<std::mutex> lock(storage_mutex);
+    dds::SampleInfo info;
+    while (r->take_next_sample(&t.sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      const auto& bytes = t.sample.bytes;
+      const auto guid = info.sample_identity.writer_guid();
+      const std::int64_t seq = info.sample_identity.sequence_number().to64long();
+      std::uint64_t lost_now = 0;
+      {
+        std::lock_guard<std::mutex> l2(mutex);
+        Writer& w = t.writers[guid];
+        if (!w.seen) {
+          w.seen = true;
+          w.count.guid = guid_string(guid);
+          w.count.first_sequence = seq;
+          // A volatile reader that matched late misses the writer's earlier samples by design;
+          // sbnav's writers wait for their readers, so the first sequence is 1 when nothing
+          // was missed.
+          if (seq > 1) lost_now = static_cast<std::uint64_t>(seq - 1);
+        } else if (seq > w.count.last_sequence + 1) {
+          lost_now = static_cast<std::uint64_t>(seq - w.count.last_sequence - 1);
+        }
+        w.count.lost += lost_now;
+        w.count.last_sequence = std::max(w.count.last_sequence, seq);
+        ++w.count.received;
+        ++t.received;
+        t.bytes += bytes.size();
+        last_sample = Clock::now();
+      }
+      if (!failure.empty()) continue;  // counted above, but the storage is gone
+      bag::MessageView m;
+      m.channel = t.channel;
+      m.sequence = static_cast<uint32_t>(seq);
+      m.log_time_ns = wall_ns();
+      m.publish_time_ns = time_ns(info.source_timestamp);
+      m.data = bytes.data();
+      m.size = bytes.size();
+      try {
+        if (t.stamped) {
+          // The mission clock is the latest stamp seen: worlds simulated in parallel run at
+          // different mission times, and the leading one drives the chunks.
+          if (auto stamp = leading_int64(bytes.data(), bytes.size())) {
+            mission_clock_ns = std::max(mission_clock_ns.value_or(*stamp), *stamp);
+            if (!chunk_start_ns) {
+              chunk_start_ns = mission_clock_ns;
+            } else if (*mission_clock_ns >= *chunk_start_ns + opts.chunk_mission_ns) {
+              storage.flush();
+              chunk_start_ns = mission_clock_ns;
+            }
+          }
+        }
+        storage.write(m);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> l2(mutex);
+        failure = e.what();
+        cv.notify_all();
+      }
+    }
+  }
+
+  void stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (stopped) return;
+      stopped = true;
+      stopping = true;
+      cv.notify_all();
+    }
+    if (worker.joinable()) worker.join();
+    for (Topic* t : order) {
+      if (!t->reader) continue;
+      t->reader->set_listener(nullptr);
+      take(*t, t->reader);  // what arrived after the last callback
+    }
+    for (Topic* t : order) {
+      if (t->reader) participant->subscriber()->delete_datareader(t->reader);
+      t->reader = nullptr;
+    }
+    participant.reset();
+  }
+
+  RecorderOptions opts;
+  bag::Writer& storage;
+  std::optional<std::regex> exclude;
+  std::set<std::string> wanted;
+  std::unique_ptr<rt::Participant> participant;
+  std::set<std::string> registered;
+
+  mutable std::mutex mutex;  // topics, counters, pending, refused
+  mutable std::condition_variable cv;
+  std::mutex storage_mutex;  // storage writes and chunk clock
+  std::deque<Discovered> pending;
+  std::map<std::string, std::unique_ptr<Topic>> topics;
+  std::vector<Topic*> order;
+  std::map<std::string, std::string> refused;
+  std::optional<std::int64_t> chunk_start_ns, mission_clock_ns;
+  std::string failure;
+  Clock::time_point last_sample = Clock::now();
+  bool stopping = false, stopped = false;
+  std::thread worker;
+};
+
+Recorder::Recorder(RecorderOptions options, bag::Writer& storage)
+    : impl_(std::make_unique<Impl>(std::move(options), storage)) {}
+
+Recorder::~Recorder() { impl_->stop(); }
+
+void Recorder::stop() { impl_->stop(); }
+
+RecorderStats Recorder::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  RecorderStats s;
+  for (const auto* t : impl_->order) {
+    TopicCount c;
+    c.topic = t->name;
+    c.type = t->type;
+    c.reliability = reliability_name(t->reliability);
+    c.durability = durability_name(t->durability);
+    c.received = t->received;
+    c.bytes = t->bytes;
+    for (const auto& [g, w] : t->writers) {
+      c.writers.push_back(w.count);
+      c.lost += w.count.lost;
+    }
+    s.messages += c.received;
+    s.bytes += c.bytes;
+    s.lost += c.lost;
+    s.topics.push_back(std::move(c));
+  }
+  std::sort(s.topics.begin(), s.topics.end(),
+            [](const TopicCount& a, const TopicCount& b) { return a.topic < b.topic; });
+  for (const auto& r : impl_->refused) s.refused.push_back(r);
+  s.storage_error = impl_->failure;
+  return s;
+}
+
+bool Recorder::wait_for_topics(std::size_t n, std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  return impl_->cv.wait_for(lock, timeout, [&] {
+    std::size_t ready = 0;
+    for (const auto* t : impl_->order) ready += t->matched > 0 ? 1 : 0;
+    return ready >= n;
+  });
+}
+
+bool Recorder::wait_quiet(std::chrono::milliseconds quiet, std::chrono::milliseconds timeout) const {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    Clock::time_point last;
+    {
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      last = impl_->last_sample;
+    }
+    const auto now = Clock::now();
+    if (now - last >= quiet) return true;
+    if (now >= deadline) return false;
+    std::this_thread::sleep_for(std::min<Clock::duration>(quiet - (now - last), deadline - now));
+  }
+}
+
+std::string Recorder::failure() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->failure;
+}
+
+}  // namespace sbnav::recorder
