@@ -43,13 +43,15 @@ int cmd_run(int argc, char** argv) {
       "out", po::value<std::string>(), "output folder (default: out/<mission>-run)")(
       "rate", po::value<double>()->default_value(0.0), "pace at R x real time (0: as fast as the readers allow)")(
       "timeout", po::value<double>()->default_value(120.0), "longest wait for discovery or an estimate (s)")(
+      "no-record", po::bool_switch(), "do not record the mission's topics into DIR/mission.mcap")(
       "quiet,q", po::bool_switch(), "no table");
   po::positional_options_description pos;
   pos.add("mission", 1);
   auto p = parse_options(argc, argv, "sbnav run MISSION.yaml [--seed N] [--out DIR] [--rate R]", desc, pos,
                          "Starts the simulator and one estimator process per vehicle and world through\n"
                          "the launcher, runs the mission over DDS, stops them, and writes DIR/summary.json\n"
-                         "(as sbnav sim, plus messages per topic and the processes) and DIR/estimates.csv.\n"
+                         "(as sbnav sim, plus messages per topic and the processes), DIR/estimates.csv and\n"
+                         "DIR/mission.mcap, a bag of every topic recorded by a recorder process.\n"
                          "Exit status: 0 ok, 1 failure or lost messages, 2 bad usage or invalid mission.");
   if (p.exit_status) return *p.exit_status;
   const fs::path mission_path = fs::absolute(p.vm["mission"].as<std::string>());
@@ -64,10 +66,14 @@ int cmd_run(int argc, char** argv) {
     std::cerr << "sbnav run: --rate must be >= 0 and --timeout > 0\n";
     return 2;
   }
+  const bool record = !p.vm["no-record"].as<bool>();
   fs::create_directories(out / "params");
   fs::create_directories(out / "logs");
-  for (const auto& f : fs::directory_iterator(out))
-    if (f.path().filename().string().rfind("stats-", 0) == 0) fs::remove(f.path());
+  for (const auto& f : fs::directory_iterator(out)) {
+    const std::string n = f.path().filename().string();
+    const bool old_bag = n.rfind("mission.", 0) == 0 && f.path().extension() == ".mcap";
+    if (n.rfind("stats-", 0) == 0 || old_bag) fs::remove(f.path());
+  }
 
   launch::LaunchSpec spec;
   spec.name = m.name;
@@ -84,7 +90,10 @@ int cmd_run(int argc, char** argv) {
   write_yaml(out / "params" / "sim.yaml",
              {{"mission", quoted(mission_path.string())}, {"seed", std::to_string(seed)},
               {"out", quoted(out.string())}, {"rate", std::to_string(rate)},
-              {"timeout_s", std::to_string(timeout)}});
+              {"timeout_s", std::to_string(timeout)},
+              // With a recorder: it reads every sensor topic too, and the truth, GNSS and
+              // health topics must wait for it.
+              {"readers", record ? "2" : "1"}, {"recorders", record ? "1" : "0"}});
   sim_proc.command = {"sbnav", "component", "sim", "--params", (out / "params" / "sim.yaml").string()};
   spec.processes.push_back(sim_proc);
   for (const auto& plan : sim::plan_worlds(m)) {
@@ -99,10 +108,28 @@ int cmd_run(int argc, char** argv) {
       const fs::path params = out / "params" / (e.name + ".yaml");
       write_yaml(params, {{"mission", quoted(mission_path.string())}, {"seed", std::to_string(seed)},
                           {"world", quoted(plan.name)}, {"vehicle", quoted(a.name)}, {"ns", quoted(ns)},
-                          {"stats_file", quoted((out / ("stats-" + e.name + ".json")).string())}});
+                          {"stats_file", quoted((out / ("stats-" + e.name + ".json")).string())},
+                          {"nav_readers", record ? "2" : "0"}, {"health_readers", record ? "1" : "0"},
+                          {"match_timeout_s", std::to_string(timeout)}});
       e.command = {"sbnav", "component", "estimator", "--params", params.string()};
       spec.processes.push_back(e);
     }
+  }
+  if (record) {
+    // Stopped after everything else (stop stage 1), so it receives everybody's last samples.
+    launch::ProcessSpec r;
+    r.name = "recorder";
+    r.role = launch::Role::kService;
+    r.restart.max_restarts = 0;
+    r.stop_stage = 1;
+    r.output = launch::Output::kFile;
+    r.output_path = (out / "logs" / "recorder.log").string();
+    write_yaml(out / "params" / "recorder.yaml",
+               {{"output", quoted((out / "mission.mcap").string())}, {"mission", quoted(mission_path.string())},
+                {"seed", quoted(std::to_string(seed))},
+                {"stats_file", quoted((out / "stats-recorder.json").string())}});
+    r.command = {"sbnav", "component", "recorder", "--params", (out / "params" / "recorder.yaml").string()};
+    spec.processes.push_back(r);
   }
   std::ofstream launch_log(out / "logs" / "launch.log");
   launch::SupervisorOptions opts;
@@ -116,27 +143,49 @@ int cmd_run(int argc, char** argv) {
   // Merge the processes' message counters into summary.json.
   nlohmann::json summary = read_json(out / "summary.json");
   nlohmann::json published = nlohmann::json::object(), received = nlohmann::json::object();
+  nlohmann::json recorder_stats;
   for (const auto& f : fs::directory_iterator(out)) {
     const std::string n = f.path().filename().string();
     if (n.rfind("stats-", 0) != 0) continue;
     const auto s = read_json(f.path());
-    for (const auto& [t, v] : s["published"].items()) published[t] = v;
-    for (const auto& [t, v] : s["received"].items()) received[t] = v;
+    // Several processes publish on one topic (health): their counts add up.
+    for (const auto& [t, v] : s["published"].items())
+      published[t] = published.value(t, std::uint64_t{0}) + v.get<std::uint64_t>();
+    for (const auto& [t, v] : s["received"].items())
+      received[t] = received.value(t, std::uint64_t{0}) + v.get<std::uint64_t>();
+    if (s.value("component", "") == "recorder") recorder_stats = s;
   }
+  const nlohmann::json recorded =
+      recorder_stats.is_null() ? nlohmann::json::object() : recorder_stats["recorded"];
   nlohmann::json messages = nlohmann::json::object();
-  std::uint64_t lost = 0, total = 0;
+  std::uint64_t lost = 0, total = 0, unrecorded = 0;
   for (const auto& [t, v] : published.items()) {
     nlohmann::json e;
-    e["published"] = v;
+    const auto pub = v.get<std::uint64_t>();
+    e["published"] = pub;
     if (received.contains(t)) {
       e["received"] = received[t];
-      const auto pub = v.get<std::uint64_t>(), rec = received[t].get<std::uint64_t>();
+      const auto rec = received[t].get<std::uint64_t>();
       lost += pub > rec ? pub - rec : 0;
       total += pub;
     } else {
-      e["received"] = nullptr;  // no reader in this run (health, ground truth)
+      e["received"] = nullptr;  // no reader but the recorder in this run (health, ground truth)
+    }
+    if (record) {
+      const auto rec = recorded.value(t, std::uint64_t{0});
+      e["recorded"] = rec;
+      unrecorded += pub > rec ? pub - rec : 0;
     }
     messages[t] = e;
+  }
+  if (record) {
+    summary["bag"] = {{"path", recorder_stats.value("bag", (out / "mission.mcap").string())},
+                      {"messages", recorder_stats.value("messages", std::uint64_t{0})},
+                      {"bytes", recorder_stats.value("bytes", std::uint64_t{0})},
+                      {"lost_by_sequence", recorder_stats.value("lost", std::uint64_t{0})},
+                      {"unrecorded", unrecorded},
+                      {"refused", recorder_stats.value("refused", nlohmann::json::object())}};
+    lost += unrecorded + recorder_stats.value("lost", std::uint64_t{0});
   }
   summary["messages"] = messages;
   summary["messages_lost"] = lost;
@@ -155,8 +204,13 @@ int cmd_run(int argc, char** argv) {
       for (const auto& [e, s] : ests.items())
         std::printf("%-10s %-4s %9.2f %9.2f %9.2f\n", v.c_str(), e.c_str(), s["rms_m"].get<double>(),
                     s["max_m"].get<double>(), s["final_m"].get<double>());
-    std::printf("messages: %llu published on read topics, %llu lost\nwrote %s/summary.json\n",
-                static_cast<unsigned long long>(total), static_cast<unsigned long long>(lost), out.c_str());
+    std::printf("messages: %llu published on read topics, %llu lost\n", static_cast<unsigned long long>(total),
+                static_cast<unsigned long long>(lost));
+    if (record)
+      std::printf("recorded %llu messages into %s (%llu unrecorded)\n",
+                  static_cast<unsigned long long>(summary["bag"]["messages"].get<std::uint64_t>()),
+                  summary["bag"]["path"].get<std::string>().c_str(), static_cast<unsigned long long>(unrecorded));
+    std::printf("wrote %s/summary.json\n", out.c_str());
   }
   return lost == 0 ? 0 : 1;
 }

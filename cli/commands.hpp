@@ -10,5 +10,8 @@ int cmd_bench(int argc, char** argv);
 int cmd_launch(int argc, char** argv);
 int cmd_component(int argc, char** argv);
 int cmd_run(int argc, char** argv);
+int cmd_bag(int argc, char** argv);
+int cmd_replay(int argc, char** argv);
+int bench_record(int argc, char** argv);  // sbnav bench record
 
 }  // namespace sbnav::cli

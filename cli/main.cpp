@@ -25,6 +25,8 @@ const std::map<std::string, Command>& commands() {
       {"run", {sbnav::cli::cmd_run, "run a mission over DDS, every component its own process"}},
       {"component", {sbnav::cli::cmd_component, "run one or several components in this process"}},
       {"launch", {sbnav::cli::cmd_launch, "start, supervise and stop the processes of a launch file"}},
+      {"bag", {sbnav::cli::cmd_bag, "record, play, info, cat and recover MCAP bags"}},
+      {"replay", {sbnav::cli::cmd_replay, "re-estimate a recorded mission and compare with its bag"}},
   };
   return table;
 }

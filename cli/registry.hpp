@@ -2,6 +2,7 @@
 // Every component sbnav can run, by name: the top floor is the only code that knows them all.
 
 #include "estimator_component.hpp"
+#include "recorder_component.hpp"
 #include "sbnav/runtime/component.hpp"
 #include "sim_component.hpp"
 
@@ -12,6 +13,7 @@ inline rt::Registry component_registry() {
   r.add("sim", "simulator: AUVs, beacons, sensors and acoustic channel of a mission",
         simc::make_sim_component);
   r.add("estimator", "DR, EKF and PF of one vehicle", estimator::make_estimator_component);
+  r.add("recorder", "every topic (or a list) into an MCAP bag", recorder::make_recorder_component);
   return r;
 }
 

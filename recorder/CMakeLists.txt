@@ -1,3 +1,4 @@
 add_library(sbnav_bag_storage INTERFACE)
 target_include_directories(sbnav_bag_storage INTERFACE storage/include)
 add_subdirectory(dds)
+add_subdirectory(component)

@@ -1,0 +1,330 @@
+// sbnav bag: record, play, info, cat, recover.
+
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "commands.hpp"
+#include "options.hpp"
+#include "sbnav/bag/bag_info.hpp"
+#include "sbnav/bag/mcap.hpp"
+#include "sbnav/bag/recover.hpp"
+#include "sbnav/recorder/player.hpp"
+#include "sbnav/recorder/recorder.hpp"
+#include "sbnav/schema/cdr.hpp"
+
+namespace sbnav::cli {
+namespace {
+
+std::atomic<bool> g_bag_stop{false};
+void on_bag_signal(int) { g_bag_stop = true; }
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_bag_signal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+void usage(std::FILE* to) {
+  std::fprintf(to,
+               "usage: sbnav bag <command> [options]   (sbnav bag <command> --help)\n\n"
+               "commands:\n"
+               "  record   record DDS topics into an MCAP bag (until SIGINT/SIGTERM or --duration)\n"
+               "  play     republish a bag's messages on DDS, paced by log time\n"
+               "  info     duration, topics, types, counts, rates, compression of an MCAP file\n"
+               "  cat      messages decoded with their schemas, as text or JSON lines\n"
+               "  recover  rebuild a valid, indexed bag from a truncated or damaged one\n");
+}
+
+int bag_record(int argc, char** argv) {
+  po::options_description desc("options");
+  desc.add_options()("topics", po::value<std::vector<std::string>>()->multitoken(), "topics to record")(
+      "all,a", po::bool_switch(), "every topic discovered (the default without TOPIC)")(
+      "exclude,x", po::value<std::string>()->default_value(""), "ECMAScript regex of topics not to record")(
+      "output,o", po::value<std::string>()->required(), "bag file to write (.mcap)")(
+      "compression", po::value<std::string>()->default_value("zstd"), "zstd, lz4 or none")(
+      "duration", po::value<double>()->default_value(0.0), "stop after S seconds (0: at SIGINT/SIGTERM)")(
+      "stats", po::value<std::string>(), "write the recorder's counters to this JSON file");
+  po::positional_options_description pos;
+  pos.add("topics", -1);
+  auto p = parse_options(argc, argv, "sbnav bag record [--all | TOPIC...] [--exclude REGEX] -o FILE.mcap", desc, pos,
+                         "Records every topic it discovers (or the TOPICs) as raw CDR with each type's IDL as\n"
+                         "schema, receive time as log_time and source timestamp as publish_time. Prints\n"
+                         "per-topic counts and losses (from the writers' sequence numbers) at the end.\n"
+                         "Exit status: 0 ok, 1 a storage failure or lost messages, 2 bad usage.");
+  if (p.exit_status) return *p.exit_status;
+  const double duration = p.vm["duration"].as<double>();
+  if (duration < 0.0) {
+    std::cerr << "sbnav bag record: --duration must be >= 0\n";
+    return 2;
+  }
+  recorder::RecorderOptions o;
+  if (p.vm.count("topics")) o.topics = p.vm["topics"].as<std::vector<std::string>>();
+  if (p.vm["all"].as<bool>() && !o.topics.empty()) {
+    std::cerr << "sbnav bag record: --all and TOPIC... exclude each other\n";
+    return 2;
+  }
+  o.exclude = p.vm["exclude"].as<std::string>();
+  bag::WriterOptions wo;
+  try {
+    std::regex check(o.exclude, std::regex::ECMAScript);
+    wo.compression = bag::parse_compression(p.vm["compression"].as<std::string>());
+  } catch (const std::exception& e) {
+    std::cerr << "sbnav bag record: " << e.what() << "\n";
+    return 2;
+  }
+  install_stop_handlers();
+  auto writer = bag::open_mcap_writer(p.vm["output"].as<std::string>(), wo);
+  writer->add_metadata("sbnav", {{"version", SBNAV_VERSION}, {"recorded_by", "sbnav bag record"}});
+  recorder::Recorder rec(o, *writer);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!g_bag_stop && rec.failure().empty() &&
+         (duration <= 0.0 ||
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < duration))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  rec.stop();
+  writer->close();
+  const auto s = rec.stats();
+  if (p.vm.count("stats")) std::ofstream(p.vm["stats"].as<std::string>()) << s.to_json().dump(2) << "\n";
+  std::printf("%-48s %-32s %10s %6s\n", "topic", "type", "messages", "lost");
+  for (const auto& t : s.topics)
+    std::printf("%-48s %-32s %10llu %6llu\n", t.topic.c_str(), t.type.c_str(),
+                static_cast<unsigned long long>(t.received), static_cast<unsigned long long>(t.lost));
+  for (const auto& [t, why] : s.refused) std::printf("not recorded: %s (%s)\n", t.c_str(), why.c_str());
+  if (!s.storage_error.empty()) {
+    std::fprintf(stderr, "sbnav bag record: recording stopped: %s\n", s.storage_error.c_str());
+    return 1;
+  }
+  return s.lost == 0 ? 0 : 1;
+}
+
+int bag_play(int argc, char** argv) {
+  po::options_description desc("options");
+  desc.add_options()("file", po::value<std::string>()->required(), "bag file")(
+      "rate,r", po::value<double>()->default_value(1.0), "multiple of the recorded speed")(
+      "fast", po::bool_switch(), "as fast as the readers accept (ignores log time)")(
+      "topics", po::value<std::vector<std::string>>()->multitoken(), "only these topics")(
+      "exclude,x", po::value<std::string>()->default_value(""), "ECMAScript regex of topics not to play")(
+      "start", po::value<double>()->default_value(0.0), "skip the first S seconds of the bag")(
+      "loop", po::bool_switch(), "start again at the end, until SIGINT/SIGTERM")(
+      "remap", po::value<std::vector<std::string>>()->composing(), "FROM:=TO topic remapping (repeatable)")(
+      "wait-readers", po::value<int>()->default_value(0), "wait until every topic has N readers first");
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  auto p = parse_options(argc, argv, "sbnav bag play FILE [--rate R | --fast] [--topics T...] [--exclude REGEX] [--start S] [--loop] [--remap FROM:=TO]", desc, pos,
+                         "Republishes the recorded bytes with their type names and QoS. Reliable topics\n"
+                         "are lossless: a slow reader slows the player down. Exit status: 0 ok, 1 failure,\n"
+                         "2 bad usage or a bag that cannot be read.");
+  if (p.exit_status) return *p.exit_status;
+  recorder::PlayOptions o;
+  o.rate = p.vm["rate"].as<double>();
+  o.fast = p.vm["fast"].as<bool>();
+  o.start_s = p.vm["start"].as<double>();
+  o.loop = p.vm["loop"].as<bool>();
+  o.exclude = p.vm["exclude"].as<std::string>();
+  o.wait_for_readers = p.vm["wait-readers"].as<int>();
+  if (p.vm.count("topics")) o.topics = p.vm["topics"].as<std::vector<std::string>>();
+  try {
+    if (p.vm.count("remap")) o.remap = recorder::parse_remaps(p.vm["remap"].as<std::vector<std::string>>());
+    std::regex check(o.exclude, std::regex::ECMAScript);
+    if (!(o.rate > 0.0) || o.start_s < 0.0 || o.wait_for_readers < 0)
+      throw std::invalid_argument("--rate must be > 0, --start and --wait-readers >= 0");
+  } catch (const std::exception& e) {
+    std::cerr << "sbnav bag play: " << e.what() << "\n";
+    return 2;
+  }
+  std::unique_ptr<bag::Reader> reader;
+  try {
+    reader = bag::open_mcap_reader(p.vm["file"].as<std::string>());
+  } catch (const bag::BagError& e) {
+    std::cerr << "sbnav bag play: " << e.what() << "\n";
+    return 2;
+  }
+  install_stop_handlers();
+  const auto s = recorder::play(*reader, o, &g_bag_stop);
+  for (const auto& [t, n] : s.per_topic) std::printf("%-48s %10llu\n", t.c_str(), static_cast<unsigned long long>(n));
+  std::printf("published %llu messages in %.2f s%s\n", static_cast<unsigned long long>(s.published), s.wall_s,
+              s.loops ? (" (" + std::to_string(s.loops) + " loops)").c_str() : "");
+  return 0;
+}
+
+int bag_info(int argc, char** argv) {
+  po::options_description desc("options");
+  desc.add_options()("file", po::value<std::string>()->required(), "MCAP file")("json", po::bool_switch(), "JSON output");
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  auto p = parse_options(argc, argv, "sbnav bag info FILE [--json]", desc, pos,
+                         "Works on any valid MCAP file; from its summary when it has one. A corrupt or\n"
+                         "truncated file: an error with the byte offset, exit status 1.");
+  if (p.exit_status) return *p.exit_status;
+  try {
+    const auto info = bag::bag_info(p.vm["file"].as<std::string>());
+    if (p.vm["json"].as<bool>())
+      std::cout << bag::to_json(info).dump(2) << "\n";
+    else
+      std::cout << bag::format_bag_info(info);
+  } catch (const bag::BagError& e) {
+    std::cerr << "sbnav bag info: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+int bag_cat(int argc, char** argv) {
+  po::options_description desc("options");
+  desc.add_options()("file", po::value<std::string>()->required(), "MCAP file")(
+      "topic,t", po::value<std::vector<std::string>>()->composing(), "only this topic (repeatable)")(
+      "json", po::bool_switch(), "one JSON object per line")(
+      "limit,n", po::value<std::uint64_t>()->default_value(0), "stop after N messages (0: all)");
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  auto p = parse_options(argc, argv, "sbnav bag cat FILE [--topic T] [--json] [--limit N]", desc, pos,
+                         "Decodes every message with its channel's omgidl schema (CDR). Messages whose schema\n"
+                         "is missing or not omgidl are printed as their size and first bytes; a message that\n"
+                         "does not decode is reported on stderr and counted. Exit status: 0 ok, 1 a damaged\n"
+                         "file or undecodable messages, 2 bad usage.");
+  if (p.exit_status) return *p.exit_status;
+  std::set<std::string> topics;
+  if (p.vm.count("topic"))
+    for (const auto& t : p.vm["topic"].as<std::vector<std::string>>()) topics.insert(t);
+  const bool json = p.vm["json"].as<bool>();
+  const std::uint64_t limit = p.vm["limit"].as<std::uint64_t>();
+  std::uint64_t printed = 0, undecoded = 0;
+  try {
+    auto reader = bag::open_mcap_reader(p.vm["file"].as<std::string>());
+    struct Route {
+      std::string topic, type;
+      std::unique_ptr<schema::MessageDecoder> decoder;
+      std::string why_not;
+    };
+    std::map<bag::ChannelId, Route> routes;
+    std::set<std::string> present;
+    for (const auto& c : reader->channels()) {
+      present.insert(c.channel.topic);
+      if (!topics.empty() && !topics.count(c.channel.topic)) continue;
+      Route r{c.channel.topic, c.channel.schema.name, nullptr, ""};
+      if (c.channel.schema.encoding != "omgidl") {
+        r.why_not = c.channel.schema.encoding.empty() ? "no schema" : "schema encoding " + c.channel.schema.encoding;
+      } else if (c.channel.message_encoding != "cdr") {
+        r.why_not = "message encoding " + c.channel.message_encoding;
+      } else {
+        try {
+          r.decoder = std::make_unique<schema::MessageDecoder>(c.channel.schema.data, c.channel.schema.name);
+        } catch (const std::exception& e) {
+          r.why_not = std::string("schema: ") + e.what();
+        }
+      }
+      routes.emplace(c.id, std::move(r));
+    }
+    for (const auto& t : topics)
+      if (!present.count(t)) std::cerr << "sbnav bag cat: warning: no topic " << t << " in the bag\n";
+    reader->read([&](const bag::MessageView& m) {
+      auto it = routes.find(m.channel);
+      if (it == routes.end()) return true;
+      const Route& r = it->second;
+      nlohmann::ordered_json line;
+      line["topic"] = r.topic;
+      line["log_time_ns"] = m.log_time_ns;
+      line["publish_time_ns"] = m.publish_time_ns;
+      line["sequence"] = m.sequence;
+      if (r.decoder) {
+        try {
+          line["message"] = r.decoder->decode_ordered(m.data, m.size);
+        } catch (const std::exception& e) {
+          ++undecoded;
+          std::cerr << "sbnav bag cat: " << r.topic << " message " << m.sequence << ": " << e.what() << "\n";
+          line["undecoded"] = e.what();
+        }
+      } else {
+        static const char* hex = "0123456789abcdef";
+        std::string head;
+        for (std::size_t i = 0; i < std::min<std::size_t>(m.size, 32); ++i) {
+          head += hex[m.data[i] >> 4];
+          head += hex[m.data[i] & 15];
+        }
+        line["size"] = m.size;
+        line["head_hex"] = head;
+        line["not_decoded"] = r.why_not;
+      }
+      if (json) {
+        std::cout << line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+      } else {
+        std::cout << bag::iso_utc(m.log_time_ns) << " " << r.topic << " ";
+        if (line.contains("message"))
+          std::cout << line["message"].dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+        else
+          std::cout << "<" << m.size << " bytes, " << (r.why_not.empty() ? "undecodable" : r.why_not) << ">";
+        std::cout << "\n";
+      }
+      return limit == 0 || ++printed < limit;
+    });
+  } catch (const bag::BagError& e) {
+    std::cout.flush();
+    std::cerr << "sbnav bag cat: " << e.what() << "\n";
+    return 1;
+  }
+  if (undecoded) {
+    std::cerr << "sbnav bag cat: " << undecoded << " messages did not decode\n";
+    return 1;
+  }
+  return 0;
+}
+
+int bag_recover(int argc, char** argv) {
+  po::options_description desc("options");
+  desc.add_options()("input", po::value<std::string>()->required(), "damaged bag")(
+      "output,o", po::value<std::string>()->required(), "repaired bag to write")("json", po::bool_switch(), "JSON report");
+  po::positional_options_description pos;
+  pos.add("input", 1);
+  auto p = parse_options(argc, argv, "sbnav bag recover IN -o OUT", desc, pos,
+                         "Keeps every complete, intact chunk and record of IN (cut short by kill -9 or a\n"
+                         "power loss, or with a damaged tail) and writes them as a valid, indexed bag.\n"
+                         "Exit status: 0 repaired (or nothing to repair), 1 not an MCAP file or I/O error.");
+  if (p.exit_status) return *p.exit_status;
+  if (p.vm["input"].as<std::string>() == p.vm["output"].as<std::string>()) {
+    std::cerr << "sbnav bag recover: OUT must differ from IN\n";
+    return 2;
+  }
+  try {
+    const auto r = bag::recover(p.vm["input"].as<std::string>(), p.vm["output"].as<std::string>());
+    if (p.vm["json"].as<bool>())
+      std::cout << bag::to_json(r).dump(2) << "\n";
+    else
+      std::cout << bag::format_recover_report(r);
+  } catch (const bag::BagError& e) {
+    std::cerr << "sbnav bag recover: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int cmd_bag(int argc, char** argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return 2;
+  }
+  const std::string sub = argv[1];
+  if (sub == "--help" || sub == "-h") {
+    usage(stdout);
+    return 0;
+  }
+  static const std::map<std::string, int (*)(int, char**)> table = {
+      {"record", bag_record}, {"play", bag_play}, {"info", bag_info}, {"cat", bag_cat}, {"recover", bag_recover}};
+  const auto it = table.find(sub);
+  if (it == table.end()) {
+    std::fprintf(stderr, "sbnav bag: unknown command '%s'\n\n", sub.c_str());
+    usage(stderr);
+    return 2;
+  }
+  return it->second(argc - 1, argv + 1);
+}
+
+}  // namespace sbnav::cli

@@ -1,0 +1,225 @@
+// sbnav bench record: recording throughput against the bare pub/sub ceiling, in one run.
+
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "commands.hpp"
+#include "options.hpp"
+#include "sbnav/bag/mcap.hpp"
+#include "sbnav/recorder/raw_type.hpp"
+#include "sbnav/recorder/recorder.hpp"
+#include "sbnav/runtime/dds.hpp"
+
+namespace sbnav::cli {
+namespace dds = eprosima::fastdds::dds;
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+struct Result {
+  long received = 0;
+  long lost = 0;
+  double seconds = 0.0;  // first write to the last sample stored, as the receiver saw it
+  long bag_bytes = 0;
+};
+
+/// The receiving process: a bare raw reader counting samples, or the recorder into MCAP.
+/// Reports through a pipe.
+[[noreturn]] void receiver(const std::string& topic, long n, bool record, const std::string& bag, int fd) {
+  Result r;
+  {
+    std::mutex m;
+    std::condition_variable cv;
+    if (record) {
+      bag::WriterOptions wo;
+      auto writer = bag::open_mcap_writer(bag, wo);
+      recorder::RecorderOptions o;
+      o.topics = {topic};
+      recorder::Recorder rec(o, *writer);
+      std::chrono::steady_clock::time_point first{};
+      for (;;) {
+        const auto s = rec.stats();
+        const long got = s.topics.empty() ? 0 : static_cast<long>(s.topics[0].received);
+        if (got > 0 && first == std::chrono::steady_clock::time_point{}) first = std::chrono::steady_clock::now();
+        if (got >= n) break;
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+      rec.stop();
+      writer->close();
+      const auto s = rec.stats();
+      r.received = static_cast<long>(s.topics.at(0).received);
+      r.lost = static_cast<long>(s.lost);
+      r.bag_bytes = static_cast<long>(std::filesystem::file_size(bag));
+    } else {
+      rt::Participant part("bench_bare_reader");
+      dds::TypeSupport ts(new recorder::RawPubSubType("sbnav::bench::Blob"));
+      ts.register_type(part.get());
+      auto* t = part.get()->create_topic(topic, "sbnav::bench::Blob", dds::TOPIC_QOS_DEFAULT);
+      struct L : dds::DataReaderListener {
+        void on_data_available(dds::DataReader* rd) override {
+          dds::SampleInfo info;
+          while (rd->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+            if (!info.valid_data) continue;
+            std::lock_guard<std::mutex> lock(*m);
+            ++*got;
+            cv->notify_all();
+          }
+        }
+        recorder::RawSample sample;
+        std::mutex* m;
+        std::condition_variable* cv;
+        long* got;
+      } l;
+      long got = 0;
+      l.m = &m;
+      l.cv = &cv;
+      l.got = &got;
+      dds::DataReaderQos q;
+      part.subscriber()->get_datareader_qos_from_profile("sbnav_reliable_reader", q);
+      q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+      auto* rd = part.subscriber()->create_datareader(t, q, &l);
+      std::unique_lock<std::mutex> lock(m);
+      cv.wait_for(lock, std::chrono::seconds(600), [&] { return got >= n; });
+      lock.unlock();
+      rd->set_listener(nullptr);
+      part.subscriber()->delete_datareader(rd);
+      r.received = got;
+    }
+  }
+  const ssize_t w = write(fd, &r, sizeof r);
+  _exit(w == sizeof r ? 0 : 1);
+}
+
+/// One measurement: a writer here, the receiver in a child process.
+Result measure(long n, std::size_t size_bytes, bool record, const std::string& bag) {
+  const std::string topic =
+      "rt/sbnav/bench/" + std::to_string(getpid()) + (record ? "/recorded" : "/bare");
+  int pipefd[2];
+  if (pipe(pipefd) != 0) throw std::runtime_error("pipe");
+  const pid_t child = fork();
+  if (child == 0) {
+    close(pipefd[0]);
+    receiver(topic, n, record, bag, pipefd[1]);
+  }
+  close(pipefd[1]);
+  Result r;
+  {
+    rt::Participant part("bench_blob_writer");
+    dds::TypeSupport ts(new recorder::RawPubSubType("sbnav::bench::Blob", static_cast<uint32_t>(size_bytes + 64)));
+    ts.register_type(part.get());
+    auto* t = part.get()->create_topic(topic, "sbnav::bench::Blob", dds::TOPIC_QOS_DEFAULT);
+    struct L : dds::DataWriterListener {
+      void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+        matched = s.current_count;
+      }
+      std::atomic<int> matched{0};
+    } l;
+    dds::DataWriterQos q;
+    part.publisher()->get_datawriter_qos_from_profile("sbnav_reliable_writer", q);
+    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+    if (size_bytes > 65536) {
+      // Large samples: a shorter history keeps the writer's memory bounded.
+      q.resource_limits().max_samples = 64;
+      q.resource_limits().max_samples_per_instance = 64;
+      q.resource_limits().allocated_samples = 16;
+    }
+    auto* w = part.publisher()->create_datawriter(t, q, &l);
+    const auto wait_end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (l.matched == 0 && std::chrono::steady_clock::now() < wait_end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (l.matched == 0) {
+      kill(child, SIGKILL);
+      waitpid(child, nullptr, 0);
+      throw std::runtime_error("the receiver was not discovered");
+    }
+    recorder::RawSample s;
+    // Incompressible bytes: the recorder's zstd gets no help from the payload.
+    s.bytes.resize(size_bytes);
+    std::uint64_t x = 0x9E3779B97F4A7C15ull;
+    for (auto& b : s.bytes) {
+      x ^= x << 13;
+      x ^= x >> 7;
+      x ^= x << 17;
+      b = static_cast<uint8_t>(x);
+    }
+    s.bytes[0] = 0;
+    s.bytes[1] = 1;  // CDR_LE encapsulation header
+    s.bytes[2] = s.bytes[3] = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long i = 0; i < n; ++i) {
+      for (std::size_t b = 0; b < 8 && 4 + b < size_bytes; ++b) s.bytes[4 + b] = static_cast<uint8_t>(i >> (8 * b));
+      while (!w->write(&s)) {
+      }
+    }
+    const ssize_t got = read(pipefd[0], &r, sizeof r);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    int status = 0;
+    waitpid(child, &status, 0);
+    part.publisher()->delete_datawriter(w);
+    if (got != sizeof r) throw std::runtime_error("the receiver failed");
+  }
+  close(pipefd[0]);
+  return r;
+}
+
+}  // namespace
+
+int bench_record(int argc, char** argv) {
+  po::options_description desc("options");
+  desc.add_options()("messages", po::value<long>()->default_value(200000), "samples to send")(
+      "size", po::value<std::size_t>()->default_value(64), "bytes per sample (CDR header included)")(
+      "bag", po::value<std::string>(), "bag file to write (default: a temporary file, removed)")(
+      "json", po::bool_switch(), "print one JSON object");
+  po::positional_options_description pos;
+  auto p = parse_options(argc, argv, "sbnav bench record [--messages N] [--size BYTES] [--json]", desc, pos,
+                         "Two processes over Fast DDS: first a bare raw reader (the pub/sub ceiling), then\n"
+                         "the recorder writing MCAP (zstd), on the same samples. Prints both rates, their\n"
+                         "ratio and the losses.");
+  if (p.exit_status) return *p.exit_status;
+  const long n = p.vm["messages"].as<long>();
+  const std::size_t size = p.vm["size"].as<std::size_t>();
+  if (n < 1 || size < 12 || size > (64u << 20)) {
+    std::cerr << "sbnav bench record: --messages >= 1, --size in [12, 64 MiB]\n";
+    return 2;
+  }
+  if (!std::getenv("SBNAV_DOMAIN")) setenv("SBNAV_DOMAIN", std::to_string(1 + getpid() % 200).c_str(), 1);
+  const bool keep = p.vm.count("bag") > 0;
+  const std::string bag = keep ? p.vm["bag"].as<std::string>()
+                               : (std::filesystem::temp_directory_path() /
+                                  ("sbnav-bench-" + std::to_string(getpid()) + ".mcap"))
+                                     .string();
+  const Result bare = measure(n, size, false, bag);
+  const Result rec = measure(n, size, true, bag);
+  if (!keep) std::filesystem::remove(bag);
+  const double bare_rate = static_cast<double>(n) / bare.seconds, rec_rate = static_cast<double>(n) / rec.seconds;
+  const double mb = static_cast<double>(size) * static_cast<double>(n) / 1e6;
+  const long lost = (n - bare.received) + (n - rec.received) + rec.lost;
+  if (p.vm["json"].as<bool>()) {
+    std::printf("{\"messages\": %ld, \"size_bytes\": %zu, \"bare_msg_per_s\": %.0f, \"recorded_msg_per_s\": %.0f, "
+                "\"ratio\": %.3f, \"recorded_mb_per_s\": %.1f, \"bag_bytes\": %ld, \"lost\": %ld}\n",
+                n, size, bare_rate, rec_rate, rec_rate / bare_rate, mb / rec.seconds, rec.bag_bytes, lost);
+  } else {
+    std::printf("bare pub/sub: %ld x %zu B in %.3f s: %.0f msg/s, %.1f MB/s\n", n, size, bare.seconds, bare_rate,
+                mb / bare.seconds);
+    std::printf("recorded:     %ld x %zu B in %.3f s: %.0f msg/s, %.1f MB/s (%.1f %% of bare), bag %ld bytes\n", n,
+                size, rec.seconds, rec_rate, mb / rec.seconds, 100.0 * rec_rate / bare_rate, rec.bag_bytes);
+    std::printf("lost: %ld\n", lost);
+  }
+  return lost == 0 ? 0 : 1;
+}
+
+}  // namespace sbnav::cli

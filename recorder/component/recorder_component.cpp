@@ -1,0 +1,197 @@
+#include "recorder_component.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "sbnav/bag/mcap.hpp"
+#include "sbnav/recorder/recorder.hpp"
+#include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/health.hpp"
+
+namespace sbnav::recorder {
+namespace fs = std::filesystem;
+
+std::string next_free_path(const std::string& path) {
+  const fs::path p(path);
+  if (!fs::exists(p)) return path;
+  for (int k = 1; k < 10000; ++k) {
+    fs::path q = p.parent_path() / (p.stem().string() + "." + std::to_string(k) + p.extension().string());
+    if (!fs::exists(q)) return q.string();
+  }
+  throw std::runtime_error("no free file name next to " + path);
+}
+
+namespace {
+
+std::vector<std::string> split_topics(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string t; in >> t;) out.push_back(t);
+  return out;
+}
+
+class RecorderComponent : public rt::Component {
+ public:
+  RecorderComponent() : Component("recorder") {}
+
+  std::string failure() const override {
+    if (recorder_) {
+      const std::string f = recorder_->failure();
+      if (!f.empty()) return "recording stopped: " + f;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    return failure_;
+  }
+
+ protected:
+  void on_configure(rt::Params& p) override {
+    output_ = p.string("output", "", "bag file to write (MCAP); if it exists, <stem>.1.mcap, ...", true);
+    topics_ = split_topics(p.string("topics", "", "topics to record, separated by spaces (empty: every topic)"));
+    exclude_ = p.string("exclude", "", "ECMAScript regex of topics not to record");
+    options_.compression = bag::parse_compression(p.string("compression", "zstd", "zstd, lz4 or none"));
+    options_.chunk_size_bytes = static_cast<uint64_t>(
+        p.integer("chunk_size_bytes", 1 << 20, 4096, 1ll << 30, "a chunk closes at this many uncompressed bytes"));
+    options_.chunk_duration_ns = static_cast<uint64_t>(
+        1e9 * p.number("chunk_duration_s", 1.0, "s", 0.001, 3600.0, "...or after this much receive (wall) time"));
+    chunk_mission_ns_ = static_cast<std::int64_t>(
+        1e9 * p.number("chunk_mission_s", 1.0, "s", 0.0, 3600.0, "...or after this much mission time (0: off)"));
+    options_.fsync_chunks = p.boolean("fsync", false, "fsync after every chunk (power-loss safety, slower)");
+    stats_file_ = p.string("stats_file", "", "where to write the counters at release (JSON)");
+    mission_file_ = p.string("mission", "", "mission file to store in the bag's metadata (replay needs it)");
+    seed_ = p.string("seed", "", "mission seed, stored in the metadata");
+    health_period_ns_ = static_cast<std::int64_t>(
+        1e9 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period (wall clock)"));
+    if (!mission_file_.empty()) {
+      std::ifstream in(mission_file_);
+      if (!in) throw rt::ParamError("mission: cannot read " + mission_file_);
+      std::ostringstream s;
+      s << in.rdbuf();
+      mission_text_ = s.str();
+    }
+    // Health on a participant of its own: the recorder's participant registers every type
+    // name raw, Health's included, and one participant cannot hold two types of one name.
+    health_participant_ = std::make_unique<rt::Participant>("recorder_health");
+    health_ = std::make_unique<rt::HealthPublisher>(*health_participant_, "recorder");
+  }
+
+  void on_activate() override {
+    path_ = next_free_path(output_);
+    if (!fs::path(path_).parent_path().empty()) fs::create_directories(fs::path(path_).parent_path());
+    writer_ = bag::open_mcap_writer(path_, options_);
+    std::map<std::string, std::string> md{{"version", SBNAV_VERSION}};
+    if (!mission_text_.empty()) {
+      md["mission_file"] = mission_file_;
+      md["mission_yaml"] = mission_text_;
+    }
+    if (!seed_.empty()) md["seed"] = seed_;
+    writer_->add_metadata("sbnav", md);
+    RecorderOptions o;
+    o.topics = topics_;
+    o.exclude = exclude_;
+    o.chunk_mission_ns = chunk_mission_ns_;
+    recorder_ = std::make_unique<Recorder>(o, *writer_);
+    stop_ = false;
+    health_thread_ = std::thread([this] { health_loop(); });
+  }
+
+  void on_deactivate() override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+      cv_.notify_all();
+    }
+    if (health_thread_.joinable()) health_thread_.join();
+    // The last Health first, while the recorder still records it.
+    publish_health();
+    if (health_) health_->wait_for_acknowledgments(std::chrono::seconds(2));
+    if (recorder_) {
+      recorder_->stop();
+      stats_ = recorder_->stats();
+    }
+    try {
+      if (writer_) writer_->close();
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      failure_ = std::string("closing the bag: ") + e.what();
+    }
+    write_stats();
+  }
+
+  void on_release() override {
+    recorder_.reset();
+    writer_.reset();
+    health_.reset();
+    health_participant_.reset();
+  }
+
+ private:
+  void health_loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!stop_) {
+      lock.unlock();
+      publish_health();
+      lock.lock();
+      cv_.wait_for(lock, std::chrono::nanoseconds(health_period_ns_), [&] { return stop_; });
+    }
+  }
+
+  void publish_health() {
+    if (!health_) return;
+    const RecorderStats s = recorder_ ? recorder_->stats() : RecorderStats{};
+    std::map<std::string, std::uint64_t> c{{"messages", s.messages}, {"bytes", s.bytes}, {"lost", s.lost},
+                                           {"topics", s.topics.size()}, {"refused", s.refused.size()}};
+    const std::string f = failure();
+    try {
+      health_->publish(!f.empty() ? rt::HealthState::kError
+                                  : s.lost > 0 ? rt::HealthState::kDegraded : rt::HealthState::kNormal,
+                       c, f);
+    } catch (const std::exception&) {
+      // Health is best effort here; the failure is reported through failure().
+    }
+  }
+
+  void write_stats() {
+    if (stats_file_.empty()) return;
+    nlohmann::json j = stats_.to_json();
+    j["component"] = "recorder";
+    j["bag"] = path_;
+    nlohmann::json rec = nlohmann::json::object();
+    for (const auto& t : stats_.topics) rec[t.topic] = t.received;
+    j["recorded"] = rec;
+    j["published"] = nlohmann::json::object();
+    if (health_) j["published"][health_->topic()] = health_->published();
+    j["received"] = nlohmann::json::object();
+    const std::string f = failure();
+    if (!f.empty()) j["failure"] = f;
+    std::ofstream(stats_file_) << j.dump(2) << "\n";
+  }
+
+  std::string output_, path_, exclude_, stats_file_, mission_file_, mission_text_, seed_;
+  std::vector<std::string> topics_;
+  bag::WriterOptions options_;
+  std::int64_t chunk_mission_ns_ = 1'000'000'000;
+  std::int64_t health_period_ns_ = 1'000'000'000;
+  std::unique_ptr<rt::Participant> health_participant_;
+  std::unique_ptr<rt::HealthPublisher> health_;
+  std::unique_ptr<bag::Writer> writer_;
+  std::unique_ptr<Recorder> recorder_;
+  RecorderStats stats_;
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::atomic<bool> stop_{false};
+  std::thread health_thread_;
+  std::string failure_;
+};
+
+}  // namespace
+
+std::unique_ptr<rt::Component> make_recorder_component() { return std::make_unique<RecorderComponent>(); }
+
+}  // namespace sbnav::recorder

@@ -1,0 +1,17 @@
+#pragma once
+// The recorder component: every topic (or a list) into an MCAP bag, with Health and a stats
+// file. `sbnav run` and the vehicle launch files start it; `sbnav bag record` runs it alone.
+
+#include <memory>
+
+#include "sbnav/runtime/component.hpp"
+
+namespace sbnav::recorder {
+
+std::unique_ptr<rt::Component> make_recorder_component();
+
+/// `path` if it does not exist, else the first free `<stem>.<k><ext>` (k = 1, 2, ...): a
+/// restarted recorder continues in a second file and never overwrites the first.
+std::string next_free_path(const std::string& path);
+
+}  // namespace sbnav::recorder
