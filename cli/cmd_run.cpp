@@ -44,6 +44,7 @@ int cmd_run(int argc, char** argv) {
       "rate", po::value<double>()->default_value(0.0), "pace at R x real time (0: as fast as the readers allow)")(
       "timeout", po::value<double>()->default_value(120.0), "longest wait for discovery or an estimate (s)")(
       "no-record", po::bool_switch(), "do not record the mission's topics into DIR/mission.mcap")(
+      "no-render", po::bool_switch(), "do not render the bag into DIR/<vehicle>/*.png")(
       "quiet,q", po::bool_switch(), "no table");
   po::positional_options_description pos;
   pos.add("mission", 1);
@@ -195,6 +196,20 @@ int cmd_run(int argc, char** argv) {
                      {"exit", pr.last.describe()}});
   summary["processes"] = procs;
   summary["launch_wall_s"] = rep.wall_s;
+  if (record && !p.vm["no-render"].as<bool>()) {
+    try {
+      render_bag(summary["bag"]["path"].get<std::string>(), out.string(), render::Options{}, true);
+      nlohmann::json files = nlohmann::json::array();
+      for (const auto& a : m.auvs)
+        for (const std::string f : {"trajectory.png", "errors.png"})
+          if (fs::exists(out / a.name / f)) files.push_back((fs::path(a.name) / f).string());
+      if (fs::exists(out / "overview.png")) files.push_back("overview.png");
+      summary["images"] = files;
+    } catch (const std::exception& e) {
+      summary["images_error"] = e.what();
+      std::cerr << "sbnav run: rendering failed: " << e.what() << "\n";
+    }
+  }
   std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
   if (!p.vm["quiet"].as<bool>()) {
     std::printf("mission %s  seed %llu  over DDS in %zu processes, %.2f s\n", m.name.c_str(),

@@ -2,6 +2,10 @@
 // Subcommands of sbnav. Each takes the arguments after `sbnav`, argv[0] being its own name,
 // and returns the process exit status: 0 success, 1 runtime failure, 2 bad usage or input.
 
+#include <string>
+
+#include "sbnav/render/render.hpp"
+
 namespace sbnav::cli {
 
 int cmd_sim(int argc, char** argv);
@@ -12,6 +16,12 @@ int cmd_component(int argc, char** argv);
 int cmd_run(int argc, char** argv);
 int cmd_bag(int argc, char** argv);
 int cmd_replay(int argc, char** argv);
+int cmd_render(int argc, char** argv);
 int bench_record(int argc, char** argv);  // sbnav bench record
+
+/// Renders a bag into `out_dir` (sbnav render; sbnav run calls it too). Throws BagError and
+/// RenderError.
+int render_bag(const std::string& bag_path, const std::string& out_dir, const render::Options& opt,
+               bool quiet);
 
 }  // namespace sbnav::cli

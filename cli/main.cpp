@@ -26,6 +26,7 @@ const std::map<std::string, Command>& commands() {
       {"component", {sbnav::cli::cmd_component, "run one or several components in this process"}},
       {"launch", {sbnav::cli::cmd_launch, "start, supervise and stop the processes of a launch file"}},
       {"bag", {sbnav::cli::cmd_bag, "record, play, info, cat and recover MCAP bags"}},
+      {"render", {sbnav::cli::cmd_render, "trajectory and error images of a bag, like the paper's figures"}},
       {"replay", {sbnav::cli::cmd_replay, "re-estimate a recorded mission and compare with its bag"}},
   };
   return table;

@@ -1,0 +1,227 @@
+#include "bag_scene.hpp"
+
+#include <sbnav/msg/AcousticRangePubSubTypes.h>
+#include <sbnav/msg/GnssFixPubSubTypes.h>
+#include <sbnav/msg/GroundTruthPubSubTypes.h>
+#include <sbnav/msg/NavEstimatePubSubTypes.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <map>
+#include <set>
+
+namespace sbnav::cli {
+namespace {
+
+enum class Stream { kNav, kTruth, kGnss, kRange, kOther };
+
+struct TopicParts {
+  std::string world, vehicle, stream;
+};
+
+std::optional<TopicParts> split_topic(const std::string& topic) {
+  const std::string prefix = "rt/sbnav/";
+  if (topic.rfind(prefix, 0) != 0) return std::nullopt;
+  std::vector<std::string> parts;
+  std::size_t start = prefix.size();
+  for (;;) {
+    const auto k = topic.find('/', start);
+    parts.push_back(topic.substr(start, k == std::string::npos ? std::string::npos : k - start));
+    if (k == std::string::npos) break;
+    start = k + 1;
+  }
+  if (parts.size() < 2 || parts.size() > 3) return std::nullopt;
+  TopicParts t;
+  t.stream = parts.back();
+  t.vehicle = parts[parts.size() - 2];
+  if (parts.size() == 3) t.world = parts[0];
+  return t;
+}
+
+/// Decodes with the generated type, reusing one payload buffer.
+class Decoder {
+ public:
+  template <class T, class PST>
+  bool decode(const bag::MessageView& m, T& out) {
+    if (m.size > payload_.max_size) payload_.reserve(static_cast<uint32_t>(m.size));
+    std::memcpy(payload_.data, m.data, m.size);
+    payload_.length = static_cast<uint32_t>(m.size);
+    payload_.pos = 0;
+    static PST pst;
+    try {
+      return pst.deserialize(&payload_, &out);
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+
+ private:
+  eprosima::fastrtps::rtps::SerializedPayload_t payload_{4096};
+};
+
+struct Route {
+  Stream stream = Stream::kOther;
+  TopicParts parts;
+};
+
+struct WorldVehicle {
+  std::optional<render::Series> truth;
+  std::map<std::string, render::Series> estimates;
+  std::vector<render::TrackPoint> gnss;
+  std::vector<render::RangeCycle> ranges;
+  std::vector<std::pair<std::int64_t, double>> depth;  // from the truth, for horizontal ranges
+  std::vector<std::pair<std::int64_t, double>> beacon_range_dz;
+  bool auv = false;
+};
+
+}  // namespace
+
+render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_name) {
+  render::Scene scene;
+  scene.mission_name = fallback_name;
+  const auto md = reader.metadata();
+  if (md.count("sbnav") && md.at("sbnav").count("mission_yaml")) {
+    try {
+      const YAML::Node n = YAML::Load(md.at("sbnav").at("mission_yaml"));
+      if (n["name"]) scene.mission_name = n["name"].as<std::string>();
+    } catch (const std::exception&) {
+      scene.warnings.push_back("the mission stored in the bag does not parse");
+    }
+  }
+  std::map<bag::ChannelId, Route> routes;
+  std::map<std::pair<std::string, std::string>, WorldVehicle> wv;  // (world, vehicle)
+  std::set<std::string> worlds;
+  for (const auto& c : reader.channels()) {
+    const auto parts = split_topic(c.channel.topic);
+    if (!parts) continue;
+    Route r;
+    r.parts = *parts;
+    const std::string& type = c.channel.schema.name;
+    if (parts->stream == "nav" && type == "sbnav::msg::NavEstimate") r.stream = Stream::kNav;
+    else if (parts->stream == "truth" && type == "sbnav::msg::GroundTruth") r.stream = Stream::kTruth;
+    else if (parts->stream == "gnss" && type == "sbnav::msg::GnssFix") r.stream = Stream::kGnss;
+    else if (parts->stream == "range" && type == "sbnav::msg::AcousticRange") r.stream = Stream::kRange;
+    auto& v = wv[{parts->world, parts->vehicle}];
+    worlds.insert(parts->world);
+    if (parts->stream == "nav" || parts->stream == "dvl" || parts->stream == "range") v.auv = true;
+    if (c.message_count == 0 && r.stream != Stream::kOther)
+      scene.warnings.push_back("topic " + c.channel.topic + " is empty");
+    if (r.stream != Stream::kOther) routes[c.id] = r;
+  }
+  Decoder dec;
+  reader.read([&](const bag::MessageView& m) {
+    auto it = routes.find(m.channel);
+    if (it == routes.end()) return true;
+    const Route& r = it->second;
+    auto& v = wv[{r.parts.world, r.parts.vehicle}];
+    switch (r.stream) {
+      case Stream::kNav: {
+        msg::NavEstimate e;
+        if (!dec.decode<msg::NavEstimate, msg::NavEstimatePubSubType>(m, e) || !e.initialised()) break;
+        auto& s = v.estimates[e.estimator()];
+        s.name = e.estimator();
+        s.pts.push_back({e.stamp_ns(), e.x_m(), e.y_m(), e.cov_xx_m2(), e.cov_xy_m2(), e.cov_yy_m2(),
+                         e.cov_xx_m2() > 0.0 || e.cov_yy_m2() > 0.0});
+        break;
+      }
+      case Stream::kTruth: {
+        msg::GroundTruth g;
+        if (!dec.decode<msg::GroundTruth, msg::GroundTruthPubSubType>(m, g)) break;
+        if (!v.truth) v.truth = render::Series{"truth", {}};
+        v.truth->pts.push_back({g.stamp_ns(), g.x_m(), g.y_m(), 0, 0, 0, false});
+        v.depth.emplace_back(g.stamp_ns(), g.depth_m());
+        break;
+      }
+      case Stream::kGnss: {
+        msg::GnssFix f;
+        if (!dec.decode<msg::GnssFix, msg::GnssFixPubSubType>(m, f) || f.fix_type() < 2) break;
+        const double var = f.sigma_h_m() * f.sigma_h_m();
+        v.gnss.push_back({f.stamp_ns(), f.x_m(), f.y_m(), var, 0.0, var, f.sigma_h_m() > 0.0});
+        break;
+      }
+      case Stream::kRange: {
+        msg::AcousticRange a;
+        if (!dec.decode<msg::AcousticRange, msg::AcousticRangePubSubType>(m, a) || a.status() != 0) break;
+        render::RangeCycle c;
+        c.stamp_ns = a.stamp_ns();
+        c.beacon_id = a.beacon_id();
+        c.beacon_x_m = a.beacon_x_m();
+        c.beacon_y_m = a.beacon_y_m();
+        c.horizontal_range_m = a.range_m();  // slant for now; made horizontal below
+        v.ranges.push_back(c);
+        v.beacon_range_dz.emplace_back(a.stamp_ns(), a.beacon_z_m());
+        break;
+      }
+      case Stream::kOther:
+        break;
+    }
+    return true;
+  });
+
+  // Slant to horizontal range with the AUV's depth (from its truth, when there is one).
+  for (auto& [key, v] : wv) {
+    std::sort(v.depth.begin(), v.depth.end());
+    for (std::size_t i = 0; i < v.ranges.size(); ++i) {
+      if (v.depth.empty()) break;
+      auto it = std::lower_bound(v.depth.begin(), v.depth.end(), std::make_pair(v.ranges[i].stamp_ns, -1e300));
+      const double z = it == v.depth.end() ? v.depth.back().second : it->second;
+      const double dz = z - v.beacon_range_dz[i].second;
+      const double r = v.ranges[i].horizontal_range_m;
+      v.ranges[i].horizontal_range_m = r > std::fabs(dz) ? std::sqrt(r * r - dz * dz) : 0.0;
+    }
+  }
+
+  // One AUV per vehicle name across worlds; beacons per world.
+  std::map<std::string, render::VehicleData> auvs;
+  std::vector<std::string> order;
+  for (const auto& world : worlds) {
+    for (auto& [key, v] : wv) {
+      if (key.first != world) continue;
+      const std::string& name = key.second;
+      if (!v.auv) {
+        if (!v.truth && v.gnss.empty()) continue;
+        render::BeaconTrack b;
+        b.name = (worlds.size() > 1 && !world.empty() ? world + "/" : "") + name;
+        b.track.name = "beacon";
+        if (v.truth) b.track.pts = v.truth->pts;
+        else b.track.pts = v.gnss;
+        scene.beacons.push_back(std::move(b));
+        continue;
+      }
+      if (!auvs.count(name)) {
+        order.push_back(name);
+        auvs[name].vehicle = name;
+      }
+      auto& out = auvs[name];
+      if (!out.truth && v.truth) out.truth = v.truth;
+      if (out.gnss_fixes.empty()) out.gnss_fixes = v.gnss;
+      if (out.ranges.empty()) out.ranges = v.ranges;
+      for (auto& [est, s] : v.estimates) {
+        auto existing = std::find_if(out.estimates.begin(), out.estimates.end(),
+                                     [&](const render::Series& x) { return x.name == est; });
+        if (existing == out.estimates.end()) {
+          out.estimates.push_back(s);
+        } else if (world == est) {
+          *existing = s;  // the filter's own world
+          if (v.ranges.size()) out.ranges = v.ranges;
+        }
+      }
+    }
+  }
+  for (const auto& name : order) {
+    auto& a = auvs[name];
+    if (!a.truth) scene.warnings.push_back(name + ": no ground truth in the bag");
+    if (a.estimates.empty()) scene.warnings.push_back(name + ": no estimates in the bag");
+    const auto rank = [](const std::string& n) { return n == "dr" ? 0 : n == "ekf" ? 1 : n == "pf" ? 2 : 3; };
+    std::stable_sort(a.estimates.begin(), a.estimates.end(),
+                     [&](const render::Series& x, const render::Series& y) { return rank(x.name) < rank(y.name); });
+    scene.vehicles.push_back(std::move(a));
+  }
+  if (scene.vehicles.empty()) scene.warnings.push_back("no AUV topics (nav, dvl, range) in the bag");
+  return scene;
+}
+
+}  // namespace sbnav::cli

@@ -1,0 +1,22 @@
+#pragma once
+// A bag's tracks as a render::Scene: the CLI is the one place that knows both sbnav's message
+// types and the renderer.
+//
+// Topics are `rt/sbnav/[<world>/]<vehicle>/<stream>`. A vehicle with nav, dvl or range topics
+// is an AUV, one with only gnss / truth a beacon. Missions simulated per estimator (the paper's
+// way) have one world per filter, each with its own copy of the vehicles: the renderer gets one
+// AUV with the truth and DR of the first world and each filter from the world named after it
+// (else the first world that has it); beacons keep their world in the name ("pf/asv1").
+
+#include <string>
+
+#include "sbnav/bag/storage.hpp"
+#include "sbnav/render/render.hpp"
+
+namespace sbnav::cli {
+
+/// Reads every track of `reader` (decoding nav, truth, gnss and range topics only). Topics
+/// that are missing or empty become warnings in the scene.
+render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_name);
+
+}  // namespace sbnav::cli
