@@ -39,15 +39,20 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)
 message(STATUS "sbnav: Fast DDS from ${fastrtps_DIR}")
 
+# Before any add_subdirectory: fuzz targets anywhere register their corpus replay as a test.
+if(SBNAV_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(sim)
 add_subdirectory(components)
 add_subdirectory(recorder)
+add_subdirectory(render)
 add_subdirectory(cli)
 
 if(SBNAV_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 

@@ -1,0 +1,18 @@
+# The renderer: paper-style trajectory and error images from plain structs (no bags, no DDS).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+add_library(sbnav_render
+  src/canvas.cpp
+  src/scene.cpp
+  src/map_plot.cpp
+  src/errors_plot.cpp
+  src/render.cpp)
+target_include_directories(sbnav_render PUBLIC include)
+target_include_directories(sbnav_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(sbnav_render PRIVATE opencv_core opencv_imgproc opencv_imgcodecs
+                      sbnav_warnings)
+
+# Any scene a decoder can produce (NaN, infinities, INT64 stamps, long names) draws without a
+# crash: replayed by CTest as fuzz.render.corpus, fuzzed with scripts/fuzz.sh render.
+sbnav_add_fuzzer(NAME render SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_render.cpp
+                 LIBS sbnav_render CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)

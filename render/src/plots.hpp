@@ -1,0 +1,25 @@
+#pragma once
+// The three kinds of image.
+
+#include <opencv2/core.hpp>
+
+#include "scene.hpp"
+
+namespace sbnav::render::detail {
+
+struct Plot {
+  cv::Mat img;
+  ImageInfo info;
+};
+
+/// trajectory.png of one vehicle (Figs. 2, 7, 8).
+Plot draw_trajectory(const CleanScene& scene, const CleanVehicle& v, const Options& opt);
+/// overview.png: every vehicle on one map.
+Plot draw_overview(const CleanScene& scene, const Options& opt);
+/// errors.png of one vehicle with truth (Figs. 3, 4).
+Plot draw_errors(const CleanScene& scene, const CleanVehicle& v, const Options& opt);
+
+/// "6.0 h", "25 min", "40 s".
+std::string format_duration(double s);
+
+}  // namespace sbnav::render::detail
