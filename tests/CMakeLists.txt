@@ -54,3 +54,4 @@ target_compile_definitions(sbnav_run_tests PRIVATE
 add_dependencies(sbnav_run_tests sbnav)
 gtest_discover_tests(sbnav_run_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds RUN_SERIAL TRUE)
 add_subdirectory(render)
+add_subdirectory(drivers)

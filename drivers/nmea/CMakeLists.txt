@@ -1,0 +1,6 @@
+add_library(sbnav_nmea src/nmea.cpp)
+target_include_directories(sbnav_nmea PUBLIC include)
+target_link_libraries(sbnav_nmea PUBLIC sbnav_drivers_common PRIVATE sbnav_warnings)
+
+sbnav_add_fuzzer(NAME nmea SOURCES fuzz/fuzz_nmea.cpp LIBS sbnav_nmea
+                 CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)

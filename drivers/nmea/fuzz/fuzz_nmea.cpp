@@ -1,0 +1,80 @@
+// libFuzzer target of the NMEA splitter (split-independence, every good sentence's checksum
+// re-checked) and of the generator (whatever it writes, the splitter must accept).
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sbnav/nmea/nmea.hpp"
+
+namespace {
+
+using namespace sbnav::nmea;
+
+void require(bool ok) {
+  if (!ok) std::abort();
+}
+
+std::vector<std::string> run(std::string_view in, std::size_t chunk, SplitterCounters* c) {
+  Splitter sp;
+  std::vector<std::string> out;
+  const auto on = [&](const Sentence& s) {
+    const std::string again = sentence(s.body);
+    require(again.size() == s.body.size() + 6);
+    out.emplace_back(s.body);
+  };
+  for (std::size_t i = 0; i < in.size(); i += chunk) sp.feed(in.substr(i, chunk), on);
+  sp.flush(on);
+  require(sp.counters().good == out.size());
+  if (c != nullptr) *c = sp.counters();
+  return out;
+}
+
+double take(const uint8_t*& p, const uint8_t* end) {
+  double v = 0.0;
+  if (end - p >= static_cast<std::ptrdiff_t>(sizeof v)) {
+    std::memcpy(&v, p, sizeof v);
+    p += sizeof v;
+  }
+  return v;
+}
+
+void generate(const uint8_t* p, const uint8_t* end) {
+  Fix fix;
+  fix.lat_deg = take(p, end);
+  fix.lon_deg = take(p, end);
+  fix.alt_m = take(p, end);
+  fix.hdop = take(p, end);
+  fix.speed_mps = take(p, end);
+  fix.course_rad = take(p, end);
+  fix.sigma_lat_m = take(p, end);
+  fix.sigma_lon_m = take(p, end);
+  const double t = take(p, end);
+  fix.time_ns = (t > -4e18 && t < 4e18) ? static_cast<std::int64_t>(t) : 0;
+  fix.quality = p < end ? *p % 10 : 1;
+  std::string all;
+  for (auto* gen : {&gga, &rmc, &gst, &gsa}) {
+    try {
+      all += gen(fix, GeneratorConfig{});
+    } catch (const std::invalid_argument&) {
+    }
+  }
+  SplitterCounters c;
+  const auto got = run(all, all.size() + 1, &c);
+  require(c.bad() == 0);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 1) return 0;
+  const std::size_t chunk = 1 + data[0] % 11;
+  const std::string_view in(reinterpret_cast<const char*>(data) + 1, size - 1);
+  require(run(in, in.size() + 1, nullptr) == run(in, chunk, nullptr));
+  generate(data + 1, data + size);
+  return 0;
+}
