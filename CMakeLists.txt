@@ -45,6 +45,7 @@ if(SBNAV_BUILD_TESTS)
 endif()
 
 add_subdirectory(idl)
+add_subdirectory(recorder/schema)
 add_subdirectory(common)
 add_subdirectory(sim)
 add_subdirectory(components)

@@ -21,3 +21,19 @@ add_library(sbnav_msgs ${gen_sources})
 target_include_directories(sbnav_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)
 target_link_libraries(sbnav_msgs PUBLIC fastcdr fastrtps)
 set_target_properties(sbnav_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The same files as text, for the omgidl schemas of bags: sbnav_idl_embed (recorder/schema)
+# inlines any #include, checks every file with sbnav's own IDL parser (an error fails the
+# build with file:line:column) and writes the type name -> IDL text table behind
+# sbnav::schema::builtin_idl(), compiled into sbnav_schemas (recorder/schema).
+set(builtin_cpp ${CMAKE_CURRENT_BINARY_DIR}/gen/sbnav_builtin_idl.cpp)
+add_custom_command(
+  OUTPUT ${builtin_cpp}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/gen
+  COMMAND sbnav_idl_embed --output ${builtin_cpp} --include-dir ${CMAKE_CURRENT_SOURCE_DIR}
+          ${SBNAV_IDL_FILES}
+  DEPENDS sbnav_idl_embed ${SBNAV_IDL_FILES}
+  COMMENT "Embedding the IDL schemas"
+  VERBATIM)
+add_custom_target(sbnav_builtin_idl DEPENDS ${builtin_cpp})
+set_target_properties(sbnav_builtin_idl PROPERTIES SBNAV_OUTPUT ${builtin_cpp})
