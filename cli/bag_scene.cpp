@@ -121,8 +121,8 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
       case Stream::kNav: {
         msg::NavEstimate e;
         if (!dec.decode<msg::NavEstimate, msg::NavEstimatePubSubType>(m, e) || !e.initialised()) break;
-        auto& s = v.estimates[e.estimator()];
-        s.name = e.estimator();
+        auto& s = v.estimates[e.estimator().to_string()];
+        s.name = e.estimator().to_string();
         s.pts.push_back({e.stamp_ns(), e.x_m(), e.y_m(), e.cov_xx_m2(), e.cov_xy_m2(), e.cov_yy_m2(),
                          e.cov_xx_m2() > 0.0 || e.cov_yy_m2() > 0.0});
         break;

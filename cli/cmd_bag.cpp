@@ -2,6 +2,9 @@
 
 #include <csignal>
 #include <cstdio>
+#include <fstream>
+#include <regex>
+#include <set>
 #include <iostream>
 #include <map>
 #include <memory>

@@ -109,7 +109,7 @@ int cmd_replay(int argc, char** argv) {
   reader->read([&](const bag::MessageView& v) {
     auto it = nav_channels.find(v.channel);
     if (it == nav_channels.end()) return true;
-    if (auto e = decode_nav(v.data, v.size)) recorded[it->second][{e->estimator(), e->stamp_ns()}] = {e->x_m(), e->y_m()};
+    if (auto e = decode_nav(v.data, v.size)) recorded[it->second][Key{e->estimator().to_string(), e->stamp_ns()}] = Estimate{e->x_m(), e->y_m()};
     return true;
   });
 
@@ -128,7 +128,7 @@ int cmd_replay(int argc, char** argv) {
       collectors.push_back(std::make_unique<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
           collect, topic, [&, topic](const msg::NavEstimate& e) {
             std::lock_guard<std::mutex> lock(mutex);
-            replayed[topic][{e.estimator(), e.stamp_ns()}] = {e.x_m(), e.y_m()};
+            replayed[topic][Key{e.estimator().to_string(), e.stamp_ns()}] = Estimate{e.x_m(), e.y_m()};
           }));
       std::ostringstream y;
       y << "mission: " << quoted(mission_path.string()) << "\nseed: " << seed << "\nworld: " << quoted(plan.name)

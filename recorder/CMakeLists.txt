@@ -1,4 +1,7 @@
+# The storage interface of sbnav bags (header only), its MCAP implementation, the DDS front
+# ends (recorder, player) and the recorder component.
 add_library(sbnav_bag_storage INTERFACE)
-target_include_directories(sbnav_bag_storage INTERFACE storage/include)
+target_include_directories(sbnav_bag_storage INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/storage/include)
+add_subdirectory(mcap)
 add_subdirectory(dds)
 add_subdirectory(component)

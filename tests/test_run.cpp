@@ -72,6 +72,17 @@ void expect_run_matches_sim(const fs::path& mission, const fs::path& dir, std::s
     EXPECT_GT(m["published"].get<long long>(), 0) << topic;
   }
   EXPECT_GE(read_topics, 5);
+  // The recorder got every message of every topic, health and ground truth included.
+  for (const auto& [topic, m] : ja["messages"].items()) EXPECT_EQ(m["recorded"], m["published"]) << topic;
+  EXPECT_EQ(ja["bag"]["unrecorded"], 0);
+  EXPECT_EQ(ja["bag"]["lost_by_sequence"], 0);
+  EXPECT_TRUE(fs::exists(dir / "run" / "mission.mcap"));
+  EXPECT_GT(ja["bag"]["messages"].get<long long>(), 1000);
+  // ... and the bag was rendered, a pair of images per AUV.
+  for (const auto& [vehicle, e] : ja["vehicles"].items()) {
+    EXPECT_TRUE(fs::exists(dir / "run" / vehicle / "trajectory.png")) << vehicle;
+    EXPECT_TRUE(fs::exists(dir / "run" / vehicle / "errors.png")) << vehicle;
+  }
   ASSERT_EQ(ja["processes"].size(), processes);
   std::set<long long> pids;
   for (const auto& p : ja["processes"]) {
@@ -86,7 +97,7 @@ void expect_run_matches_sim(const fs::path& mission, const fs::path& dir, std::s
 
 TEST(RunOverDds, novik_bay_over_dds_equals_sbnav_sim_bit_for_bit_with_nothing_lost) {
   const fs::path d = temp_dir("novik");
-  expect_run_matches_sim(SBNAV_SOURCE_DIR "/missions/novik_bay_2014.yaml", d, 3);  // sim + 2 worlds
+  expect_run_matches_sim(SBNAV_SOURCE_DIR "/missions/novik_bay_2014.yaml", d, 4);  // sim + 2 worlds + recorder
   fs::remove_all(d);
 }
 
@@ -97,7 +108,8 @@ TEST(RunOverDds, three_auvs_in_a_shared_world_over_dds_equal_sbnav_sim) {
   ASSERT_NE(pos, std::string::npos);
   yaml.replace(pos, 16, "duration_s: 1200");
   std::ofstream(d / "multi_short.yaml") << yaml;
-  expect_run_matches_sim(d / "multi_short.yaml", d, 4);  // sim + one estimator per AUV
+  expect_run_matches_sim(d / "multi_short.yaml", d, 5);  // sim + one estimator per AUV + recorder
+  EXPECT_TRUE(fs::exists(d / "run" / "overview.png"));
   fs::remove_all(d);
 }
 

@@ -133,12 +133,14 @@ class RecorderComponent : public rt::Component {
 
  private:
   void health_loop() {
+    // The recorder records its own Health too: wait (briefly) until it has discovered it.
+    health_->wait_for_readers(1, std::chrono::seconds(5));
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stop_) {
       lock.unlock();
       publish_health();
       lock.lock();
-      cv_.wait_for(lock, std::chrono::nanoseconds(health_period_ns_), [&] { return stop_; });
+      cv_.wait_for(lock, std::chrono::nanoseconds(health_period_ns_), [&] { return stop_.load(); });
     }
   }
 

@@ -27,3 +27,21 @@ target_compile_definitions(sbnav_bag_cli_tests PRIVATE SBNAV_SOURCE_DIR="${PROJE
 add_dependencies(sbnav_bag_cli_tests sbnav)
 gtest_discover_tests(sbnav_bag_cli_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "bag."
                      PROPERTIES LABELS dds)
+
+# One recorded paper mission, shared by the tests that need a real bag: sbnav run must exit 0
+# (nothing lost, every published message recorded), then Foxglove's official reader decodes the
+# bag, sbnav replay re-estimates it with zero divergence, and sbnav render draws it.
+set(mission_bag_dir ${CMAKE_CURRENT_BINARY_DIR}/mission_bag)
+add_test(NAME mission_bag.sbnav_run_records_every_message_of_the_paper_mission
+  COMMAND $<TARGET_FILE:sbnav> run ${PROJECT_SOURCE_DIR}/missions/paper_sim.yaml --out ${mission_bag_dir} -q)
+set_tests_properties(mission_bag.sbnav_run_records_every_message_of_the_paper_mission PROPERTIES
+  FIXTURES_SETUP mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+add_test(NAME bag.official_reader.mission_bag
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tools/mcap-check/ctest_check.sh --bag ${mission_bag_dir}/mission.mcap
+          ${CMAKE_BINARY_DIR}/tests/recorder/mcap-check)
+set_tests_properties(bag.official_reader.mission_bag PROPERTIES
+  FIXTURES_REQUIRED mission_bag SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS node)
+add_test(NAME replay.paper_bag_replays_with_zero_divergence
+  COMMAND $<TARGET_FILE:sbnav> replay ${mission_bag_dir}/mission.mcap --out ${mission_bag_dir}/replay)
+set_tests_properties(replay.paper_bag_replays_with_zero_divergence PROPERTIES
+  FIXTURES_REQUIRED mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
