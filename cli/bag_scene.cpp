@@ -86,7 +86,7 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
   if (md.count("sbnav") && md.at("sbnav").count("mission_yaml")) {
     try {
       const YAML::Node n = YAML::Load(md.at("sbnav").at("mission_yaml"));
-      if (n["name"]) scene.mission_name = n["name"].as<std::string>();
+      if (n["mission"] && n["mission"].IsScalar()) scene.mission_name = n["mission"].as<std::string>();
     } catch (const std::exception&) {
       scene.warnings.push_back("the mission stored in the bag does not parse");
     }

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -42,7 +43,8 @@ void usage(std::FILE* to) {
                "  play     republish a bag's messages on DDS, paced by log time\n"
                "  info     duration, topics, types, counts, rates, compression of an MCAP file\n"
                "  cat      messages decoded with their schemas, as text or JSON lines\n"
-               "  recover  rebuild a valid, indexed bag from a truncated or damaged one\n");
+               "  recover  rebuild a valid, indexed bag from a truncated or damaged one\n"
+               "  filter   copy a bag keeping only some topics (and the metadata)\n");
 }
 
 int bag_record(int argc, char** argv) {
@@ -307,6 +309,65 @@ int bag_recover(int argc, char** argv) {
   return 0;
 }
 
+int bag_filter(int argc, char** argv) {
+  po::options_description desc("options");
+  desc.add_options()("input", po::value<std::string>()->required(), "bag to read")(
+      "output,o", po::value<std::string>()->required(), "bag to write")(
+      "topics", po::value<std::vector<std::string>>()->multitoken(), "keep only these topics")(
+      "exclude,x", po::value<std::string>()->default_value(""), "ECMAScript regex of topics to drop")(
+      "compression", po::value<std::string>()->default_value("zstd"), "zstd, lz4 or none");
+  po::positional_options_description pos;
+  pos.add("input", 1);
+  auto p = parse_options(argc, argv, "sbnav bag filter IN -o OUT [--topics T...] [--exclude REGEX]", desc, pos,
+                         "Copies the selected channels with their schemas, metadata, message times and\n"
+                         "sequence numbers into a new bag. Exit status: 0 ok, 1 unreadable input or write\n"
+                         "failure, 2 bad usage.");
+  if (p.exit_status) return *p.exit_status;
+  std::set<std::string> keep;
+  if (p.vm.count("topics"))
+    for (const auto& t : p.vm["topics"].as<std::vector<std::string>>()) keep.insert(t);
+  std::optional<std::regex> exclude;
+  bag::WriterOptions wo;
+  try {
+    if (!p.vm["exclude"].as<std::string>().empty()) exclude = std::regex(p.vm["exclude"].as<std::string>());
+    wo.compression = bag::parse_compression(p.vm["compression"].as<std::string>());
+  } catch (const std::exception& e) {
+    std::cerr << "sbnav bag filter: " << e.what() << "\n";
+    return 2;
+  }
+  if (p.vm["input"].as<std::string>() == p.vm["output"].as<std::string>()) {
+    std::cerr << "sbnav bag filter: OUT must differ from IN\n";
+    return 2;
+  }
+  try {
+    auto reader = bag::open_mcap_reader(p.vm["input"].as<std::string>());
+    auto writer = bag::open_mcap_writer(p.vm["output"].as<std::string>(), wo);
+    for (const auto& [name, values] : reader->metadata()) writer->add_metadata(name, values);
+    std::map<bag::ChannelId, bag::ChannelId> ids;
+    for (const auto& c : reader->channels()) {
+      if (!keep.empty() && !keep.count(c.channel.topic)) continue;
+      if (exclude && std::regex_search(c.channel.topic, *exclude)) continue;
+      ids[c.id] = writer->add_channel(c.channel);
+    }
+    std::uint64_t kept = 0;
+    reader->read([&](const bag::MessageView& m) {
+      auto it = ids.find(m.channel);
+      if (it == ids.end()) return true;
+      bag::MessageView out = m;
+      out.channel = it->second;
+      writer->write(out);
+      ++kept;
+      return true;
+    });
+    writer->close();
+    std::printf("kept %zu channels, %llu messages\n", ids.size(), static_cast<unsigned long long>(kept));
+  } catch (const bag::BagError& e) {
+    std::cerr << "sbnav bag filter: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int cmd_bag(int argc, char** argv) {
@@ -320,7 +381,8 @@ int cmd_bag(int argc, char** argv) {
     return 0;
   }
   static const std::map<std::string, int (*)(int, char**)> table = {
-      {"record", bag_record}, {"play", bag_play}, {"info", bag_info}, {"cat", bag_cat}, {"recover", bag_recover}};
+      {"record", bag_record}, {"play", bag_play}, {"info", bag_info}, {"cat", bag_cat}, {"recover", bag_recover},
+      {"filter", bag_filter}};
   const auto it = table.find(sub);
   if (it == table.end()) {
     std::fprintf(stderr, "sbnav bag: unknown command '%s'\n\n", sub.c_str());

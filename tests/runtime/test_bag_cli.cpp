@@ -17,6 +17,9 @@
 #include <string>
 #include <thread>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "sbnav/bag/mcap.hpp"
 #include "sbnav/runtime/dds.hpp"
 
@@ -155,6 +158,84 @@ TEST(BagCli, damaged_files_give_a_clear_error_with_the_offset_and_exit_1) {
     EXPECT_EQ(h.status, 0) << c << ": " << h.output;
     EXPECT_NE(h.output.find("usage"), std::string::npos) << c;
   }
+  fs::remove_all(d);
+}
+
+// Pixels of exactly this colour (RGB) in an image.
+int count_colour(const cv::Mat& bgr, int r, int g, int b) {
+  int n = 0;
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) {
+      const auto& p = bgr.at<cv::Vec3b>(y, x);
+      n += p[0] == b && p[1] == g && p[2] == r;
+    }
+  return n;
+}
+
+const fs::path kTinyBag = fs::path(SBNAV_SOURCE_DIR) / "tests" / "data" / "bags" / "paper_15min.mcap";
+
+TEST(RenderCli, a_recorded_bag_renders_every_series_at_the_size_asked_and_matches_its_golden_image) {
+  const fs::path d = temp_dir("render");
+  const Outcome r = sbnav_cmd("render " + kTinyBag.string() + " --out " + d.string() + " --size 800x600");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const std::string f : {"trajectory.png", "errors.png"}) {
+    const cv::Mat img = cv::imread((d / "auv1" / f).string());
+    ASSERT_FALSE(img.empty()) << f;
+    EXPECT_EQ(img.cols, 800) << f;
+    EXPECT_EQ(img.rows, 600) << f;
+  }
+  const cv::Mat traj = cv::imread((d / "auv1" / "trajectory.png").string());
+  {
+    // Okabe-Ito palette: truth black, DR vermillion, EKF blue, PF bluish green. At the default
+    // size each series leaves far more of its colour than its legend swatch (~40 pixels).
+    ASSERT_EQ(sbnav_cmd("render " + kTinyBag.string() + " --out " + (d / "big").string() + " -q").status, 0);
+    const cv::Mat big = cv::imread((d / "big" / "auv1" / "trajectory.png").string());
+    ASSERT_FALSE(big.empty());
+    EXPECT_GT(count_colour(big, 0, 0, 0), 2000) << "truth";
+    EXPECT_GT(count_colour(big, 213, 94, 0), 300) << "DR";
+    EXPECT_GT(count_colour(big, 0, 114, 178), 300) << "EKF";
+    EXPECT_GT(count_colour(big, 0, 158, 115), 300) << "PF";
+  }
+  // The golden image, within a tolerance (fonts and anti-aliasing are OpenCV 4.6's).
+  const fs::path golden = fs::path(SBNAV_SOURCE_DIR) / "tests" / "data" / "render" / "paper_15min_trajectory_800x600.png";
+  if (std::getenv("SBNAV_UPDATE_GOLDEN")) fs::copy_file(d / "auv1" / "trajectory.png", golden, fs::copy_options::overwrite_existing);
+  const cv::Mat want = cv::imread(golden.string());
+  ASSERT_FALSE(want.empty()) << golden << " (SBNAV_UPDATE_GOLDEN=1 writes it)";
+  ASSERT_EQ(want.size(), traj.size());
+  cv::Mat diff;
+  cv::absdiff(want, traj, diff);
+  EXPECT_LT(cv::mean(diff)[0] + cv::mean(diff)[1] + cv::mean(diff)[2], 3.0);
+  cv::Mat grey;
+  cv::cvtColor(diff, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_LT(cv::countNonZero(grey > 48), 800 * 600 / 100) << "more than 1 % of the pixels differ";
+  fs::remove_all(d);
+}
+
+TEST(RenderCli, a_bag_without_ground_truth_renders_what_it_has_and_warns) {
+  const fs::path d = temp_dir("render_notruth");
+  const fs::path bag = d / "notruth.mcap";
+  const Outcome f = sbnav_cmd("bag filter " + kTinyBag.string() + " -o " + bag.string() + " --exclude '/auv1/truth$'");
+  ASSERT_EQ(f.status, 0) << f.output;
+  const Outcome r = sbnav_cmd("render " + bag.string() + " --out " + (d / "img").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("no ground truth"), std::string::npos) << r.output;
+  const cv::Mat traj = cv::imread((d / "img" / "auv1" / "trajectory.png").string());
+  ASSERT_FALSE(traj.empty());
+  EXPECT_EQ(traj.cols, 1600);  // the default size
+  EXPECT_EQ(traj.rows, 1200);
+  EXPECT_GT(count_colour(traj, 0, 114, 178), 300) << "EKF still drawn";
+  // The true track is what is missing: far less black than with truth (text and axes remain).
+  ASSERT_EQ(sbnav_cmd("render " + kTinyBag.string() + " --out " + (d / "with").string() + " -q").status, 0);
+  const cv::Mat with = cv::imread((d / "with" / "auv1" / "trajectory.png").string());
+  EXPECT_GT(count_colour(with, 0, 0, 0) - count_colour(traj, 0, 0, 0), 1000);
+  // An empty or missing topic: a bag of health messages only renders nothing, says why, exit 0.
+  const fs::path health = d / "health.mcap";
+  ASSERT_EQ(sbnav_cmd("bag filter " + kTinyBag.string() + " -o " + health.string() + " --topics rt/sbnav/health").status, 0);
+  const Outcome h = sbnav_cmd("render " + health.string() + " --out " + (d / "h").string());
+  EXPECT_EQ(h.status, 0) << h.output;
+  EXPECT_NE(h.output.find("no AUV topics"), std::string::npos) << h.output;
+  EXPECT_EQ(sbnav_cmd("render " + kTinyBag.string() + " --out " + d.string() + " --size 12x9").status, 2);
+  EXPECT_EQ(sbnav_cmd("render " + (d / "missing.mcap").string() + " --out " + d.string()).status, 1);
   fs::remove_all(d);
 }
 
