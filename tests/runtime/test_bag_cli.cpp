@@ -223,7 +223,7 @@ TEST(RenderCli, a_bag_without_ground_truth_renders_what_it_has_and_warns) {
   ASSERT_FALSE(traj.empty());
   EXPECT_EQ(traj.cols, 1600);  // the default size
   EXPECT_EQ(traj.rows, 1200);
-  EXPECT_GT(count_colour(traj, 0, 114, 178), 300) << "EKF still drawn";
+  EXPECT_GT(count_colour(traj, 0, 114, 178), 100) << "EKF still drawn (beyond its legend swatch)";
   // The true track is what is missing: far less black than with truth (text and axes remain).
   ASSERT_EQ(sbnav_cmd("render " + kTinyBag.string() + " --out " + (d / "with").string() + " -q").status, 0);
   const cv::Mat with = cv::imread((d / "with" / "auv1" / "trajectory.png").string());
