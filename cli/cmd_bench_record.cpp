@@ -12,6 +12,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
@@ -104,19 +105,11 @@ struct Result {
   _exit(w == sizeof r ? 0 : 1);
 }
 
-/// One measurement: a writer here, the receiver in a child process.
-Result measure(long n, std::size_t size_bytes, bool record, const std::string& bag) {
-  const std::string topic =
-      "rt/sbnav/bench/" + std::to_string(getpid()) + (record ? "/recorded" : "/bare");
-  int pipefd[2];
-  if (pipe(pipefd) != 0) throw std::runtime_error("pipe");
-  const pid_t child = fork();
-  if (child == 0) {
-    close(pipefd[0]);
-    receiver(topic, n, record, bag, pipefd[1]);
-  }
-  close(pipefd[1]);
+/// The writing process: waits for the receiver, writes n samples, waits for its report.
+[[noreturn]] void writer_process(const std::string& topic, long n, std::size_t size_bytes, int from_receiver,
+                                 int to_parent) {
   Result r;
+  bool ok = false;
   {
     rt::Participant part("bench_blob_writer");
     dds::TypeSupport ts(new recorder::RawPubSubType("sbnav::bench::Blob", static_cast<uint32_t>(size_bytes + 64)));
@@ -139,40 +132,74 @@ Result measure(long n, std::size_t size_bytes, bool record, const std::string& b
     }
     auto* w = part.publisher()->create_datawriter(t, q, &l);
     const auto wait_end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (l.matched == 0 && std::chrono::steady_clock::now() < wait_end)
+    while (w && l.matched == 0 && std::chrono::steady_clock::now() < wait_end)
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    if (l.matched == 0) {
-      kill(child, SIGKILL);
-      waitpid(child, nullptr, 0);
-      throw std::runtime_error("the receiver was not discovered");
-    }
-    recorder::RawSample s;
-    // Incompressible bytes: the recorder's zstd gets no help from the payload.
-    s.bytes.resize(size_bytes);
-    std::uint64_t x = 0x9E3779B97F4A7C15ull;
-    for (auto& b : s.bytes) {
-      x ^= x << 13;
-      x ^= x >> 7;
-      x ^= x << 17;
-      b = static_cast<uint8_t>(x);
-    }
-    s.bytes[0] = 0;
-    s.bytes[1] = 1;  // CDR_LE encapsulation header
-    s.bytes[2] = s.bytes[3] = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (long i = 0; i < n; ++i) {
-      for (std::size_t b = 0; b < 8 && 4 + b < size_bytes; ++b) s.bytes[4 + b] = static_cast<uint8_t>(i >> (8 * b));
-      while (!w->write(&s)) {
+    if (w && l.matched > 0) {
+      // Incompressible and different every time: each sample is a window of a 64 MiB random
+      // pool (larger than zstd's window), so the recorder's compression gets no help.
+      std::vector<uint8_t> pool((64u << 20) + size_bytes);
+      std::uint64_t x = 0x9E3779B97F4A7C15ull;
+      for (auto& b : pool) {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        b = static_cast<uint8_t>(x >> 24);
       }
+      recorder::RawSample s;
+      s.bytes.resize(size_bytes);
+      const std::size_t span = pool.size() - size_bytes;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (long i = 0; i < n; ++i) {
+        std::memcpy(s.bytes.data(), pool.data() + (static_cast<std::size_t>(i) * size_bytes) % span, size_bytes);
+        s.bytes[0] = 0;
+        s.bytes[1] = 1;  // CDR_LE encapsulation header
+        s.bytes[2] = s.bytes[3] = 0;
+        while (!w->write(&s)) {
+        }
+      }
+      ok = read(from_receiver, &r, sizeof r) == sizeof r;
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      part.publisher()->delete_datawriter(w);
     }
-    const ssize_t got = read(pipefd[0], &r, sizeof r);
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    int status = 0;
-    waitpid(child, &status, 0);
-    part.publisher()->delete_datawriter(w);
-    if (got != sizeof r) throw std::runtime_error("the receiver failed");
   }
-  close(pipefd[0]);
+  const ssize_t wr = ok ? write(to_parent, &r, sizeof r) : 0;
+  _exit(ok && wr == sizeof r ? 0 : 1);
+}
+
+/// One measurement in two fresh processes (Fast DDS does not survive a fork once started, so
+/// this process never starts it): a writer and the receiver.
+Result measure(long n, std::size_t size_bytes, bool record, const std::string& bag) {
+  const std::string topic =
+      "rt/sbnav/bench/" + std::to_string(getpid()) + (record ? "/recorded" : "/bare");
+  int rx[2], res[2];
+  if (pipe(rx) != 0 || pipe(res) != 0) throw std::runtime_error("pipe");
+  const pid_t receiver_pid = fork();
+  if (receiver_pid == 0) {
+    close(rx[0]);
+    close(res[0]);
+    close(res[1]);
+    receiver(topic, n, record, bag, rx[1]);
+  }
+  const pid_t writer_pid = fork();
+  if (writer_pid == 0) {
+    close(rx[1]);
+    close(res[0]);
+    writer_process(topic, n, size_bytes, rx[0], res[1]);
+  }
+  close(rx[0]);
+  close(rx[1]);
+  close(res[1]);
+  Result r;
+  const ssize_t got = read(res[0], &r, sizeof r);
+  close(res[0]);
+  int st = 0;
+  waitpid(writer_pid, &st, 0);
+  if (got != sizeof r) {
+    kill(receiver_pid, SIGKILL);
+    waitpid(receiver_pid, nullptr, 0);
+    throw std::runtime_error("the writer or the receiver failed (not discovered within 30 s?)");
+  }
+  waitpid(receiver_pid, &st, 0);
   return r;
 }
 
