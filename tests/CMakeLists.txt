@@ -42,6 +42,7 @@ add_test(NAME repo.readme_test_command_is_what_ci_runs
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_subdirectory(runtime)
 add_subdirectory(launch)
+add_subdirectory(security)
 add_subdirectory(schema)
 
 # sbnav run end to end over Fast DDS (several processes; RUN_SERIAL so that its /dev/shm check

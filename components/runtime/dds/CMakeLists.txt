@@ -4,3 +4,4 @@ target_link_libraries(sbnav_runtime PUBLIC sbnav_msgs fastrtps fastcdr yaml-cpp 
                       PRIVATE sbnav_warnings)
 target_compile_definitions(sbnav_runtime PRIVATE
   SBNAV_QOS_FILE_DEFAULT="${CMAKE_CURRENT_SOURCE_DIR}/qos/sbnav_qos.xml")
+add_subdirectory(security)

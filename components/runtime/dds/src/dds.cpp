@@ -5,6 +5,9 @@
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
+#include <optional>
+
+#include "sbnav/runtime/security.hpp"
 
 namespace sbnav::rt {
 
@@ -48,8 +51,19 @@ Participant::Participant(const std::string& name,
   if (f->get_participant_qos_from_profile("sbnav_participant", qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError("QoS profile sbnav_participant missing");
   qos.name(name);
+  // DDS-Security when $SBNAV_SECURITY_DIR is set (docs/security.md).
+  std::optional<security::Identity> identity;
+  try {
+    identity = security::identity_from_env(name);
+    if (identity) security::add_properties(*identity, qos);
+  } catch (const security::SecurityError& e) {
+    throw DdsError("participant " + name + ": " + e.what());
+  }
+  if (identity) security_identity_ = identity->name;
   participant_ = f->create_participant(domain_id(), qos, listener,
                                        eprosima::fastdds::dds::StatusMask::none());
+  if (!participant_ && identity)
+    throw DdsError(security::creation_error(name, *identity, domain_id()));
   if (!participant_) throw DdsError("cannot create participant " + name);
   publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
@@ -58,6 +72,17 @@ Participant::Participant(const std::string& name,
     f->delete_participant(participant_);
     throw DdsError("cannot create publisher/subscriber for " + name);
   }
+}
+
+std::string permission_hint(const Participant& p, const std::string& topic, bool publish) {
+  if (p.security_identity().empty()) return "";
+  try {
+    const auto id = security::identity_from_env(p.name());
+    const std::string why = id ? security::endpoint_refusal(*id, domain_id(), topic, publish) : "";
+    if (!why.empty()) return "; DDS-Security: " + why;
+  } catch (const std::exception&) {
+  }
+  return "; DDS-Security identity '" + p.security_identity() + "' (see the Fast DDS log)";
 }
 
 Participant::~Participant() {

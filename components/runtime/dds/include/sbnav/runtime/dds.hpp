@@ -78,10 +78,13 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
   const std::string& name() const { return name_; }
+  /// The DDS-Security identity in use ($SBNAV_SECURITY_DIR), empty without security.
+  const std::string& security_identity() const { return security_identity_; }
 
  private:
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   std::string name_;
+  std::string security_identity_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
@@ -89,6 +92,10 @@ class Participant {
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, bool> registered_;
 };
+
+/// Why a secure participant may be refused a writer (`publish`) or reader on `topic`, from its
+/// governance and permissions ("; ..."); empty without DDS-Security.
+std::string permission_hint(const Participant& p, const std::string& topic, bool publish);
 
 /// Counts matched remote endpoints of a writer or reader.
 class MatchCounter {
@@ -122,7 +129,9 @@ class Writer {
       : p_(p), topic_(topic_name) {
     writer_ = p.publisher()->create_datawriter_with_profile(p.topic<PST>(topic_name), profile,
                                                             &listener_);
-    if (!writer_) throw DdsError("cannot create writer on " + topic_name + " (profile " + profile + ")");
+    if (!writer_)
+      throw DdsError("cannot create writer on " + topic_name + " (profile " + profile + ")" +
+                     permission_hint(p, topic_name, true));
   }
   ~Writer() { p_.publisher()->delete_datawriter(writer_); }
   Writer(const Writer&) = delete;
@@ -185,7 +194,9 @@ class Reader {
       : p_(p), topic_(topic_name), listener_(std::move(on_sample)) {
     reader_ = p.subscriber()->create_datareader_with_profile(p.topic<PST>(topic_name), profile,
                                                              &listener_);
-    if (!reader_) throw DdsError("cannot create reader on " + topic_name + " (profile " + profile + ")");
+    if (!reader_)
+      throw DdsError("cannot create reader on " + topic_name + " (profile " + profile + ")" +
+                     permission_hint(p, topic_name, false));
   }
   ~Reader() {
     reader_->set_listener(nullptr);
