@@ -1,2 +1,5 @@
 add_subdirectory(core)
 add_subdirectory(component)
+add_subdirectory(emulators/modem)
+add_subdirectory(emulators/pd6)
+add_subdirectory(emulators/nmea)

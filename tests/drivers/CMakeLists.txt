@@ -32,3 +32,5 @@ add_executable(sbnav_drivers_common_tests test_framer.cpp)
 target_link_libraries(sbnav_drivers_common_tests PRIVATE sbnav_drivers_common GTest::gtest_main
                       sbnav_warnings)
 gtest_discover_tests(sbnav_drivers_common_tests TEST_PREFIX "drivers." DISCOVERY_TIMEOUT 60)
+add_subdirectory(io)
+add_subdirectory(gnss)

@@ -1,0 +1,14 @@
+# Driver components against their device emulators over loopback TCP, DDS on a private domain
+# per process. `ctest -R evologics` / `-R pd6` include them.
+add_executable(sbnav_modem_io_tests test_modem_io.cpp)
+target_link_libraries(sbnav_modem_io_tests PRIVATE sbnav_modem_component sbnav_modem_emulator_component
+                      sbnav_modem_emulator sbnav_evologics_core sbnav_beacon_packet sbnav_runtime
+                      Boost::headers GTest::gtest_main sbnav_warnings)
+gtest_discover_tests(sbnav_modem_io_tests TEST_PREFIX "evologics.io." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS dds)
+
+add_executable(sbnav_pd6_io_tests test_pd6_io.cpp)
+target_link_libraries(sbnav_pd6_io_tests PRIVATE sbnav_dvl_component sbnav_pd6_emulator_component
+                      sbnav_pd6_emulator sbnav_pd6_core sbnav_runtime GTest::gtest_main sbnav_warnings)
+gtest_discover_tests(sbnav_pd6_io_tests TEST_PREFIX "pd6.io." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS dds)
