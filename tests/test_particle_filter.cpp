@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
+#include <stdexcept>
 
 #include "sbnav/common/rng.hpp"
 #include "sbnav/estimator/particle_filter.hpp"
@@ -208,6 +211,208 @@ TEST(ParticleFilter, outlier_mixture_limits_the_pull_of_a_multipath_range) {
   };
   EXPECT_GT(run(0.0), 10.0);  // the plain Gaussian follows the outlier to the disc's edge
   EXPECT_LT(run(0.05), 3.0);  // the mixture barely moves
+}
+
+// Expected normalised weights for a uniform prior: exp(-(D - d_i)^2 / (2 sigma^2)) / sum,
+// computed with libm and the best value subtracted.
+std::vector<double> expected_weights(const ParticleFilter& pf, const RangeObs& obs, double z_m) {
+  std::vector<double> ll(pf.size());
+  for (int i = 0; i < pf.size(); ++i) {
+    const double e = obs.range_m - expected_range({pf.xs()[i], pf.ys()[i]}, z_m, obs.beacon_m);
+    ll[i] = -e * e / (2.0 * obs.sigma_m * obs.sigma_m);
+  }
+  const double lmax = *std::max_element(ll.begin(), ll.end());
+  double sum = 0.0;
+  for (double& v : ll) sum += (v = std::exp(v - lmax));
+  for (double& v : ll) v /= sum;
+  return ll;
+}
+
+TEST(ParticleFilter, weights_are_the_normalised_gaussian_likelihood) {
+  // 5 particles: an odd count exercises the kernels' last, half-filled pair.
+  PfConfig cfg;
+  cfg.resample_threshold = 0.0;
+  auto pf = cloud({0, 1, 2, 3, 4}, {0, 0.5, -0.5, 1, 2}, {1, 1, 1, 1, 1}, cfg);
+  RangeObs obs;
+  obs.beacon_m = {100.0, 20.0, 5.0};
+  obs.sigma_m = 0.8;
+  obs.range_m = 110.0;
+  const auto expected = expected_weights(pf, obs, 50.0);
+  const auto r = pf.correct(obs, 50.0);
+  ASSERT_TRUE(r.accepted);
+  double sum = 0.0;
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(pf.weights()[i], expected[i], 1e-13 * expected[i] + 1e-300) << i;
+    sum += pf.weights()[i];
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-15);
+  double s2 = 0.0;
+  for (double w : expected) s2 += w * w;
+  EXPECT_NEAR(r.n_eff, 1.0 / s2, 1e-12);
+  // The innovation is against the prior mean (the cloud's centroid here).
+  EXPECT_NEAR(r.innovation_m, 110.0 - expected_range({2.0, 0.6}, 50.0, obs.beacon_m), 1e-12);
+}
+
+TEST(ParticleFilter, uniform_prior_after_initialisation_weighs_the_same_way) {
+  PfConfig cfg;
+  cfg.particles = 1001;
+  cfg.resample_threshold = 0.0;  // keep the weights to look at
+  ParticleFilter pf(cfg, 8);
+  pf.init_disc({0.0, 0.0}, 20.0);
+  RangeObs obs;
+  obs.beacon_m = {300.0, -100.0, 0.0};
+  obs.sigma_m = 2.0;
+  obs.range_m = 320.0;
+  const auto expected = expected_weights(pf, obs, 100.0);
+  pf.correct(obs, 100.0);
+  for (int i = 0; i < pf.size(); ++i)
+    ASSERT_NEAR(pf.weights()[i], expected[i], 1e-12 * expected[i] + 1e-300) << i;
+}
+
+TEST(ParticleFilter, a_range_far_from_every_particle_takes_the_careful_path_exactly) {
+  // Best particle ~30 sigma off: the likelihood's sum underflows the one-pass path's margin
+  // (e^-450), and the careful path (best value subtracted) must give the same weights.
+  PfConfig cfg;
+  cfg.resample_threshold = 0.0;
+  auto pf = cloud({0, 0.1, 0.2, 0.3}, {0, 0, 0, 0}, {1, 2, 3, 4}, cfg);
+  RangeObs obs;
+  obs.beacon_m = {100.0, 0.0, 0.0};
+  obs.sigma_m = 0.1;
+  obs.range_m = 103.0;  // 30 sigma beyond the nearest particle
+  std::vector<double> ll(4);
+  for (int i = 0; i < 4; ++i) {
+    const double e = obs.range_m - (100.0 - pf.xs()[i]);
+    ll[i] = -e * e / (2.0 * 0.01);
+  }
+  std::vector<double> expected(4);
+  double sum = 0.0;
+  const double lmax = *std::max_element(ll.begin(), ll.end());  // particle 0, -450
+  for (int i = 0; i < 4; ++i) sum += expected[i] = (i + 1) / 10.0 * std::exp(ll[i] - lmax);
+  const auto r = pf.correct(obs, 0.0);
+  ASSERT_TRUE(r.accepted);
+  EXPECT_EQ(pf.collapse_count(), 0u);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(pf.weights()[i], expected[i] / sum, 1e-12 * expected[i] / sum + 1e-300) << i;
+}
+
+TEST(ParticleFilter, resampling_copies_what_the_systematic_pointers_pick) {
+  sbnav::Rng rng(11);
+  for (int n : {1, 2, 3, 5, 7, 8, 9, 101, 1000}) {
+    for (int pattern = 0; pattern < 6; ++pattern) {
+      std::vector<double> x(n), y(n), w(n);
+      for (int i = 0; i < n; ++i) {
+        x[i] = i + 0.25;
+        y[i] = -i;
+        const double u = rng.uniform();
+        w[i] = pattern == 0   ? u
+               : pattern == 1 ? std::pow(u, 8.0)               // a few heavy particles
+               : pattern == 2 ? (i == n / 3 ? 1.0 : 1e-3 * u)  // one takes most copies
+               : pattern == 3 ? (i == n - 1 ? 1.0 : 0.0)       // all on the last one
+               : pattern == 4 ? (i == 0 ? 1.0 : 0.0)           // all on the first one
+                              : (i % 3 == 1 ? 0.0 : 1.0);      // runs of zeros
+      }
+      auto pf = cloud(x, y, w);  // seed 1: resample() draws Rng(1)'s first uniform
+      const auto wn = pf.weights();
+      const auto idx = pf.systematic_indices(sbnav::Rng(1).uniform());
+      pf.resample();
+      ASSERT_EQ(pf.size(), n);
+      std::vector<int> copies(n, 0);
+      for (int k = 0; k < n; ++k) {
+        ASSERT_EQ(pf.xs()[k], x[idx[k]]) << "n " << n << " pattern " << pattern << " k " << k;
+        ASSERT_EQ(pf.ys()[k], y[idx[k]]);
+        ++copies[idx[k]];
+      }
+      // Systematic resampling gives each particle floor or ceil of N w_i copies.
+      for (int i = 0; i < n; ++i) {
+        const double nw = n * wn[i];
+        ASSERT_GE(copies[i], std::floor(nw - 1e-9)) << "n " << n << " pattern " << pattern;
+        ASSERT_LE(copies[i], std::ceil(nw + 1e-9)) << "n " << n << " pattern " << pattern;
+      }
+      for (double v : pf.weights()) ASSERT_EQ(v, 1.0 / n);
+      EXPECT_DOUBLE_EQ(pf.n_eff(), n);
+    }
+  }
+}
+
+TEST(ParticleFilter, process_noise_has_the_displacement_covariance) {
+  PfConfig cfg;
+  cfg.particles = 200001;  // odd: the last noise block is partial and odd
+  ParticleFilter pf(cfg, 21);
+  pf.init_disc({0.0, 0.0}, 1e-9);
+  const std::vector<double> x0 = pf.xs(), y0 = pf.ys();
+  Displacement d;
+  d.d_m = {3.0, -2.0};
+  d.cov_m2 << 4.0, 1.2, 1.2, 1.0;
+  ASSERT_TRUE(pf.predict(d));
+  double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0;
+  const double n = pf.size();
+  for (int i = 0; i < pf.size(); ++i) {
+    const double ex = pf.xs()[i] - x0[i] - 3.0, ey = pf.ys()[i] - y0[i] + 2.0;
+    mx += ex / n;
+    my += ey / n;
+    sxx += ex * ex / n;
+    sxy += ex * ey / n;
+    syy += ey * ey / n;
+  }
+  // Standard errors: sqrt(var / n) for the means, about sqrt(2 var^2 / n) for the variances.
+  EXPECT_NEAR(mx, 0.0, 5.0 * std::sqrt(4.0 / n));
+  EXPECT_NEAR(my, 0.0, 5.0 * std::sqrt(1.0 / n));
+  EXPECT_NEAR(sxx, 4.0, 5.0 * std::sqrt(2.0 * 16.0 / n));
+  EXPECT_NEAR(syy, 1.0, 5.0 * std::sqrt(2.0 / n));
+  EXPECT_NEAR(sxy, 1.2, 5.0 * std::sqrt((4.0 + 1.44) / n));
+}
+
+TEST(ParticleFilter, same_seed_gives_the_same_cloud_bit_for_bit) {
+  auto run = [](std::uint64_t seed) {
+    PfConfig cfg;
+    cfg.particles = 3001;
+    ParticleFilter pf(cfg, seed);
+    pf.init_disc({0.0, 0.0}, 30.0);
+    Displacement d;
+    d.d_m = {10.0, 1.0};
+    d.cov_m2 << 0.3, 0.05, 0.05, 0.2;
+    Eigen::Vector2d truth(0.0, 0.0);
+    for (int k = 0; k < 20; ++k) {
+      truth += d.d_m;
+      RangeObs obs;
+      obs.beacon_m = {truth.x() + 400.0 * std::cos(0.4 * k), truth.y() + 400.0 * std::sin(0.4 * k),
+                      0.0};
+      obs.range_m = expected_range(truth, 200.0, obs.beacon_m);
+      obs.sigma_m = 1.0;
+      pf.predict(d);
+      pf.correct(obs, 200.0);
+    }
+    std::vector<double> out = pf.xs();
+    out.insert(out.end(), pf.ys().begin(), pf.ys().end());
+    out.insert(out.end(), pf.weights().begin(), pf.weights().end());
+    return out;
+  };
+  const auto a = run(5), b = run(5), c = run(6);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double)));
+  EXPECT_NE(a, c);
+}
+
+TEST(ParticleFilter, set_particles_refuses_bad_clouds) {
+  PfConfig cfg;
+  cfg.particles = 2;
+  ParticleFilter pf(cfg, 1);
+  EXPECT_THROW(pf.set_particles({0, std::nan("")}, {0, 0}, {1, 1}), std::invalid_argument);
+  EXPECT_THROW(pf.set_particles({0, 1}, {0, INFINITY}, {1, 1}), std::invalid_argument);
+  EXPECT_THROW(pf.set_particles({0, 1}, {0, 0}, {1, -1}), std::invalid_argument);
+  EXPECT_THROW(pf.set_particles({0, 1}, {0, 0}, {0, 0}), std::invalid_argument);
+  EXPECT_THROW(pf.set_particles({0, 1}, {0, 0}, {1e308, 1e308}), std::invalid_argument);
+  EXPECT_THROW(pf.set_particles({0, 1}, {0}, {1, 1}), std::invalid_argument);
+  EXPECT_FALSE(pf.initialised());  // nothing was half set
+}
+
+TEST(ParticleFilter, max_weight_estimate_after_resampling_uses_the_first_particle) {
+  PfConfig cfg;
+  cfg.estimate = PfEstimate::kMaxWeight;
+  cfg.max_weight_threshold = 0.3;
+  auto pf = cloud({5, 7}, {1, 2}, {1, 1}, cfg);
+  pf.resample();  // uniform weights, 0.5 each: the first particle (as std::max_element)
+  EXPECT_EQ(pf.estimate(), Eigen::Vector2d(pf.xs()[0], pf.ys()[0]));
 }
 
 }  // namespace

@@ -7,5 +7,5 @@ add_library(sbnav_estimator_core
   src/bank.cpp)
 target_include_directories(sbnav_estimator_core PUBLIC include)
 target_link_libraries(sbnav_estimator_core PUBLIC sbnav_common Eigen3::Eigen PRIVATE sbnav_warnings)
-# Vectorised sqrt/exp in the PF weight loops (inputs are validated before they get there).
-set_source_files_properties(src/pf_kernels.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffast-math")
+# The PF kernels (src/pf_kernels.cpp) are SSE2 intrinsics at the x86-64 baseline and take no
+# -ffast-math, -march or libmvec: the same seed gives the same bits on every x86-64 CPU.

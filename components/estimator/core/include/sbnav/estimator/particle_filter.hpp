@@ -8,13 +8,22 @@
 /// Gaussian kernel of covariance (h^2 * jitter_scale^2) P, P from eq. (11) before resampling,
 /// h = (4 / (N (d + 2)))^(1 / (d + 4)) with d = 2 (Silverman's rule, Musso et al. 2001's
 /// regularised PF), its largest sigma capped at `jitter_max_m` because the rule assumes one
-/// mode and a ring-initialised cloud has several. That is the paper's "new particles distributed around the remaining
-/// particles with large weights in proportion to their weights", and keeps the cloud from
-/// collapsing onto a few identical points when the range noise is small. The kernel draw is
-/// made at the next propagation, together with the process noise (the sum of two independent
+/// mode and a ring-initialised cloud has several. That is the paper's "new particles distributed
+/// around the remaining particles with large weights in proportion to their weights", and keeps the
+/// cloud from collapsing onto a few identical points when the range noise is small. The kernel draw
+/// is made at the next propagation, together with the process noise (the sum of two independent
 /// Gaussians is one Gaussian): the particles that meet the next range have exactly the
 /// distribution of jitter-then-propagate, at half the random draws; in between, covariance()
 /// reports the regenerated cloud's covariance.
+///
+/// Performance (see BENCHMARKS.md, kernels in src/pf_kernels.cpp): the process noise comes
+/// from a NormalBatch, a block at a time; one pass over the cloud computes the likelihood, the
+/// new weights, N_eff and the prior mean, without normalising the weights (the filter keeps
+/// their scale, w_scale_); resampling is one pass that writes the copies directly and sums the
+/// mean and covariance the kernel needs; after it the weights are known to be uniform and are
+/// not stored. Every operation and summation order is fixed (SSE2, no -ffast-math, no glibc
+/// exp/pow/sin/cos, which depend on the CPU): the same seed gives the same bits on every
+/// x86-64 machine, and no accessor call changes what the filter computes next.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -33,8 +42,8 @@ struct PfConfig {
   int particles = 1000;
   double resample_threshold = 0.5;  ///< N_th as a fraction of N
   PfInit init = PfInit::kDisc;
-  double disc_radius_m = 10.0;   ///< (b): radius of the disc around the dive point
-  double ring_width_m = 0.0;     ///< (a): full width; 0 = 6 sigma of the first range
+  double disc_radius_m = 10.0;  ///< (b): radius of the disc around the dive point
+  double ring_width_m = 0.0;    ///< (a): full width; 0 = 6 sigma of the first range
   PfEstimate estimate = PfEstimate::kMean;
   double max_weight_threshold = 0.05;  ///< kMaxWeight uses the best particle above this weight
   double jitter_scale = 1.0;           ///< multiplies Silverman's bandwidth
@@ -83,7 +92,9 @@ class ParticleFilter {
   int size() const { return static_cast<int>(x_.size()); }
   const std::vector<double>& xs() const { return x_; }
   const std::vector<double>& ys() const { return y_; }
-  const std::vector<double>& weights() const { return w_; }
+  /// Normalised weights (a copy made when first asked after a change: the filter keeps them
+  /// unnormalised, or not at all when they are uniform).
+  const std::vector<double>& weights() const;
   /// For tests: set an arbitrary weighted cloud (weights are normalised).
   void set_particles(std::vector<double> x, std::vector<double> y, std::vector<double> w);
   /// Systematic resampling indices for the current weights with offset u0 in [0, 1).
@@ -97,18 +108,23 @@ class ParticleFilter {
   Eigen::Vector2d mean() const;
   void normalise_with_moments(double scale);
   void update_moments() const;
-  void systematic_into(double u0, std::vector<int>& idx) const;
-  /// idx[i] = how many particles' cumulative weights pointer i is the first to reach.
-  void systematic_marks(double u0, std::vector<int>& idx) const;
+  void set_uniform();
 
   PfConfig cfg_;
-  Rng rng_;
+  Rng rng_;                    ///< initialisation and the resampling offsets
+  NormalBatch normals_;        ///< process noise and regularisation kernel
+  std::vector<double> noise_;  ///< one block of normals
   std::vector<double> x_, y_, w_;
+  // The weights are w_[i] * w_scale_, or all 1 / N when uniform_ (then w_ is not kept).
+  bool uniform_ = true;
+  double w_scale_ = 1.0;
+  mutable std::vector<double> w_view_;  ///< what weights() returns, made when first asked
+  mutable bool w_view_valid_ = false;
   std::vector<double> tmp_x_, tmp_y_, tmp_w_;
-  std::vector<int> idx_;
   // Cached N_eff, mean and covariance of the current cloud (valid until the cloud changes).
   Eigen::Matrix2d pending_jitter_m2_ = Eigen::Matrix2d::Zero();
-  mutable bool moments_valid_ = false;
+  mutable bool moments_valid_ = false;  ///< cache_ is complete
+  mutable bool neff_valid_ = false;     ///< cache_.n_eff is (the weighting pass gives only it)
   mutable Moments cache_;
   std::uint64_t resamples_ = 0;
   std::uint64_t collapses_ = 0;
