@@ -14,11 +14,12 @@ void on_component_signal(int) { g_stop = true; }
 
 void usage(std::FILE* to) {
   std::fprintf(to,
-               "usage: sbnav component NAME --params FILE [NAME --params FILE ...]\n"
+               "usage: sbnav component NAME --params FILE [NAME --params FILE ...] [--check]\n"
                "       sbnav component --list\n\n"
                "Runs the named components in this process until they finish (a simulator at\n"
                "mission end) or SIGINT/SIGTERM. Exit status: 0 ok, 1 a component failed, 2 bad\n"
-               "usage or parameters.\n\ncomponents:\n");
+               "usage or parameters. --check: configure and release them (validates parameter\n"
+               "files, nothing runs).\n\ncomponents:\n");
   for (const auto& [n, s] : component_registry().list()) std::fprintf(to, "  %-10s %s\n", n.c_str(), s.c_str());
 }
 }  // namespace
@@ -33,6 +34,13 @@ int cmd_component(int argc, char** argv) {
   if (first == "--help" || first == "-h" || first == "--list") {
     usage(stdout);
     return 0;
+  }
+  // --check: configure every component (parameters, files, keys) and release it; no I/O, no
+  // run. For validating a vehicle's parameter files before a mission.
+  bool check = false;
+  if (std::string(argv[argc - 1]) == "--check") {
+    check = true;
+    --argc;
   }
   std::vector<std::pair<std::unique_ptr<rt::Component>, rt::Params>> comps;
   try {
@@ -58,6 +66,13 @@ int cmd_component(int argc, char** argv) {
       for (auto& [c2, p2] : comps) c2->release();
       return 2;
     }
+  }
+  if (check) {
+    for (auto& [c, p] : comps) {
+      std::printf("%s: parameters ok (%s)\n", c->name().c_str(), p.source().c_str());
+      c->release();
+    }
+    return 0;
   }
   std::signal(SIGINT, on_component_signal);
   std::signal(SIGTERM, on_component_signal);

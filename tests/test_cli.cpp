@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -48,7 +49,8 @@ const std::string kMissions = SBNAV_SOURCE_DIR "/missions/";
 TEST(Cli, every_command_has_help) {
   for (const std::string c : {"--help", "sim --help", "sweep --help", "bench --help",
                               "bench pf --help", "run --help", "component --help",
-                              "launch --help"}) {
+                              "launch --help", "component --help", "bag --help", "render --help",
+                              "replay --help", "bench record --help"}) {
     const Outcome r = sbnav(c);
     EXPECT_EQ(r.status, 0) << c << ": " << r.output;
     EXPECT_NE(r.output.find("usage"), std::string::npos) << c;
@@ -139,3 +141,30 @@ TEST(Cli, bench_pf_prints_json) {
 }
 
 }  // namespace
+
+// The vehicle launch files: valid, and every component's parameter file configures.
+TEST(Cli, vehicle_launch_files_are_valid_and_every_parameter_file_configures) {
+  for (const std::string f : {"launch/asv.yaml", "launch/auv.yaml"}) {
+    const std::string path = SBNAV_SOURCE_DIR "/" + f;
+    const Outcome dry = sbnav("launch " + path + " --dry-run");
+    EXPECT_EQ(dry.status, 0) << f << ": " << dry.output;
+    const std::string text = slurp(path);
+    const std::regex cmd(R"(command: \[sbnav, component, ([a-z_]+), --params, ([^\]]+)\])");
+    int n = 0;
+    for (std::sregex_iterator it(text.begin(), text.end(), cmd), end; it != end; ++it, ++n) {
+      // Paths in the parameter files are relative to the repository root, where launch runs.
+      const std::string command = std::string("cd ") + SBNAV_SOURCE_DIR + " && " + SBNAV_BINARY + " component " +
+                                  (*it)[1].str() + " --params " + (*it)[2].str() + " --check 2>&1";
+      FILE* pipe = popen(command.c_str(), "r");
+      ASSERT_NE(pipe, nullptr);
+      std::string out;
+      char buf[1024];
+      while (std::size_t k = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, k);
+      const int st = pclose(pipe);
+      const Outcome c{WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+      EXPECT_EQ(c.status, 0) << f << " " << (*it)[1] << ": " << c.output;
+    }
+    EXPECT_GE(n, 3) << f;
+  }
+  EXPECT_EQ(sbnav("component modem --params " SBNAV_SOURCE_DIR "/launch/params/auv_dvl.yaml --check").status, 2);
+}

@@ -1,0 +1,16 @@
+# The ASV: GNSS through gpsd, the modem as beacon, a recorder. Run from the repository root:
+#   sbnav launch launch/asv.yaml
+# Device addresses and the datum are parameters in launch/params/asv_*.yaml.
+launch: asv
+grace_s: 5
+processes:
+  - name: gnss
+    command: [sbnav, component, gnss, --params, launch/params/asv_gnss.yaml]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
+  - name: modem
+    command: [sbnav, component, modem, --params, launch/params/asv_modem.yaml]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
+  - name: recorder
+    command: [sbnav, component, recorder, --params, launch/params/asv_recorder.yaml]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
+    stop_stage: 1

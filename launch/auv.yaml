@@ -1,0 +1,18 @@
+# The AUV: DVL (PD6), the modem in the vehicle role, the estimator (DR, EKF, PF), a recorder.
+#   sbnav launch launch/auv.yaml
+launch: auv
+grace_s: 5
+processes:
+  - name: dvl
+    command: [sbnav, component, dvl, --params, launch/params/auv_dvl.yaml]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
+  - name: modem
+    command: [sbnav, component, modem, --params, launch/params/auv_modem.yaml]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
+  - name: estimator
+    command: [sbnav, component, estimator, --params, launch/params/auv_estimator.yaml]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
+  - name: recorder
+    command: [sbnav, component, recorder, --params, launch/params/auv_recorder.yaml]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
+    stop_stage: 1

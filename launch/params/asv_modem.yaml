@@ -1,0 +1,12 @@
+# The ASV's EvoLogics S2C modem in the beacon role: answers each ping with its position.
+role: beacon
+host: 192.168.0.209          # the modem's Ethernet address (factory default 192.168.0.209:9200)
+port: 9200
+vehicle: asv1
+own_address: 2
+peer_address: 1
+beacon_vehicle: asv1         # whose GnssFix gives the position
+datum_lat_deg: 43.0
+datum_lon_deg: 131.9
+transducer_depth_m: 1.5
+psk_hex: "000102030405060708090a0b0c0d0e0f"   # EXAMPLE: replace with the mission key (same on both vehicles), keep it out of git
