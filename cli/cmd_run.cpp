@@ -2,14 +2,18 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 
 #include "commands.hpp"
+#include "sbnav/bag/mcap.hpp"
+#include "sbnav/bag/recover.hpp"
 #include "options.hpp"
 #include "sbnav/launch/supervisor.hpp"
 #include "sbnav/runtime/dds.hpp"
@@ -121,6 +125,10 @@ int cmd_run(int argc, char** argv) {
     launch::ProcessSpec r;
     r.name = "recorder";
     r.role = launch::Role::kService;
+    // Not restarted yet: a restarted recorder continues in mission.1.mcap and the run below
+    // recovers the cut file and reports the gap, but in one of two tries the simulator's
+    // writers then blocked for good on the dead reader's unacknowledged samples (Fast DDS
+    // 2.9.1, try_remove_change); until that is understood a dead recorder fails the run.
     r.restart.max_restarts = 0;
     r.stop_stage = 1;
     r.output = launch::Output::kFile;
@@ -156,8 +164,55 @@ int cmd_run(int argc, char** argv) {
       received[t] = received.value(t, std::uint64_t{0}) + v.get<std::uint64_t>();
     if (s.value("component", "") == "recorder") recorder_stats = s;
   }
-  const nlohmann::json recorded =
-      recorder_stats.is_null() ? nlohmann::json::object() : recorder_stats["recorded"];
+  // What was recorded is read from the bags themselves: a recorder killed and restarted
+  // leaves a cut file (recovered here, the original kept as <stem>.cut.mcap) and continues in
+  // mission.1.mcap; only the last instance writes its stats file.
+  nlohmann::json recorded = nlohmann::json::object();
+  nlohmann::json bag_files = nlohmann::json::array();
+  if (record) {
+    std::vector<std::pair<int, fs::path>> files;
+    for (const auto& f : fs::directory_iterator(out)) {
+      const std::string n = f.path().filename().string();
+      if (n == "mission.mcap") files.emplace_back(0, f.path());
+      std::smatch k;
+      if (std::regex_match(n, k, std::regex("mission\\.([0-9]+)\\.mcap"))) files.emplace_back(std::stoi(k[1]), f.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& [k, path] : files) {
+      nlohmann::json entry = {{"path", path.string()}, {"recovered", false}};
+      try {
+        bag::open_mcap_reader(path.string());
+      } catch (const bag::BagError& e) {
+        const fs::path cut = path.parent_path() / (path.stem().string() + ".cut.mcap");
+        fs::rename(path, cut);
+        try {
+          const auto r = bag::recover(cut.string(), path.string());
+          entry["recovered"] = true;
+          entry["cut_file"] = cut.string();
+          entry["recover"] = bag::to_json(r);
+        } catch (const bag::BagError& e2) {
+          entry["error"] = std::string(e.what()) + "; recover: " + e2.what();
+          bag_files.push_back(entry);
+          continue;
+        }
+      }
+      try {
+        auto reader = bag::open_mcap_reader(path.string());
+        std::uint64_t n = 0;
+        for (const auto& c : reader->channels()) {
+          recorded[c.channel.topic] = recorded.value(c.channel.topic, std::uint64_t{0}) + c.message_count;
+          n += c.message_count;
+        }
+        entry["messages"] = n;
+      } catch (const bag::BagError& e) {
+        entry["error"] = e.what();
+      }
+      bag_files.push_back(entry);
+    }
+  }
+  int recorder_restarts = 0;
+  for (const auto& pr : rep.processes)
+    if (pr.name == "recorder") recorder_restarts = pr.restarts;
   nlohmann::json messages = nlohmann::json::object();
   std::uint64_t lost = 0, total = 0, unrecorded = 0;
   for (const auto& [t, v] : published.items()) {
@@ -180,13 +235,22 @@ int cmd_run(int argc, char** argv) {
     messages[t] = e;
   }
   if (record) {
-    summary["bag"] = {{"path", recorder_stats.value("bag", (out / "mission.mcap").string())},
-                      {"messages", recorder_stats.value("messages", std::uint64_t{0})},
-                      {"bytes", recorder_stats.value("bytes", std::uint64_t{0})},
-                      {"lost_by_sequence", recorder_stats.value("lost", std::uint64_t{0})},
+    std::uint64_t in_bags = 0;
+    for (const auto& f : bag_files) in_bags += f.value("messages", std::uint64_t{0});
+    summary["bag"] = {{"path", (out / "mission.mcap").string()},
+                      {"files", bag_files},
+                      {"messages", in_bags},
                       {"unrecorded", unrecorded},
+                      {"recorder_restarts", recorder_restarts},
                       {"refused", recorder_stats.value("refused", nlohmann::json::object())}};
-    lost += unrecorded + recorder_stats.value("lost", std::uint64_t{0});
+    if (recorder_restarts > 0) {
+      // A recorder that died and was restarted leaves a gap: reported, the mission completes.
+      // (The last instance's sequence holes count everything before it: not meaningful here.)
+      summary["bag"]["recording_gap_messages"] = unrecorded;
+    } else {
+      summary["bag"]["lost_by_sequence"] = recorder_stats.value("lost", std::uint64_t{0});
+      lost += unrecorded + recorder_stats.value("lost", std::uint64_t{0});
+    }
   }
   summary["messages"] = messages;
   summary["messages_lost"] = lost;
