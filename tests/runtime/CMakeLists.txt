@@ -47,3 +47,11 @@ add_test(NAME replay.paper_bag_replays_with_zero_divergence
   COMMAND $<TARGET_FILE:sbnav> replay ${mission_bag_dir}/mission.mcap --out ${mission_bag_dir}/replay)
 set_tests_properties(replay.paper_bag_replays_with_zero_divergence PROPERTIES
   FIXTURES_REQUIRED mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+
+# Discovery without multicast: the initial-peers profile (UDPv4 only, peers listed) between
+# two processes on loopback, nothing lost.
+add_test(NAME dds.discovery_with_initial_peers_unicast_profile
+  COMMAND ${CMAKE_COMMAND} -E env
+          SBNAV_QOS_FILE=${PROJECT_SOURCE_DIR}/components/runtime/dds/qos/sbnav_qos_unicast.xml
+          $<TARGET_FILE:sbnav> bench dds --messages 2000)
+set_tests_properties(dds.discovery_with_initial_peers_unicast_profile PROPERTIES LABELS dds TIMEOUT 120)

@@ -1,0 +1,95 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- sbnav QoS profiles for networks without multicast (Fast DDS 2.9): discovery through a
+     list of initial peers instead of multicast, UDPv4 only. Use it with
+     SBNAV_QOS_FILE=components/runtime/dds/qos/sbnav_qos_unicast.xml after putting the other
+     hosts' addresses in initialPeersList (this file lists loopback, for one host and the test
+     dds.discovery_with_initial_peers). Participants are found by unicast announcements to the
+     peers (the domain's well-known ports of participant ids 0-4 at each address), so discovery
+     works where multicast is filtered. To ban multicast entirely, also give each host a
+     metatrafficUnicastLocatorList with its own address and a fixed port, and list those
+     address:port pairs as the other hosts' initial peers (Fast DDS then opens no multicast
+     locator). The rest is the default file's.
+     Original header follows. sbnav QoS profiles (Fast DDS 2.9). Loaded by sbnav::rt::load_profiles(), or by Fast DDS
+     itself through FASTRTPS_DEFAULT_PROFILES_FILE. Every reliable stream is lossless:
+     KEEP_ALL history with bounded resources, so a slow reader blocks the writer (back-pressure)
+     instead of losing samples. Data-sharing is off: it lost samples silently with Debian's
+     stock library (see the DDS issue), and SHM without it was faster anyway. -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <!-- A 4096-message port queue: a simulator publishes bursts of ~1500 samples between two
+         output instants, and the default 512 overflowed, leaving reliability to recover the
+         dropped samples only at the next heartbeat. UDPv4 stays for discovery and other hosts. -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>sbnav_shm</transport_id>
+        <type>SHM</type>
+        <segment_size>16777216</segment_size>
+        <port_queue_capacity>4096</port_queue_capacity>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>sbnav_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="sbnav_participant">
+      <rtps>
+        <userTransports>
+          <transport_id>sbnav_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <data_writer profile_name="sbnav_reliable_writer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>1</sec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <!-- Frequent heartbeats: a full KEEP_ALL history frees as soon as readers acknowledge. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+
+    <data_reader profile_name="sbnav_reliable_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>8192</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>
