@@ -21,7 +21,7 @@ gtest_discover_tests(sbnav_recorder_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "reco
 # sbnav bag as a user runs it (processes, kill -9, damaged and foreign files).
 add_executable(sbnav_bag_cli_tests test_bag_cli.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-target_link_libraries(sbnav_bag_cli_tests PRIVATE sbnav_mcap sbnav_runtime nlohmann_json::nlohmann_json
+target_link_libraries(sbnav_bag_cli_tests PRIVATE sbnav_mcap sbnav_runtime sbnav_launch nlohmann_json::nlohmann_json
                       opencv_core opencv_imgproc opencv_imgcodecs GTest::gtest_main sbnav_warnings)
 target_include_directories(sbnav_bag_cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(sbnav_bag_cli_tests PRIVATE SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

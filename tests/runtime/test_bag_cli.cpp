@@ -21,6 +21,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sbnav/bag/mcap.hpp"
+#include "sbnav/launch/shm_cleaner.hpp"
 #include "sbnav/runtime/dds.hpp"
 
 namespace {
@@ -61,6 +62,10 @@ const fs::path kConformance = fs::path(SBNAV_SOURCE_DIR) / ".." / "shared" / "da
 TEST(BagCli, recorder_killed_with_sigkill_loses_at_most_the_last_second_of_mission_time) {
   (void)kDomain;
   const fs::path d = temp_dir("kill");
+  // The recorder killed below leaves its shared memory behind, as any process killed by -9:
+  // removed at the end like the launcher does (only files nobody has open or mapped).
+  launch::ShmCleaner shm(launch::ShmHygiene{});
+  shm.snapshot();
   const std::string topic = "rt/sbnav/killtest" + std::to_string(::getpid()) + "/auv1/nav";
   const pid_t rec = ::fork();
   if (rec == 0) {
@@ -119,6 +124,7 @@ TEST(BagCli, recorder_killed_with_sigkill_loses_at_most_the_last_second_of_missi
   EXPECT_GE(stamps.back(), last_acked_ns - 1'000'000'000) << "kept " << stamps.size() << " of 3000";
   const Outcome info = sbnav_cmd("bag info " + fixed.string() + " --json");
   ASSERT_EQ(info.status, 0) << info.output;
+  shm.clean();
   fs::remove_all(d);
 }
 
