@@ -9,40 +9,18 @@
 #include <sstream>
 #include <string>
 
+#include "support/process.hpp"
+
 namespace {
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int status;
-  std::string output;
-};
+using sbnav::test::Outcome;
+using sbnav::test::slurp;
 
 // Runs sbnav with `args` through the shell, stdout and stderr together.
-Outcome sbnav(const std::string& args) {
-  const std::string cmd = std::string(SBNAV_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+Outcome sbnav(const std::string& args) { return sbnav::test::run_command(std::string(SBNAV_BINARY) + " " + args); }
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("sbnav_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+fs::path temp_dir(const std::string& name) { return sbnav::test::fresh_temp_dir("sbnav_cli", name); }
 
 const std::string kMissions = SBNAV_SOURCE_DIR "/missions/";
 
@@ -140,7 +118,6 @@ TEST(Cli, bench_pf_prints_json) {
   EXPECT_GT(j["ns_per_particle_cycle"].get<double>(), 0.0);
 }
 
-}  // namespace
 
 // The vehicle launch files: valid, and every component's parameter file configures.
 TEST(Cli, vehicle_launch_files_are_valid_and_every_parameter_file_configures) {
@@ -153,18 +130,14 @@ TEST(Cli, vehicle_launch_files_are_valid_and_every_parameter_file_configures) {
     int n = 0;
     for (std::sregex_iterator it(text.begin(), text.end(), cmd), end; it != end; ++it, ++n) {
       // Paths in the parameter files are relative to the repository root, where launch runs.
-      const std::string command = std::string("cd ") + SBNAV_SOURCE_DIR + " && " + SBNAV_BINARY + " component " +
-                                  (*it)[1].str() + " --params " + (*it)[2].str() + " --check 2>&1";
-      FILE* pipe = popen(command.c_str(), "r");
-      ASSERT_NE(pipe, nullptr);
-      std::string out;
-      char buf[1024];
-      while (std::size_t k = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, k);
-      const int st = pclose(pipe);
-      const Outcome c{WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+      const Outcome c = sbnav::test::run_command(std::string("cd ") + SBNAV_SOURCE_DIR + " && " + SBNAV_BINARY +
+                                                 " component " + (*it)[1].str() + " --params " +
+                                                 (*it)[2].str() + " --check");
       EXPECT_EQ(c.status, 0) << f << " " << (*it)[1] << ": " << c.output;
     }
     EXPECT_GE(n, 3) << f;
   }
   EXPECT_EQ(sbnav("component modem --params " SBNAV_SOURCE_DIR "/launch/params/auv_dvl.yaml --check").status, 2);
 }
+
+}  // namespace

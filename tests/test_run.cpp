@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "support/process.hpp"
+
 // sbnav run end to end: every component in its own process over Fast DDS, compared with the
 // in-process sbnav sim of the same mission and seed.
 
@@ -16,22 +18,12 @@ namespace {
 namespace fs = std::filesystem;
 
 int run(const std::string& args, std::string* output = nullptr) {
-  const std::string cmd = std::string(SBNAV_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  if (output) *output = out;
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  const sbnav::test::Outcome r = sbnav::test::run_command(std::string(SBNAV_BINARY) + " " + args);
+  if (output) *output = r.output;
+  return r.status;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using sbnav::test::slurp;
 
 std::set<std::string> shm_files() {
   std::set<std::string> s;
@@ -42,12 +34,7 @@ std::set<std::string> shm_files() {
   return s;
 }
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sbnav_run_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return sbnav::test::fresh_temp_dir("sbnav_run", name); }
 
 // Runs `mission` both ways and checks the DDS run against the in-process one.
 void expect_run_matches_sim(const fs::path& mission, const fs::path& dir, std::size_t processes) {

@@ -23,6 +23,7 @@
 #include "sbnav/bag/mcap.hpp"
 #include "sbnav/launch/shm_cleaner.hpp"
 #include "sbnav/runtime/dds.hpp"
+#include "../support/process.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -34,28 +35,11 @@ const bool kDomain = [] {
   return true;
 }();
 
-struct Outcome {
-  int status;
-  std::string output;
-};
+using test::Outcome;
 
-Outcome sbnav_cmd(const std::string& args) {
-  const std::string cmd = std::string(SBNAV_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+Outcome sbnav_cmd(const std::string& args) { return test::run_command(std::string(SBNAV_BINARY) + " " + args); }
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sbnav_bag_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return test::fresh_temp_dir("sbnav_bag", name); }
 
 const fs::path kConformance = fs::path(SBNAV_SOURCE_DIR) / ".." / "shared" / "data" / "mcap_conformance";
 

@@ -28,6 +28,8 @@
 #include "sbnav/runtime/component.hpp"
 #include "sbnav/runtime/dds.hpp"
 
+#include "../support/inbox.hpp"
+
 namespace {
 using namespace sbnav;
 using namespace std::chrono_literals;
@@ -40,30 +42,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDepthM = 3.0;
 constexpr double kSoundSpeedMps = 1490.0;
 
-/// Samples received from Fast DDS's threads, with a condition variable to wait on.
-template <class T>
-class Inbox {
- public:
-  void push(const T& m) {
-    std::lock_guard<std::mutex> lock(m_);
-    items_.push_back(m);
-    cv_.notify_all();
-  }
-  template <class Pred>
-  bool wait(Pred pred, std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(m_);
-    return cv_.wait_for(lock, timeout, [&] { return pred(items_); });
-  }
-  std::vector<T> all() const {
-    std::lock_guard<std::mutex> lock(m_);
-    return items_;
-  }
-
- private:
-  mutable std::mutex m_;
-  std::condition_variable cv_;
-  std::vector<T> items_;
-};
+using test::Inbox;
 
 std::optional<std::uint64_t> counter(const msg::Health& h, const std::string& name) {
   for (const auto& c : h.counters())

@@ -25,6 +25,8 @@
 #include "sbnav/runtime/dds.hpp"
 #include "sbnav/runtime/health.hpp"
 
+#include "../../support/inbox.hpp"
+
 namespace sbnav::iotest {
 
 using namespace std::chrono_literals;
@@ -43,29 +45,7 @@ inline std::string private_namespace() {
   return "io" + std::to_string(pid) + "n" + std::to_string(index++);
 }
 
-template <class T>
-class Inbox {
- public:
-  void push(const T& m) {
-    std::lock_guard<std::mutex> lock(m_);
-    items_.push_back(m);
-    cv_.notify_all();
-  }
-  template <class Pred>
-  bool wait(Pred pred, std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(m_);
-    return cv_.wait_for(lock, timeout, [&] { return pred(items_); });
-  }
-  std::vector<T> all() const {
-    std::lock_guard<std::mutex> lock(m_);
-    return items_;
-  }
-
- private:
-  mutable std::mutex m_;
-  std::condition_variable cv_;
-  std::vector<T> items_;
-};
+using test::Inbox;
 
 /// The latest Health of every component.
 class HealthWatch {
