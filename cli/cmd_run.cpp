@@ -180,8 +180,9 @@ int cmd_run(int argc, char** argv) {
     std::sort(files.begin(), files.end());
     for (const auto& [k, path] : files) {
       nlohmann::json entry = {{"path", path.string()}, {"recovered", false}};
+      std::unique_ptr<bag::Reader> reader;
       try {
-        bag::open_mcap_reader(path.string());
+        reader = bag::open_mcap_reader(path.string());
       } catch (const bag::BagError& e) {
         const fs::path cut = path.parent_path() / (path.stem().string() + ".cut.mcap");
         fs::rename(path, cut);
@@ -190,23 +191,19 @@ int cmd_run(int argc, char** argv) {
           entry["recovered"] = true;
           entry["cut_file"] = cut.string();
           entry["recover"] = bag::to_json(r);
+          reader = bag::open_mcap_reader(path.string());
         } catch (const bag::BagError& e2) {
           entry["error"] = std::string(e.what()) + "; recover: " + e2.what();
           bag_files.push_back(entry);
           continue;
         }
       }
-      try {
-        auto reader = bag::open_mcap_reader(path.string());
-        std::uint64_t n = 0;
-        for (const auto& c : reader->channels()) {
-          recorded[c.channel.topic] = recorded.value(c.channel.topic, std::uint64_t{0}) + c.message_count;
-          n += c.message_count;
-        }
-        entry["messages"] = n;
-      } catch (const bag::BagError& e) {
-        entry["error"] = e.what();
+      std::uint64_t n = 0;
+      for (const auto& c : reader->channels()) {
+        recorded[c.channel.topic] = recorded.value(c.channel.topic, std::uint64_t{0}) + c.message_count;
+        n += c.message_count;
       }
+      entry["messages"] = n;
       bag_files.push_back(entry);
     }
   }
