@@ -14,12 +14,13 @@ void on_component_signal(int) { g_stop = true; }
 
 void usage(std::FILE* to) {
   std::fprintf(to,
-               "usage: sbnav component NAME --params FILE [NAME --params FILE ...] [--check]\n"
+               "usage: sbnav component NAME --params FILE [--set KEY=VALUE ...] [NAME --params FILE ...] [--check]\n"
                "       sbnav component --list\n\n"
                "Runs the named components in this process until they finish (a simulator at\n"
                "mission end) or SIGINT/SIGTERM. Exit status: 0 ok, 1 a component failed, 2 bad\n"
-               "usage or parameters. --check: configure and release them (validates parameter\n"
-               "files, nothing runs).\n\ncomponents:\n");
+               "usage or parameters. --set: override one parameter of the file before it (the\n"
+               "value is YAML: 9201, true, 10.0.0.1). --check: configure and release them\n"
+               "(validates parameter files, nothing runs).\n\ncomponents:\n");
   for (const auto& [n, s] : component_registry().list()) std::fprintf(to, "  %-10s %s\n", n.c_str(), s.c_str());
 }
 }  // namespace
@@ -52,6 +53,16 @@ int cmd_component(int argc, char** argv) {
       }
       comps.emplace_back(reg.make(name), rt::Params::from_file(argv[i + 2]));
       i += 3;
+      while (i < argc && std::string(argv[i]) == "--set") {
+        const std::string kv = i + 1 < argc ? argv[i + 1] : "";
+        const auto eq = kv.find('=');
+        if (eq == std::string::npos) {
+          std::fprintf(stderr, "sbnav component: expected '--set KEY=VALUE', got '--set %s'\n", kv.c_str());
+          return 2;
+        }
+        comps.back().second.set(kv.substr(0, eq), kv.substr(eq + 1));
+        i += 2;
+      }
     }
   } catch (const rt::ParamError& e) {
     std::fprintf(stderr, "sbnav component: %s\n", e.what());

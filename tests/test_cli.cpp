@@ -140,4 +140,24 @@ TEST(Cli, vehicle_launch_files_are_valid_and_every_parameter_file_configures) {
   EXPECT_EQ(sbnav("component modem --params " SBNAV_SOURCE_DIR "/launch/params/auv_dvl.yaml --check").status, 2);
 }
 
+// One parameter file, several deployments: --set overrides a key; a bad override is a usage
+// error that names the override, not the file.
+TEST(Cli, component_set_overrides_a_parameter_and_bad_overrides_are_usage_errors) {
+  const std::string base = std::string("cd ") + SBNAV_SOURCE_DIR + " && " + SBNAV_BINARY +
+                           " component dvl --params launch/params/auv_dvl.yaml ";
+  const Outcome ok = sbnav::test::run_command(base + "--set host=10.77.2.1 --set port=9201 --check");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  const Outcome range = sbnav::test::run_command(base + "--set port=99999 --check");
+  EXPECT_EQ(range.status, 2);
+  EXPECT_NE(range.output.find("--set 'port'"), std::string::npos) << range.output;
+  const Outcome unknown = sbnav::test::run_command(base + "--set prot=9201 --check");
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.output.find("prot"), std::string::npos) << unknown.output;
+  for (const std::string bad : {"--set port --check", "--set =3 --check", "--set port=[1,2] --check",
+                                "--set"}) {
+    const Outcome r = sbnav::test::run_command(base + bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+  }
+}
+
 }  // namespace

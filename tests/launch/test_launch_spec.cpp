@@ -266,3 +266,32 @@ TEST(LaunchResolve, environment_layers_launch_then_process_then_name) {
 
 }  // namespace
 }  // namespace sbnav::launch
+
+namespace sbnav::launch {
+namespace {
+
+// ${NAME} in a command word comes from the environment the process will see; an unset name
+// or an unclosed ${ is an error with the file, line and key.
+TEST(LaunchSpec, commands_expand_environment_variables_and_unset_ones_are_errors) {
+  ::setenv("SBNAV_TEST_HOST", "10.77.2.1", 1);
+  ::unsetenv("SBNAV_TEST_UNSET");
+  const LaunchSpec l = parse_launch(R"(launch: x
+env: {OUT: /tmp/o}
+processes:
+  - name: a
+    env: {PORT: "9201"}
+    command: [sbnav, component, dvl, --set, "host=${SBNAV_TEST_HOST}", --set, "port=${PORT}", "${OUT}/a.mcap", "$HOME-kept-as-is-$"]
+)", "t.yaml");
+  const std::vector<std::string> want = {"sbnav", "component", "dvl", "--set", "host=10.77.2.1",
+                                         "--set", "port=9201", "/tmp/o/a.mcap", "$HOME-kept-as-is-$"};
+  EXPECT_EQ(l.processes.at(0).command, want);
+  const std::string unset = error_of("launch: x\nprocesses:\n  - name: a\n    command: [a, \"${SBNAV_TEST_UNSET}/b\"]\n");
+  EXPECT_NE(unset.find("t.yaml:4"), std::string::npos) << unset;
+  EXPECT_NE(unset.find("${SBNAV_TEST_UNSET}: environment variable not set"), std::string::npos) << unset;
+  const std::string open = error_of("launch: x\nprocesses:\n  - name: a\n    command: [\"${OUT\"]\n");
+  EXPECT_NE(open.find("without '}'"), std::string::npos) << open;
+  ::unsetenv("SBNAV_TEST_HOST");
+}
+
+}  // namespace
+}  // namespace sbnav::launch

@@ -29,7 +29,24 @@ Params Params::from_file(const std::string& path) {
   return from_text(ss.str(), path);
 }
 
+void Params::set(const std::string& key, const std::string& value_text) {
+  const std::string where = "--set " + key + "=" + value_text;
+  if (key.empty() || key.find_first_of(" .=:#") != std::string::npos)
+    throw ParamError(where + ": not a parameter name");
+  YAML::Node v;
+  try {
+    v = YAML::Load(value_text);
+  } catch (const YAML::ParserException& e) {
+    throw ParamError(where + ": YAML syntax error: " + e.msg);
+  }
+  if (!v.IsScalar() && !v.IsNull()) throw ParamError(where + ": the value must be a scalar");
+  if (v.IsNull()) v = YAML::Node(std::string());  // `key=`: the empty string
+  root_[key] = v;
+  overridden_.insert(key);
+}
+
 void Params::fail(const std::string& key, const std::string& msg) const {
+  if (overridden_.count(key)) throw ParamError("--set '" + key + "': " + msg);
   const YAML::Node n = root_[key];
   const int line = n.IsDefined() ? n.Mark().line + 1 : root_.Mark().line + 1;
   throw ParamError(source_ + ":" + std::to_string(line) + ": '" + key + "': " + msg);

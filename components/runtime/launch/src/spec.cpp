@@ -1,5 +1,7 @@
 #include "sbnav/launch/spec.hpp"
 
+#include <optional>
+
 #include <sys/stat.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -9,6 +11,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <system_error>
@@ -52,8 +55,35 @@ std::map<std::string, std::string> env_map(Section& s, const std::string& key) {
   return out;
 }
 
-/// `key` as a non-empty argv.
-std::vector<std::string> words(Section& s, const std::string& key) {
+/// `${NAME}` in `word` replaced by `env`'s NAME; nullopt with `why` set when a name is unset or
+/// a `${` is not closed. A `$` not followed by `{` is kept.
+std::optional<std::string> expand(const std::string& word, const std::map<std::string, std::string>& env,
+                                  std::string& why) {
+  std::string out;
+  for (std::size_t i = 0; i < word.size();) {
+    if (word.compare(i, 2, "${") != 0) {
+      out += word[i++];
+      continue;
+    }
+    const std::size_t end = word.find('}', i + 2);
+    if (end == std::string::npos) {
+      why = "'${' without '}'";
+      return std::nullopt;
+    }
+    const std::string name = word.substr(i + 2, end - i - 2);
+    const auto it = env.find(name);
+    if (it == env.end()) {
+      why = "${" + name + "}: environment variable not set";
+      return std::nullopt;
+    }
+    out += it->second;
+    i = end + 1;
+  }
+  return out;
+}
+
+/// `key` as a non-empty argv, `${NAME}` expanded from `env`.
+std::vector<std::string> words(Section& s, const std::string& key, const std::map<std::string, std::string>& env) {
   const YAML::Node n = s.take(key);
   if (!n.IsDefined() || n.IsNull()) s.fail_key(key, "required key is missing");
   if (!n.IsSequence()) s.fail_key(key, "must be a list of words (argv)");
@@ -62,18 +92,26 @@ std::vector<std::string> words(Section& s, const std::string& key) {
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string k = s.join(key) + "[" + std::to_string(i) + "]";
     if (!n[i].IsScalar()) s.fail_at(n[i].Mark(), k, "must be a string");
-    out.push_back(n[i].Scalar());
+    std::string why;
+    const auto w = expand(n[i].Scalar(), env, why);
+    if (!w) s.fail_at(n[i].Mark(), k, why);
+    out.push_back(*w);
   }
   if (out.front().empty()) s.fail_at(n[0].Mark(), s.join(key) + "[0]", "must not be empty");
   return out;
 }
 
-ProcessSpec read_process(Section& s) {
+ProcessSpec read_process(Section& s, const std::map<std::string, std::string>& launch_env) {
   ProcessSpec p;
   p.name = s.string("name", "", true);
   if (!valid_name(p.name)) s.fail_key("name", "must be 1-64 letters, digits or '_'");
-  p.command = words(s, "command");
   p.env = env_map(s, "env");
+  // Commands see what the process will: the launcher's environment, then the launch's, then
+  // the process's own.
+  std::map<std::string, std::string> env = current_environment();
+  for (const auto& [k, v] : launch_env) env[k] = v;
+  for (const auto& [k, v] : p.env) env[k] = v;
+  p.command = words(s, "command", env);
   const std::string role = s.string("role", "service");
   if (role == "main") {
     p.role = Role::kMain;
@@ -92,7 +130,13 @@ ProcessSpec read_process(Section& s) {
     r.done();
   }
   p.stop_stage = static_cast<int>(s.integer("stop_stage", 0, 0, kMaxStopStage));
-  const std::string out = s.string("output", "inherit");
+  std::string out = s.string("output", "inherit");
+  {
+    std::string why;
+    const auto expanded = expand(out, env, why);
+    if (!expanded) s.fail_key("output", why);
+    out = *expanded;
+  }
   if (out == "inherit") {
     p.output = Output::kInherit;
   } else if (out == "discard") {
@@ -117,7 +161,7 @@ LaunchSpec read(const YAML::Node& root, const std::string& source) {
   l.env = env_map(top, "env");
   std::set<std::string> names;
   for (auto& s : top.sections("processes", true)) {
-    l.processes.push_back(read_process(s));
+    l.processes.push_back(read_process(s, l.env));
     if (!names.insert(l.processes.back().name).second) s.fail_key("name", "duplicate process name");
   }
   if (l.processes.empty()) top.fail_key("processes", "needs at least one process");

@@ -30,6 +30,10 @@ class Params {
  public:
   static Params from_file(const std::string& path);
   static Params from_text(const std::string& text, const std::string& source);
+  /// Overrides (or adds) one top-level key with a YAML scalar, as `--set key=value` on the
+  /// command line: one parameter file serves several deployments. ParamError on a bad key or
+  /// value; errors about the key later name the override, not the file.
+  void set(const std::string& key, const std::string& value_text);
 
   double number(const std::string& key, double def, const std::string& unit, double lo,
                 double hi, const std::string& description);
@@ -50,6 +54,7 @@ class Params {
   YAML::Node root_;
   std::string source_;
   std::set<std::string> used_;
+  std::set<std::string> overridden_;
   std::vector<std::string> declared_;
 };
 

@@ -35,12 +35,17 @@ struct RestartPolicy {
 
 struct ProcessSpec {
   std::string name;                        ///< unique in the launch, [A-Za-z0-9_]{1,64}
-  std::vector<std::string> command;        ///< argv; a first word "sbnav" is the sbnav executable
+  /// argv; a first word "sbnav" is the sbnav executable. In a launch file, `${NAME}` in a word
+  /// is replaced when the file is read by the environment variable NAME as the process will
+  /// see it (the launcher's environment, then the launch's env, then the process's env); an
+  /// unset NAME is an error naming the file and line. One file serves hosts that differ only
+  /// in addresses or output folders.
+  std::vector<std::string> command;
   std::map<std::string, std::string> env;  ///< on top of the launch's env
   Role role = Role::kService;
   RestartPolicy restart;
   Output output = Output::kInherit;
-  std::string output_path;  ///< Output::kFile: stdout + stderr appended (relative to the cwd)
+  std::string output_path;  ///< Output::kFile: stdout + stderr appended (relative to the cwd; `${NAME}` expanded as in commands)
   /// Stopping goes by stage, lowest first: stage k+1 gets SIGTERM once every process of stage
   /// k has exited (each stage has the full grace period). A recorder at a later stage than the
   /// components it records sees their last messages.
