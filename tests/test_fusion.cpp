@@ -239,3 +239,53 @@ TEST(FusionEstimator, an_incomplete_dr_sample_is_dropped_and_counted) {
 }
 
 }  // namespace
+
+// A vehicle's stamps are UTC: the outputs start at the first multiple of the period that DR
+// covers, not at 0 (which would mean 10^8 empty instants before the first real one).
+TEST(FusionEstimator, outputs_start_at_the_first_period_multiple_of_a_utc_clock) {
+  est::BankConfig bc;
+  bc.pf = false;
+  est::FusionConfig fc;
+  fc.output_period_ns = 5'000'000'000;
+  fc.wait_for_schedule = false;
+  est::FusionEstimator f(bc, fc);
+  const std::int64_t t0 = 1'781'000'003'250'000'000;  // 2026-06-09, 3.25 s past a multiple of 5 s
+  for (std::int64_t k = 0; k <= 100; ++k) {
+    f.on_velocity(t0 + k * 100'000'000, 1.0, true);
+    f.on_attitude(t0 + k * 100'000'000, 0.0);
+    f.on_depth(t0 + k * 100'000'000, 3.0);
+  }
+  const auto ready = f.take_ready();
+  ASSERT_EQ(ready.size(), 4u);  // dr and ekf at t0 + 1.75 s and t0 + 6.75 s
+  EXPECT_EQ(ready.front().stamp_ns, t0 + 1'750'000'000);
+  EXPECT_EQ(ready.back().stamp_ns, t0 + 6'750'000'000);
+  EXPECT_EQ(f.next_output_ns(), t0 + 11'750'000'000);
+}
+
+// A modem that stops answering must not stop the estimates in live use: with a bound on the
+// wait, an instant goes out once DR is that far past it; without one, it waits.
+TEST(FusionEstimator, a_bounded_schedule_wait_publishes_without_the_modem) {
+  auto run = [](std::int64_t wait_ns) {
+    est::BankConfig bc;
+    bc.pf = false;
+    est::FusionConfig fc;
+    fc.output_period_ns = 1'000'000'000;
+    fc.max_schedule_wait_ns = wait_ns;
+    est::FusionEstimator f(bc, fc);
+    est::RangeInput sched;
+    sched.status = est::RangeInput::Status::kSchedule;
+    sched.next_ping_ns = 2'000'000'000;  // the last ping announced; its result never comes
+    f.on_range(sched);
+    for (std::int64_t k = 0; k <= 100; ++k) {  // DR up to 10 s
+      f.on_velocity(k * 100'000'000, 1.0, true);
+      f.on_attitude(k * 100'000'000, 0.0);
+      f.on_depth(k * 100'000'000, 3.0);
+    }
+    std::vector<std::int64_t> stamps;
+    for (const auto& e : f.take_ready())
+      if (e.estimator == "ekf") stamps.push_back(e.stamp_ns / 1'000'000'000);
+    return stamps;
+  };
+  EXPECT_EQ(run(0), (std::vector<std::int64_t>{0, 1, 2}));
+  EXPECT_EQ(run(3'000'000'000), (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5, 6, 7}));
+}

@@ -31,23 +31,36 @@ using namespace std::chrono_literals;
 template <class T, class PST>
 using WriterPtr = std::unique_ptr<rt::Writer<T, PST>>;
 
+/// How a link stamps and paces its messages.
+struct LinkClock {
+  double rate = 0.0;           ///< x real time; 0: as fast as the readers allow
+  bool utc = false;            ///< stamps are epoch_ns + mission time, paced on the UTC clock
+  std::int64_t epoch_ns = 0;   ///< UTC of mission time 0 (utc only; set by start_clock)
+};
+
 /// The world's link to estimator processes: it publishes what the sensors and the modem of
 /// each AUV would, and waits for the estimates of each output instant (lockstep per instant).
+/// Without `sensors` (hardware in the loop: device emulators and real drivers stand between
+/// the simulator and the estimator) it publishes only the ground truth and waits for nothing.
 class DdsLink : public sim::NavigationLink {
  public:
   /// Message counters go to `traffic` when the link is destroyed (with its world).
   DdsLink(rt::Participant& p, const sim::Mission& m, const std::string& ns,
-          const std::atomic<bool>& stop, double rate, std::int64_t truth_period_ns,
-          std::chrono::milliseconds timeout, nlohmann::json* traffic)
-      : m_(m), stop_(stop), rate_(rate), truth_period_ns_(truth_period_ns), timeout_(timeout),
-        traffic_(traffic) {
+          const std::atomic<bool>& stop, LinkClock clock, bool sensors,
+          std::int64_t truth_period_ns, std::chrono::milliseconds timeout, nlohmann::json* traffic)
+      : m_(m), stop_(stop), clock_(clock), sensors_(sensors), truth_period_ns_(truth_period_ns),
+        timeout_(timeout), traffic_(traffic) {
     for (const auto& a : m.auvs) {
       auto v = std::make_unique<Vehicle>();
+      v->truth = std::make_unique<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, rt::topic_name(ns, a.name, "truth"));
+      if (!sensors_) {
+        vehicles_.push_back(std::move(v));
+        continue;
+      }
       v->dvl = std::make_unique<rt::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(p, rt::topic_name(ns, a.name, "dvl"));
       v->attitude = std::make_unique<rt::Writer<msg::Attitude, msg::AttitudePubSubType>>(p, rt::topic_name(ns, a.name, "attitude"));
       v->depth = std::make_unique<rt::Writer<msg::Depth, msg::DepthPubSubType>>(p, rt::topic_name(ns, a.name, "depth"));
       v->range = std::make_unique<rt::Writer<msg::AcousticRange, msg::AcousticRangePubSubType>>(p, rt::topic_name(ns, a.name, "range"));
-      v->truth = std::make_unique<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, rt::topic_name(ns, a.name, "truth"));
       Vehicle* raw = v.get();
       v->nav = std::make_unique<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
           p, rt::topic_name(ns, a.name, "nav"), [this, raw](const msg::NavEstimate& e) {
@@ -65,22 +78,29 @@ class DdsLink : public sim::NavigationLink {
       vehicles_.push_back(std::move(v));
     }
     for (const auto& b : m.beacons) {
-      beacons_.push_back({std::make_unique<rt::Writer<msg::GnssFix, msg::GnssFixPubSubType>>(p, rt::topic_name(ns, b.name, "gnss")),
-                          std::make_unique<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, rt::topic_name(ns, b.name, "truth"))});
+      Beacon bw;
+      if (sensors_) bw.gnss = std::make_unique<rt::Writer<msg::GnssFix, msg::GnssFixPubSubType>>(p, rt::topic_name(ns, b.name, "gnss"));
+      bw.truth = std::make_unique<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, rt::topic_name(ns, b.name, "truth"));
+      beacons_.push_back(std::move(bw));
     }
   }
 
   /// Waits until every sensor writer has `readers` readers, every reader a writer, and the
-  /// ground-truth and GNSS writers `other_readers` readers (a recorder).
+  /// ground-truth and GNSS writers `other_readers` readers (a recorder; device emulators).
   void wait_for_peers(int readers, int other_readers, std::chrono::milliseconds timeout) {
     for (auto& v : vehicles_) {
       if (other_readers > 0 && !v->truth->wait_for_readers(other_readers, timeout))
-        throw rt::DdsError("no recorder on " + v->truth->topic() + " within the timeout");
+        throw rt::DdsError("fewer than " + std::to_string(other_readers) + " readers on " +
+                           v->truth->topic() + " within the timeout");
     }
     for (auto& b : beacons_) {
-      for (bool ok : {b.gnss->wait_for_readers(other_readers, timeout), b.truth->wait_for_readers(other_readers, timeout)})
-        if (!ok) throw rt::DdsError("no recorder on " + b.gnss->topic() + " within the timeout");
+      if (b.gnss && !b.gnss->wait_for_readers(other_readers, timeout))
+        throw rt::DdsError("no recorder on " + b.gnss->topic() + " within the timeout");
+      if (!b.truth->wait_for_readers(other_readers, timeout))
+        throw rt::DdsError("fewer than " + std::to_string(other_readers) + " readers on " +
+                           b.truth->topic() + " within the timeout");
     }
+    if (!sensors_) return;
     for (auto& v : vehicles_) {
       for (bool ok : {v->dvl->wait_for_readers(readers, timeout), v->attitude->wait_for_readers(readers, timeout),
                       v->depth->wait_for_readers(readers, timeout), v->range->wait_for_readers(readers, timeout),
@@ -91,47 +111,54 @@ class DdsLink : public sim::NavigationLink {
     }
   }
 
-  void start_clock() { wall0_ = std::chrono::steady_clock::now(); }
+  /// `epoch_ns`: UTC of mission time 0 (utc clock only).
+  void start_clock(std::int64_t epoch_ns) {
+    wall0_ = std::chrono::steady_clock::now();
+    clock_.epoch_ns = clock_.utc ? epoch_ns : 0;
+  }
 
   void dr_sample(std::size_t auv, const est::DrSample& s) override {
     pace(s.stamp_ns);
+    if (!sensors_) return;
     Vehicle& v = *vehicles_[auv];
     msg::DvlVelocity d;
-    d.stamp_ns(s.stamp_ns);
+    d.stamp_ns(at(s.stamp_ns));
     d.vx_mps(s.speed_mps);
     d.valid(true);
     d.bottom_range_m(-1.0);
     v.dvl->write(d, &stop_);
     msg::Attitude a;
-    a.stamp_ns(s.stamp_ns);
+    a.stamp_ns(at(s.stamp_ns));
     a.heading_rad(s.heading_rad);
     v.attitude->write(a, &stop_);
     msg::Depth z;
-    z.stamp_ns(s.stamp_ns);
+    z.stamp_ns(at(s.stamp_ns));
     z.depth_m(s.depth_m);
     v.depth->write(z, &stop_);
   }
 
   void schedule(std::size_t auv, int beacon, std::int64_t first) override {
+    if (!sensors_) return;
     msg::AcousticRange r;
-    r.stamp_ns(0);
+    r.stamp_ns(at(0));
     r.status(2);
     r.beacon_id(beacon);
-    r.next_ping_ns(first);
+    r.next_ping_ns(at(first));
     vehicles_[auv]->range->write(r, &stop_);
   }
 
   void ping(std::size_t auv, int beacon, std::int64_t t, std::int64_t next,
             const std::optional<est::RangeObs>& obs) override {
+    if (!sensors_) return;
     msg::AcousticRange r;
-    r.transmit_ns(t);
-    r.next_ping_ns(next);
+    r.transmit_ns(at(t));
+    r.next_ping_ns(at(next));
     r.beacon_id(beacon);
     r.sound_speed_mps(m_.acoustic.sound_speed_assumed_mps);
     r.two_way(false);
     if (obs) {
       r.status(0);
-      r.stamp_ns(obs->stamp_ns);
+      r.stamp_ns(at(obs->stamp_ns));
       r.beacon_x_m(obs->beacon_m.x());
       r.beacon_y_m(obs->beacon_m.y());
       r.beacon_z_m(obs->beacon_m.z());
@@ -140,7 +167,7 @@ class DdsLink : public sim::NavigationLink {
       r.travel_time_s(obs->range_m / m_.acoustic.sound_speed_assumed_mps);
     } else {
       r.status(1);
-      r.stamp_ns(t);
+      r.stamp_ns(at(t));
     }
     vehicles_[auv]->range->write(r, &stop_);
   }
@@ -148,7 +175,7 @@ class DdsLink : public sim::NavigationLink {
   void truth(std::size_t auv, std::int64_t t, const sim::AuvState& s) override {
     if (truth_period_ns_ <= 0 || t % truth_period_ns_ != 0) return;
     msg::GroundTruth g;
-    g.stamp_ns(t);
+    g.stamp_ns(at(t));
     g.x_m(s.xy_m.x());
     g.y_m(s.xy_m.y());
     g.depth_m(s.depth_m);
@@ -157,10 +184,21 @@ class DdsLink : public sim::NavigationLink {
     vehicles_[auv]->truth->write(g, &stop_);
   }
 
-  void beacon_fix(std::size_t b, std::int64_t t, const Eigen::Vector2d& true_m,
+  void beacon_truth(std::size_t b, std::int64_t t, const Eigen::Vector2d& true_m) override {
+    if (truth_period_ns_ <= 0 || t % truth_period_ns_ != 0) return;
+    msg::GroundTruth g;
+    g.stamp_ns(at(t));
+    g.x_m(true_m.x());
+    g.y_m(true_m.y());
+    g.depth_m(m_.beacons[b].depth_m);
+    beacons_[b].truth->write(g, &stop_);
+  }
+
+  void beacon_fix(std::size_t b, std::int64_t t, const Eigen::Vector2d& /*true_m*/,
                   const Eigen::Vector2d& fix_m, double sigma_m) override {
+    if (!sensors_) return;
     msg::GnssFix f;
-    f.stamp_ns(t);
+    f.stamp_ns(at(t));
     f.lat_deg(std::nan(""));  // simulated missions have no geodetic datum yet
     f.lon_deg(std::nan(""));
     f.alt_m(0.0);
@@ -170,16 +208,12 @@ class DdsLink : public sim::NavigationLink {
     f.hdop(1.0);
     f.sigma_h_m(sigma_m);
     beacons_[b].gnss->write(f, &stop_);
-    msg::GroundTruth g;
-    g.stamp_ns(t);
-    g.x_m(true_m.x());
-    g.y_m(true_m.y());
-    g.depth_m(m_.beacons[b].depth_m);
-    beacons_[b].truth->write(g, &stop_);
   }
 
   std::optional<est::Estimate> estimate(std::size_t auv, const std::string& name,
-                                        std::int64_t t) override {
+                                        std::int64_t t_mission) override {
+    if (!sensors_) return std::nullopt;  // the estimator is beyond the devices, out of reach
+    const std::int64_t t = at(t_mission);
     std::unique_lock<std::mutex> lock(mutex_);
     auto& est = vehicles_[auv]->estimates;
     const auto key = std::make_pair(name, t);
@@ -187,10 +221,11 @@ class DdsLink : public sim::NavigationLink {
     while (est.find(key) == est.end()) {
       if (stop_) throw rt::DdsError("stopped");
       if (cv_.wait_until(lock, deadline) == std::cv_status::timeout && est.find(key) == est.end())
-        throw rt::DdsError("no " + name + " estimate for t = " + std::to_string(ns_to_s(t)) +
+        throw rt::DdsError("no " + name + " estimate for t = " + std::to_string(ns_to_s(t_mission)) +
                            " s from " + vehicles_[auv]->nav->topic());
     }
     est::Estimate e = est[key];
+    e.stamp_ns = t_mission;
     // Estimates of earlier instants are no longer needed by this world.
     for (auto it = est.begin(); it != est.end();) it = it->first.second < t ? est.erase(it) : std::next(it);
     return e;
@@ -207,29 +242,31 @@ class DdsLink : public sim::NavigationLink {
                                                         deadline - std::chrono::steady_clock::now()));
     };
     for (const auto& v : vehicles_) {
+      v->truth->wait_for_acknowledgments(left());
+      if (!sensors_) continue;
       v->dvl->wait_for_acknowledgments(left());
       v->attitude->wait_for_acknowledgments(left());
       v->depth->wait_for_acknowledgments(left());
       v->range->wait_for_acknowledgments(left());
-      v->truth->wait_for_acknowledgments(left());
     }
     for (const auto& b : beacons_) {
-      b.gnss->wait_for_acknowledgments(left());
+      if (b.gnss) b.gnss->wait_for_acknowledgments(left());
       b.truth->wait_for_acknowledgments(left());
     }
     if (!traffic_) return;
     auto& published = (*traffic_)["published"];
     auto& received = (*traffic_)["received"];
     for (const auto& v : vehicles_) {
+      published[v->truth->topic()] = v->truth->published();
+      if (!sensors_) continue;
       published[v->dvl->topic()] = v->dvl->published();
       published[v->attitude->topic()] = v->attitude->published();
       published[v->depth->topic()] = v->depth->published();
       published[v->range->topic()] = v->range->published();
-      published[v->truth->topic()] = v->truth->published();
       received[v->nav->topic()] = v->nav->received();
     }
     for (const auto& b : beacons_) {
-      published[b.gnss->topic()] = b.gnss->published();
+      if (b.gnss) published[b.gnss->topic()] = b.gnss->published();
       published[b.truth->topic()] = b.truth->published();
     }
   }
@@ -245,15 +282,27 @@ class DdsLink : public sim::NavigationLink {
     std::map<std::pair<std::string, std::int64_t>, est::Estimate> estimates;
   };
 
+  /// A mission time as stamped on the wire.
+  std::int64_t at(std::int64_t t_ns) const { return clock_.epoch_ns + t_ns; }
+
   void pace(std::int64_t t_ns) {
-    if (rate_ <= 0.0) return;
-    const auto due = wall0_ + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(t_ns) / rate_));
+    if (clock_.utc) {  // devices see real time: sleep (interruptibly) until the UTC instant
+      const auto due = std::chrono::system_clock::time_point(
+          std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::nanoseconds(at(t_ns))));
+      while (!stop_ && std::chrono::system_clock::now() < due)
+        std::this_thread::sleep_for(std::min<std::chrono::system_clock::duration>(
+            due - std::chrono::system_clock::now(), std::chrono::milliseconds(100)));
+      return;
+    }
+    if (clock_.rate <= 0.0) return;
+    const auto due = wall0_ + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(t_ns) / clock_.rate));
     std::this_thread::sleep_until(due);
   }
 
   const sim::Mission& m_;
   const std::atomic<bool>& stop_;
-  double rate_;
+  LinkClock clock_;
+  bool sensors_;
   std::int64_t truth_period_ns_;
   std::chrono::milliseconds timeout_;
   nlohmann::json* traffic_;
@@ -286,8 +335,16 @@ class SimComponent : public rt::Component {
     seed_ = static_cast<std::uint64_t>(p.integer("seed", static_cast<std::int64_t>(mission_->seed), 0, INT64_MAX, "mission seed"));
     out_ = p.string("out", "", "output folder for summary.json, estimates.csv and stats (empty: none)");
     rate_ = p.number("rate", 0.0, "x real time", 0.0, 1e6, "pace at this multiple of real time; 0: as fast as the readers allow");
+    const std::string clock = p.string("clock", "mission", "mission: stamps are mission time (0 at the start); utc: stamps are UTC, paced at real time, as real devices and drivers need");
+    if (clock != "mission" && clock != "utc") throw rt::ParamError("clock: expected mission or utc, got '" + clock + "'");
+    utc_ = clock == "utc";
+    if (utc_ && rate_ != 0.0 && rate_ != 1.0) throw rt::ParamError("rate: a utc clock runs at real time (rate 1)");
+    start_delay_s_ = p.number("start_delay_s", 0.0, "s", 0.0, 3600.0, "utc clock: mission time 0 is the first whole UTC second at least this long after the peers matched (time for drivers to connect to the emulators)");
+    epoch_file_ = p.string("epoch_file", "", "utc clock: file that receives the UTC of mission time 0 (ns since the Unix epoch)");
+    sensors_ = p.boolean("sensors", true, "publish the sensor and range topics and wait for the estimators; false: ground truth only, for device emulators (hardware in the loop)");
     readers_ = static_cast<int>(p.integer("readers", 1, 1, 64, "readers each sensor topic must have before the run starts"));
     recorders_ = static_cast<int>(p.integer("recorders", 0, 0, 64, "readers the ground-truth, GNSS and health topics must have before the run starts (recorders)"));
+    truth_readers_ = static_cast<int>(p.integer("truth_readers", recorders_, 0, 64, "readers the ground-truth topics must have before the run starts (recorders and device emulators; default: recorders)"));
     timeout_ms_ = static_cast<int>(1000.0 * p.number("timeout_s", 60.0, "s", 0.1, 3600.0, "longest wait for discovery or an estimate"));
     truth_period_ns_ = static_cast<std::int64_t>(1e9 * p.number("truth_period_s", 1.0, "s", 0.0, 3600.0, "GroundTruth publication period (0: none)"));
     threads_ = static_cast<int>(p.integer("threads", 2, 1, 64, "worlds simulated in parallel"));
@@ -328,10 +385,13 @@ class SimComponent : public rt::Component {
       const auto result = sim::run_with_links(
           *mission_, seed_,
           [&](const sim::WorldPlan& plan) {
-            auto link = std::make_unique<DdsLink>(*participant_, *mission_, namespaces_.at(plan.name), stop_, rate_,
-                                                  truth_period_ns_, std::chrono::milliseconds(timeout_ms_), &stats);
-            link->wait_for_peers(readers_, recorders_, std::chrono::milliseconds(timeout_ms_));
-            link->start_clock();
+            LinkClock clock;
+            clock.rate = rate_;
+            clock.utc = utc_;
+            auto link = std::make_unique<DdsLink>(*participant_, *mission_, namespaces_.at(plan.name), stop_, clock,
+                                                  sensors_, truth_period_ns_, std::chrono::milliseconds(timeout_ms_), &stats);
+            link->wait_for_peers(readers_, std::max(recorders_, truth_readers_), std::chrono::milliseconds(timeout_ms_));
+            link->start_clock(epoch_ns());
             return link;
           },
           {}, threads_);
@@ -346,7 +406,8 @@ class SimComponent : public rt::Component {
       health_->publish(rt::HealthState::kNormal, c, "");
       health_->wait_for_acknowledgments(std::chrono::milliseconds(timeout_ms_));
       if (!out_.empty()) {
-        sim::write_outputs(*mission_, result, out_);
+        // Without sensors the estimates are beyond reach: only the traffic is reported.
+        if (sensors_) sim::write_outputs(*mission_, result, out_);
         stats["published"][health_->topic()] = health_->published();
         std::ofstream(out_ + "/stats-sim.json") << stats.dump(2) << "\n";
       }
@@ -364,10 +425,34 @@ class SimComponent : public rt::Component {
     done_ = true;
   }
 
+  /// UTC of mission time 0, chosen when the first world starts (every world shares it).
+  std::int64_t epoch_ns() {
+    if (!utc_) return 0;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (epoch_ns_ == 0) {
+      const std::int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                      std::chrono::system_clock::now().time_since_epoch())
+                                      .count();
+      const std::int64_t earliest = now_ns + static_cast<std::int64_t>(start_delay_s_ * 1e9);
+      epoch_ns_ = (earliest / 1'000'000'000 + 1) * 1'000'000'000;
+      if (!epoch_file_.empty()) {
+        std::ofstream f(epoch_file_);
+        f << epoch_ns_ << "\n";
+        if (!f) throw std::runtime_error(epoch_file_ + ": cannot write the epoch");
+      }
+    }
+    return epoch_ns_;
+  }
+
   std::unique_ptr<sim::Mission> mission_;
   std::uint64_t seed_ = 0;
   std::string out_;
   double rate_ = 0.0;
+  bool utc_ = false, sensors_ = true;
+  double start_delay_s_ = 0.0;
+  std::string epoch_file_;
+  std::int64_t epoch_ns_ = 0;
+  int truth_readers_ = 0;
   int readers_ = 1;
   int recorders_ = 0;
   int timeout_ms_ = 60000;

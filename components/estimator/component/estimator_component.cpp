@@ -85,6 +85,11 @@ class EstimatorComponent : public rt::Component {
     if (auv == mission_->auvs.size()) throw rt::ParamError("no vehicle '" + vehicle_ + "' in " + mission_path);
     est::FusionConfig fc;
     fc.output_period_ns = sim::output_period_ns(*mission_);
+    fc.max_schedule_wait_ns = static_cast<std::int64_t>(
+        1e9 * p.number("max_range_wait_s", 0.0, "s", 0.0, 86400.0,
+                       "live use: publish an instant once DR is this far past it even if the "
+                       "modem's range for it has not come (0: wait for the range schedule, as "
+                       "simulation and replay need)"));
     fusion_ = std::make_unique<est::FusionEstimator>(
         sim::bank_config(*mission_, mission_->auvs[auv], seed_, plan->enabled), fc);
     participant_ = std::make_unique<rt::Participant>("estimator_" + (ns_.empty() ? "" : ns_ + "_") + vehicle_);

@@ -164,6 +164,7 @@ void World::step(std::int64_t n) {
   for (std::size_t b = 0; b < beacons_.size(); ++b) {
     Beacon& bc = beacons_[b];
     bc.motion.step(t, dt);
+    link_->beacon_truth(b, t, bc.motion.xy_m());
     if (t % kNsPerS == 0) {
       const double sg = m_.beacons[b].gnss_sigma_m;
       const double gx = bc.gnss_fix.normal(), gy = bc.gnss_fix.normal();

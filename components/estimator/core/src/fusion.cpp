@@ -1,5 +1,6 @@
 #include "sbnav/estimator/fusion.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sbnav::est {
@@ -52,6 +53,12 @@ void FusionEstimator::complete(std::int64_t stamp_ns) {
   s.heading_rad = *p.heading;
   s.depth_m = *p.depth;
   partial_.erase(partial_.begin(), std::next(it));
+  if (bank_.dead_reckoner().empty() && cfg_.output_period_ns > 0) {
+    // The first output instant DR can cover: ceil(stamp / period) * period.
+    const std::int64_t period = cfg_.output_period_ns;
+    const std::int64_t first = (stamp_ns / period + (stamp_ns % period > 0 ? 1 : 0)) * period;
+    next_output_ns_ = std::max(next_output_ns_, first);
+  }
   bank_.add_dr(s);
   process();
 }
@@ -92,7 +99,10 @@ void FusionEstimator::process() {
     if (!have_range && !have_output) return;
     const bool range_first = tr <= to;  // ranges before outputs at equal times
     const std::int64_t t = range_first ? tr : to;
-    if (t > covered || !scheduled_past(t)) return;
+    if (t > covered) return;
+    if (!scheduled_past(t) &&
+        (cfg_.max_schedule_wait_ns <= 0 || covered - t < cfg_.max_schedule_wait_ns))
+      return;
     if (range_first) {
       bank_.add_range(ranges_.begin()->second);
       ranges_.erase(ranges_.begin());

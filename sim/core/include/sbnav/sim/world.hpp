@@ -38,6 +38,9 @@ class NavigationLink {
   virtual est::BankCounters counters(std::size_t auv) const = 0;
   /// The true state of `auv` at `t_ns`, after every step (for ground-truth topics).
   virtual void truth(std::size_t /*auv*/, std::int64_t /*t_ns*/, const AuvState& /*s*/) {}
+  /// After every step: beacon `beacon`'s true position (for ground-truth topics).
+  virtual void beacon_truth(std::size_t /*beacon*/, std::int64_t /*t_ns*/,
+                            const Eigen::Vector2d& /*true_m*/) {}
   /// Once a second: beacon `beacon`'s true position and its GNSS fix (with 1-sigma error).
   virtual void beacon_fix(std::size_t /*beacon*/, std::int64_t /*t_ns*/,
                           const Eigen::Vector2d& /*true_m*/, const Eigen::Vector2d& /*fix_m*/,

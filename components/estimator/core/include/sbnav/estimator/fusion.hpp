@@ -14,6 +14,12 @@
 /// - at equal times ranges come before output instants (as in the in-process simulator).
 /// With `wait_for_schedule` false (live use without a schedule) ranges and outputs go as soon
 /// as DR covers them, and a range older than the last one applied is counted late and dropped.
+/// `max_schedule_wait_ns` bounds the wait for the schedule in live use: once DR has run that
+/// far past an instant, it is processed even though a range may still come (a dead modem must
+/// not stop the estimates; a range that comes later is counted late). 0: wait for ever, as
+/// simulation and replay need for their bit-for-bit results.
+/// Output instants start at the first multiple of `output_period_ns` that DR covers: a
+/// vehicle's clock (UTC) starts wherever it is, the simulator's at 0.
 
 #include <cstdint>
 #include <map>
@@ -27,6 +33,7 @@ namespace sbnav::est {
 struct FusionConfig {
   std::int64_t output_period_ns = 0;  ///< estimates at every multiple of it (0: none)
   bool wait_for_schedule = true;
+  std::int64_t max_schedule_wait_ns = 0;  ///< see above; 0: no limit
 };
 
 /// A range message as the modem driver (or simulator) publishes it.
