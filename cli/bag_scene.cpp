@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <map>
 #include <set>
@@ -222,6 +223,99 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
   }
   if (scene.vehicles.empty()) scene.warnings.push_back("no AUV topics (nav, dvl, range) in the bag");
   return scene;
+}
+
+void merge_scene(render::Scene& into, render::Scene more) {
+  if (into.mission_name.empty()) into.mission_name = more.mission_name;
+  for (auto& v : more.vehicles) {
+    auto it = std::find_if(into.vehicles.begin(), into.vehicles.end(),
+                           [&](const render::VehicleData& x) { return x.vehicle == v.vehicle; });
+    if (it == into.vehicles.end()) {
+      into.vehicles.push_back(std::move(v));
+      continue;
+    }
+    if (!it->truth) {
+      it->truth = std::move(v.truth);
+    } else if (v.truth) {
+      into.warnings.push_back(v.vehicle + ": ground truth in two bags, the first one's is used");
+    }
+    for (auto& e : v.estimates) {
+      const bool have = std::any_of(it->estimates.begin(), it->estimates.end(),
+                                    [&](const render::Series& x) { return x.name == e.name; });
+      if (!have) {
+        it->estimates.push_back(std::move(e));
+      } else {
+        into.warnings.push_back(v.vehicle + ": estimate " + e.name + " in two bags, the first one's is used");
+      }
+    }
+    if (it->gnss_fixes.empty()) it->gnss_fixes = std::move(v.gnss_fixes);
+    if (it->ranges.empty()) it->ranges = std::move(v.ranges);
+  }
+  for (auto& b : more.beacons) {
+    auto it = std::find_if(into.beacons.begin(), into.beacons.end(),
+                           [&](const render::BeaconTrack& x) { return x.name == b.name; });
+    if (it == into.beacons.end()) into.beacons.push_back(std::move(b));
+  }
+  // Each bag alone may miss what another has: what is missing is judged on the merged scene.
+  auto about_missing = [](const std::string& w) {
+    return w.find(": no ground truth in the bag") != std::string::npos ||
+           w.find(": no estimates in the bag") != std::string::npos || w.rfind("no AUV topics", 0) == 0;
+  };
+  auto keep = [&](std::vector<std::string>& ws) {
+    ws.erase(std::remove_if(ws.begin(), ws.end(), about_missing), ws.end());
+  };
+  keep(into.warnings);
+  keep(more.warnings);
+  into.warnings.insert(into.warnings.end(), more.warnings.begin(), more.warnings.end());
+  // A bag with only an AUV's truth (the simulator's host) shows it as a beacon: it is the
+  // truth of the AUV another bag has estimates of.
+  for (auto& v : into.vehicles) {
+    auto b = std::find_if(into.beacons.begin(), into.beacons.end(),
+                          [&](const render::BeaconTrack& x) { return x.name == v.vehicle; });
+    if (b == into.beacons.end()) continue;
+    if (!v.truth) {
+      v.truth = std::move(b->track);
+      v.truth->name = "truth";
+    }
+    into.beacons.erase(b);
+  }
+  for (const auto& v : into.vehicles) {
+    if (!v.truth) into.warnings.push_back(v.vehicle + ": no ground truth in the bags");
+    if (v.estimates.empty()) into.warnings.push_back(v.vehicle + ": no estimates in the bags");
+  }
+}
+
+std::int64_t rebase_absolute_times(render::Scene& scene) {
+  std::int64_t t0 = INT64_MAX;
+  auto see = [&](const std::vector<render::TrackPoint>& pts) {
+    for (const auto& p : pts) t0 = std::min(t0, p.stamp_ns);
+  };
+  for (const auto& v : scene.vehicles) {
+    if (v.truth) see(v.truth->pts);
+    for (const auto& e : v.estimates) see(e.pts);
+    see(v.gnss_fixes);
+    for (const auto& r : v.ranges) t0 = std::min(t0, r.stamp_ns);
+  }
+  for (const auto& b : scene.beacons) see(b.track.pts);
+  constexpr std::int64_t kYear1971Ns = 365LL * 86400 * 1'000'000'000;
+  if (t0 == INT64_MAX || t0 < kYear1971Ns) return 0;
+  auto shift = [&](std::vector<render::TrackPoint>& pts) {
+    for (auto& p : pts) p.stamp_ns -= t0;
+  };
+  for (auto& v : scene.vehicles) {
+    if (v.truth) shift(v.truth->pts);
+    for (auto& e : v.estimates) shift(e.pts);
+    shift(v.gnss_fixes);
+    for (auto& r : v.ranges) r.stamp_ns -= t0;
+  }
+  for (auto& b : scene.beacons) shift(b.track.pts);
+  const std::time_t secs = static_cast<std::time_t>(t0 / 1'000'000'000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  scene.warnings.push_back(std::string("UTC stamps: time 0 is ") + buf);
+  return t0;
 }
 
 }  // namespace sbnav::cli

@@ -19,4 +19,14 @@ namespace sbnav::cli {
 /// that are missing or empty become warnings in the scene.
 render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_name);
 
+/// Adds `more` (another host's bag of the same mission) to `into`: per vehicle, the truth,
+/// estimates, GNSS fixes and ranges that `into` lacks; beacons it does not have. What both
+/// have stays `into`'s (the first bag wins) and is named in a warning.
+void merge_scene(render::Scene& into, render::Scene more);
+
+/// Vehicles stamp with UTC, simulations with mission time. A scene whose earliest stamp is an
+/// absolute time (after 1971) is shifted so that it starts at 0, and a warning names the UTC
+/// of that 0; a mission-time scene is left alone. Returns the shift (ns).
+std::int64_t rebase_absolute_times(render::Scene& scene);
+
 }  // namespace sbnav::cli

@@ -3,6 +3,7 @@
 // and returns the process exit status: 0 success, 1 runtime failure, 2 bad usage or input.
 
 #include <string>
+#include <vector>
 
 #include "sbnav/render/render.hpp"
 
@@ -23,5 +24,9 @@ int bench_record(int argc, char** argv);  // sbnav bench record
 /// RenderError.
 int render_bag(const std::string& bag_path, const std::string& out_dir, const render::Options& opt,
                bool quiet);
+/// Several bags of one mission (one per host) drawn as one scene; `stats_path` (if not empty)
+/// receives each estimate's error statistics as JSON.
+int render_bags(const std::vector<std::string>& bag_paths, const std::string& out_dir,
+                const render::Options& opt, bool quiet, const std::string& stats_path);
 
 }  // namespace sbnav::cli
