@@ -2,6 +2,7 @@
 
 #include <sbnav/msg/AcousticRangePubSubTypes.h>
 #include <sbnav/msg/GnssFixPubSubTypes.h>
+#include <sbnav/msg/NavEstimatePubSubTypes.h>
 
 #include <atomic>
 #include <boost/asio/executor_work_guard.hpp>
@@ -15,6 +16,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include "sbnav/beacon_packet/packet.hpp"
@@ -46,6 +48,19 @@ SysClock::time_point at_ns(std::int64_t ns) {
 
 std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 
+/// 1-sigma of the estimate's horizontal error along its worst direction: the square root of the
+/// larger eigenvalue of the 2x2 position covariance. NaN when the covariance is not finite or
+/// not positive semi-definite.
+double worst_sigma_m(double xx_m2, double xy_m2, double yy_m2) {
+  const double mean_m2 = 0.5 * (xx_m2 + yy_m2);
+  const double half_diff_m2 = 0.5 * (xx_m2 - yy_m2);
+  const double max_m2 = mean_m2 + std::sqrt(half_diff_m2 * half_diff_m2 + xy_m2 * xy_m2);
+  const double min_m2 = mean_m2 - std::sqrt(half_diff_m2 * half_diff_m2 + xy_m2 * xy_m2);
+  // Rounding may leave a singular covariance's smaller eigenvalue a hair below zero.
+  if (!std::isfinite(max_m2) || min_m2 < -1e-9 * std::max(1.0, max_m2)) return kNaN;
+  return std::sqrt(std::max(0.0, max_m2));
+}
+
 /// What the component counts itself (the parsers count the rest).
 struct RoleCounters {
   std::uint64_t cycles_disconnected = 0;   ///< vehicle: a cycle due while the modem was away
@@ -60,8 +75,15 @@ struct RoleCounters {
   std::uint64_t foreign_messages = 0;     ///< beacon: instant messages from other addresses
   std::uint64_t modem_refusals = 0;       ///< ERROR / BUSY answers
   std::uint64_t gnss_fixes = 0;
-  std::uint64_t gnss_rejected = 0;       ///< non-finite, no fix, or not newer than the last
-  std::uint64_t estimates_received = 0;  ///< relay blocks in accepted pings
+  std::uint64_t gnss_rejected = 0;        ///< non-finite, no fix, or not newer than the last
+  std::uint64_t estimates_received = 0;   ///< relay blocks in accepted pings
+  std::uint64_t estimates_published = 0;  ///< beacon: relay blocks published on nav_relay
+  std::uint64_t estimates_sent = 0;       ///< vehicle: pings that carried the estimate
+  std::uint64_t relay_nav_received = 0;   ///< vehicle: NavEstimate of relay_estimator
+  std::uint64_t relay_nav_older = 0;      ///< vehicle: NavEstimate older than the one held
+  std::uint64_t relay_no_estimate = 0;    ///< vehicle: pings sent before any estimate came
+  std::uint64_t relay_stale = 0;          ///< vehicle: estimate beyond relay_max_age_s, not sent
+  std::uint64_t relay_invalid = 0;        ///< vehicle: uninitialised or unencodable, not sent
 
   template <typename F>
   void for_each(F&& f) const {
@@ -79,6 +101,13 @@ struct RoleCounters {
     f("gnss_fixes", gnss_fixes);
     f("gnss_rejected", gnss_rejected);
     f("estimates_received", estimates_received);
+    f("estimates_published", estimates_published);
+    f("estimates_sent", estimates_sent);
+    f("relay_nav_received", relay_nav_received);
+    f("relay_nav_older", relay_nav_older);
+    f("relay_no_estimate", relay_no_estimate);
+    f("relay_stale", relay_stale);
+    f("relay_invalid", relay_invalid);
   }
 };
 
@@ -151,6 +180,29 @@ class ModemComponent : public rt::Component {
                                     "beacon role: how far beyond the last fix to extrapolate");
     max_packet_age_s_ = p.number("max_packet_age_s", 60.0, "s", 0.0, 86400.0,
                                  "refuse packets older than this (sender clock); 0: no check");
+    relay_estimator_ = p.string("relay_estimator", "",
+                                "vehicle role: the estimator (NavEstimate.estimator on "
+                                "rt/sbnav/[ns/]<vehicle>/nav, e.g. ekf) whose latest estimate "
+                                "each ping carries; empty: pings carry none");
+    relay_max_age_s_ =
+        p.number("relay_max_age_s", 60.0, "s", 0.0, 86400.0,
+                 "vehicle role: an estimate stamped more than this before (or after) the ping "
+                 "is not sent; 0: no check");
+    relay_vehicle_ = p.string("relay_vehicle", "",
+                              "beacon role: the AUV whose relayed estimates are published on "
+                              "rt/sbnav/[ns/]<relay_vehicle>/nav_relay; empty: only counted");
+    if (!vehicle_role_ && !relay_estimator_.empty())
+      throw rt::ParamError(p.source() +
+                           ": relay_estimator is a vehicle-role parameter (the beacon relays with "
+                           "relay_vehicle)");
+    if (vehicle_role_ && !relay_vehicle_.empty())
+      throw rt::ParamError(p.source() +
+                           ": relay_vehicle is a beacon-role parameter (the vehicle sends with "
+                           "relay_estimator)");
+    if (relay_estimator_.size() > kEstimatorNameMax)
+      throw rt::ParamError(p.source() + ": relay_estimator longer than " +
+                           std::to_string(kEstimatorNameMax) +
+                           " characters (NavEstimate.estimator is string<32>)");
     data_mode_ = p.boolean("data_mode", true, "the modem is in data mode (+++ framing)");
     stats_file_ = p.string("stats_file", "", "where to write counters at deactivation (JSON)");
     health_period_s_ =
@@ -176,6 +228,9 @@ class ModemComponent : public rt::Component {
       range_writer_ =
           std::make_unique<rt::Writer<msg::AcousticRange, msg::AcousticRangePubSubType>>(
               *participant_, rt::topic_name(ns_, vehicle_, "range"));
+    if (!vehicle_role_ && !relay_vehicle_.empty())
+      relay_writer_ = std::make_unique<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>>(
+          *participant_, rt::topic_name(ns_, relay_vehicle_, "nav_relay"));
   }
 
   void on_activate() override {
@@ -193,6 +248,7 @@ class ModemComponent : public rt::Component {
     sender_.emplace(*key_, static_cast<std::uint8_t>(own_address_),
                     static_cast<std::uint32_t>(utc_now_ns() / 1'000'000'000));
     history_.emplace(256, to_ns(max_extrapolation_s_));
+    relay_nav_.reset();
     if (vehicle_role_) {
       ranging_.emplace(ranging_cfg_, [this](std::string_view data) { return accept_reply(data); });
       cycle_timer_ = std::make_unique<asio::system_timer>(*io_);
@@ -206,6 +262,14 @@ class ModemComponent : public rt::Component {
       gnss_reader_ = std::make_unique<rt::Reader<msg::GnssFix, msg::GnssFixPubSubType>>(
           *participant_, rt::topic_name(ns_, beacon_vehicle_, "gnss"),
           [this](const msg::GnssFix& f) { asio::post(*io_, [this, f] { on_gnss(f); }); });
+    }
+    if (vehicle_role_ && !relay_estimator_.empty()) {
+      nav_reader_ = std::make_unique<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
+          *participant_, rt::topic_name(ns_, vehicle_, "nav"), [this](const msg::NavEstimate& n) {
+            // Several estimators share the topic; only the named one is relayed.
+            if (n.estimator().to_string() != relay_estimator_) return;
+            asio::post(*io_, [this, n] { on_nav(n); });
+          });
     }
     asio::post(*io_, [this] {
       link_->start();
@@ -228,6 +292,7 @@ class ModemComponent : public rt::Component {
 
   void on_deactivate() override {
     gnss_reader_.reset();
+    nav_reader_.reset();
     stop_flag_ = true;
     if (io_) {
       asio::post(*io_, [this] {
@@ -251,7 +316,9 @@ class ModemComponent : public rt::Component {
 
   void on_release() override {
     gnss_reader_.reset();
+    nav_reader_.reset();
     range_writer_.reset();
+    relay_writer_.reset();
     health_.reset();
     participant_.reset();
   }
@@ -304,8 +371,22 @@ class ModemComponent : public rt::Component {
       beacon::Packet ping;
       ping.type = beacon::MessageType::kPing;
       ping.time_ns = transmit_ns;
-      current_ping_seq_ = sender_->next_sequence();
-      const beacon::Encoded enc = sender_->send(ping);
+      if (!relay_estimator_.empty()) ping.estimate = relay_estimate(transmit_ns);
+      beacon::Encoded enc;
+      if (ping.estimate) {
+        try {
+          current_ping_seq_ = sender_->next_sequence();
+          enc = sender_->send(ping);
+          ++counters_.estimates_sent;
+        } catch (const std::invalid_argument&) {
+          ++counters_.relay_invalid;  // relay_estimate() screens values; this is the backstop
+          ping.estimate.reset();
+        }
+      }
+      if (!ping.estimate) {
+        current_ping_seq_ = sender_->next_sequence();
+        enc = sender_->send(ping);
+      }
       const std::string cmd = ranging_->start(transmit_ns, enc.view());
       // An overrun ended the previous cycle: no later ping than this one precedes it.
       publish_results(transmit_ns);
@@ -363,6 +444,49 @@ class ModemComponent : public rt::Component {
     return true;
   }
 
+  void on_nav(const msg::NavEstimate& n) {
+    ++counters_.relay_nav_received;
+    if (relay_nav_ && n.stamp_ns() < relay_nav_->stamp_ns()) {
+      ++counters_.relay_nav_older;
+      return;
+    }
+    relay_nav_ = n;
+  }
+
+  /// The held estimate as a packet block for a ping sent at `transmit_ns`, or nothing
+  /// (counted: none yet, stale, uninitialised or not representable).
+  std::optional<beacon::Estimate> relay_estimate(std::int64_t transmit_ns) {
+    if (!relay_nav_) {
+      ++counters_.relay_no_estimate;
+      return std::nullopt;
+    }
+    const msg::NavEstimate& n = *relay_nav_;
+    const std::int64_t max_age_ns = to_ns(relay_max_age_s_);
+    const std::int64_t age_ns = transmit_ns - n.stamp_ns();
+    if (max_age_ns > 0 && (age_ns > max_age_ns || age_ns < -max_age_ns)) {
+      ++counters_.relay_stale;
+      return std::nullopt;
+    }
+    beacon::Estimate e;
+    e.stamp_ns = n.stamp_ns();
+    // The estimator works in the local frame the ranges' beacon positions are given in (this
+    // driver's datum); its own lat/lon only when it has no local position.
+    if (std::isfinite(n.x_m()) && std::isfinite(n.y_m())) {
+      frame_->to_geodetic(n.x_m(), n.y_m(), e.lat_deg, e.lon_deg);
+    } else {
+      e.lat_deg = n.lat_deg();
+      e.lon_deg = n.lon_deg();
+    }
+    if (!n.initialised() || !(std::fabs(e.lat_deg) <= 90.0) || !(std::fabs(e.lon_deg) <= 180.0)) {
+      ++counters_.relay_invalid;
+      return std::nullopt;
+    }
+    // The block's depth is unsigned: a sensor reading above the surface is sent as 0.
+    e.depth_m = std::isfinite(n.depth_m()) ? std::max(0.0, n.depth_m()) : kNaN;
+    e.sigma_h_m = worst_sigma_m(n.cov_xx_m2(), n.cov_xy_m2(), n.cov_yy_m2());
+    return e;
+  }
+
   struct CycleFailure {
     std::int64_t transmit_ns = 0;
   };
@@ -395,7 +519,7 @@ class ModemComponent : public rt::Component {
       m.sound_speed_mps(sound_speed_mps_);
       m.range_m(r.range_m);
       reply_.reset();
-      if (send(m)) ++counters_.ranges_published;
+      if (send(*range_writer_, m)) ++counters_.ranges_published;
     }
   }
 
@@ -415,12 +539,13 @@ class ModemComponent : public rt::Component {
     m.sound_speed_mps(sound_speed_mps_);
     m.range_m(kNaN);
     reply_.reset();
-    if (send(m)) ++counters_.failed_published;
+    if (send(*range_writer_, m)) ++counters_.failed_published;
   }
 
-  bool send(const msg::AcousticRange& m) {
+  template <class W, class M>
+  bool send(W& writer, const M& m) {
     try {
-      range_writer_->write(m, &stop_flag_);
+      writer.write(m, &stop_flag_);
       return true;
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(failure_mutex_);
@@ -469,7 +594,6 @@ class ModemComponent : public rt::Component {
       ++counters_.replies_wrong_type;
       return;
     }
-    if (ping.estimate) ++counters_.estimates_received;
     // The message is reported once received whole: its first sound arrived `duration` earlier.
     const std::int64_t arrival_ns = now_ns - ev.im.duration_us * 1000;
     beacon::Packet reply;
@@ -489,6 +613,36 @@ class ModemComponent : public rt::Component {
     const beacon::Encoded enc = sender_->send(reply);
     write(evologics::encode_send_im(peer_address_, enc.view(), false, framing_), "AT*SENDIM");
     ++counters_.pings_answered;
+    // After the reply: the vehicle's cycle waits for it, the surface does not.
+    if (ping.estimate) {
+      ++counters_.estimates_received;
+      publish_relay(*ping.estimate);
+    }
+  }
+
+  /// The relayed estimate as NavEstimate in the local frame; the packet has no estimator name
+  /// and no filter counters, so estimator is "relay" and the counters 0.
+  void publish_relay(const beacon::Estimate& e) {
+    if (!relay_writer_) return;  // relay_vehicle empty: counted only
+    msg::NavEstimate m;
+    m.stamp_ns(e.stamp_ns);
+    m.estimator("relay");
+    double x_m = 0.0, y_m = 0.0;
+    frame_->to_local(e.lat_deg, e.lon_deg, x_m, y_m);
+    m.x_m(x_m);
+    m.y_m(y_m);
+    m.lat_deg(e.lat_deg);
+    m.lon_deg(e.lon_deg);
+    m.depth_m(e.depth_m);
+    const double var_m2 = e.sigma_h_m * e.sigma_h_m;  // NaN when unknown
+    m.cov_xx_m2(var_m2);
+    m.cov_xy_m2(std::isfinite(var_m2) ? 0.0 : kNaN);
+    m.cov_yy_m2(var_m2);
+    m.n_eff(0.0);
+    m.initialised(true);
+    m.ranges_accepted(0);
+    m.ranges_rejected(0);
+    if (send(*relay_writer_, m)) ++counters_.estimates_published;
   }
 
   // --- health -------------------------------------------------------------------------------
@@ -525,7 +679,8 @@ class ModemComponent : public rt::Component {
     const std::uint64_t rejected =
         d.stray_bytes + d.discarded_bytes + d.unknown + k.bad_length + k.bad_version + k.bad_mac +
         k.bad_type + k.bad_field + k.replayed + k.stale + k.future + counters_.replies_wrong_type +
-        counters_.replies_wrong_sender + counters_.replies_wrong_ping + counters_.gnss_rejected;
+        counters_.replies_wrong_sender + counters_.replies_wrong_ping + counters_.gnss_rejected +
+        counters_.relay_nav_older + counters_.relay_stale + counters_.relay_invalid;
     rt::HealthState state = rt::HealthState::kNormal;
     std::string why;
     if (!link_->connected()) {
@@ -553,12 +708,16 @@ class ModemComponent : public rt::Component {
     j["role"] = role_;
     j["counters"] = all_counters();
     if (range_writer_) j["published"][range_writer_->topic()] = range_writer_->published();
+    if (relay_writer_) j["published"][relay_writer_->topic()] = relay_writer_->published();
     j["published"][health_->topic()] = health_->published();
     std::ofstream(stats_file_) << j.dump(2) << "\n";
   }
 
   // parameters
+  static constexpr std::size_t kEstimatorNameMax = 32;
   std::string role_, vehicle_, ns_, beacon_vehicle_, stats_file_;
+  std::string relay_estimator_, relay_vehicle_;
+  double relay_max_age_s_ = 60.0;
   bool vehicle_role_ = true, data_mode_ = true;
   int own_address_ = 1, peer_address_ = 2, beacon_id_ = 1;
   double period_s_ = 10.0, sound_speed_mps_ = 1500.0, reply_timeout_s_ = 5.0;
@@ -576,6 +735,8 @@ class ModemComponent : public rt::Component {
   std::unique_ptr<rt::HealthPublisher> health_;
   std::unique_ptr<rt::Writer<msg::AcousticRange, msg::AcousticRangePubSubType>> range_writer_;
   std::unique_ptr<rt::Reader<msg::GnssFix, msg::GnssFixPubSubType>> gnss_reader_;
+  std::unique_ptr<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>> relay_writer_;
+  std::unique_ptr<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>> nav_reader_;
 
   // I/O thread and everything it alone touches
   std::unique_ptr<asio::io_context> io_;
@@ -591,6 +752,7 @@ class ModemComponent : public rt::Component {
   std::optional<beacon::Sender> sender_;
   std::optional<PositionHistory> history_;
   std::optional<beacon::Packet> reply_;
+  std::optional<msg::NavEstimate> relay_nav_;
   std::uint32_t current_ping_seq_ = 0;
   std::int64_t next_ping_ns_ = 0;
   std::uint64_t link_ups_ = 0;
