@@ -33,7 +33,7 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev libgeographiclib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fastddsgen libfastcdr-dev libssl-dev libtinyxml2-dev libasio-dev libfoonathan-memory-dev
-  libzstd-dev liblz4-dev openssl iproute2
+  libzstd-dev liblz4-dev openssl iproute2 fastdds-tools
   clang libclang-rt-14-dev
   gpsd gpsd-clients libgps-dev
 )

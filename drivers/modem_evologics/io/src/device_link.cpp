@@ -1,8 +1,13 @@
 #include "sbnav/driver_io/device_link.hpp"
 
+#include <sys/file.h>
+#include <termios.h>
+
 #include <algorithm>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/write.hpp>
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 namespace sbnav::driver_io {
@@ -31,6 +36,17 @@ DeviceLink::DeviceLink(asio::io_context& io, LinkConfig cfg, OnData on_data, OnS
     throw std::invalid_argument("device link: give a serial device, or a host and a port 1..65535");
   if (!(cfg_.backoff_initial_s > 0.0) || !(cfg_.backoff_max_s >= cfg_.backoff_initial_s))
     throw std::invalid_argument("device link: need 0 < backoff_initial_s <= backoff_max_s");
+  if (!cfg_.device.empty()) {
+    // Boost.Asio sets standard rates only (B1200 ... B4000000): refuse others here, as bad
+    // configuration, instead of failing every connection attempt with EINVAL.
+    termios t{};
+    error_code ec;
+    asio::serial_port_base::baud_rate(cfg_.baud).store(t, ec);
+    if (ec)
+      throw std::invalid_argument("device link " + cfg_.device + ": baud rate " +
+                                  std::to_string(cfg_.baud) +
+                                  " is not a standard rate (e.g. 9600, 19200, 115200)");
+  }
   backoff_s_ = cfg_.backoff_initial_s;
 }
 
@@ -78,10 +94,32 @@ void DeviceLink::connect() {
   if (!cfg_.device.empty()) {
     error_code ec;
     serial_.open(cfg_.device, ec);
-    if (!ec) serial_.set_option(asio::serial_port_base::baud_rate(cfg_.baud), ec);
+    if (ec) {
+      // open() also puts the line in raw mode: ENOTTY means a file that is no terminal.
+      fail("cannot open " + cfg_.device + ": " +
+               (ec == error_code(ENOTTY, boost::system::system_category())
+                    ? std::string("not a serial device (tty)")
+                    : ec.message()),
+           false);
+      return;
+    }
+    // One link per device: a second process (or a driver whose device number was reused)
+    // would silently split the bytes with the first. flock, unlike TIOCEXCL, binds root too.
+    if (::flock(serial_.native_handle(), LOCK_EX | LOCK_NB) != 0) {
+      const int e = errno;
+      serial_.close(ec);
+      fail("cannot open " + cfg_.device + ": " +
+               (e == EWOULDBLOCK ? std::string("in use by another program (locked)")
+                                 : std::string(std::strerror(e))),
+           false);
+      return;
+    }
+    serial_.set_option(asio::serial_port_base::baud_rate(cfg_.baud), ec);
     if (!ec) serial_.set_option(asio::serial_port_base::character_size(8), ec);
     if (ec) {
-      fail("cannot open " + cfg_.device + ": " + ec.message(), false);
+      fail("cannot set " + std::to_string(cfg_.baud) + " baud, 8 bits on " + cfg_.device + ": " +
+               ec.message(),
+           false);
       return;
     }
     on_connected();
@@ -128,8 +166,14 @@ void DeviceLink::read() {
   auto handler = [this, gen](const error_code& ec, std::size_t n) {
     if (gen != generation_ || !running_) return;
     if (ec) {
-      fail(ec == asio::error::eof ? endpoint() + " closed the connection"
-                                  : "read from " + endpoint() + ": " + ec.message(),
+      // A serial device that hangs up or is unplugged reads as EOF or EIO, whichever the
+      // kernel's hang-up gets to first: one message for both.
+      const bool serial_gone =
+          !cfg_.device.empty() &&
+          (ec == asio::error::eof || ec == error_code(EIO, boost::system::system_category()));
+      fail(serial_gone              ? endpoint() + " hung up or was removed"
+           : ec == asio::error::eof ? endpoint() + " closed the connection"
+                                    : "read from " + endpoint() + ": " + ec.message(),
            true);
       return;
     }

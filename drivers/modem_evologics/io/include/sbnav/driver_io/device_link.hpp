@@ -6,7 +6,8 @@
 /// back-off restarts from the initial value once a connection has lived for
 /// `stable_after_s`. Every method runs on the io_context's thread (no locking inside):
 /// callbacks too. Writes while disconnected are refused and counted, never queued for a
-/// device that may come back with another state.
+/// device that may come back with another state. A serial device is locked (flock) while
+/// open: a second link on it fails to connect ("in use") instead of sharing its bytes.
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -57,7 +58,8 @@ class DeviceLink {
   using OnData = std::function<void(std::string_view bytes)>;
   using OnState = std::function<void(bool connected)>;
 
-  /// Throws std::invalid_argument on a config without device nor host/port.
+  /// Throws std::invalid_argument on a config without device nor host/port, or with a baud
+  /// rate that is not a standard one (Boost.Asio sets B1200 ... B4000000 only).
   DeviceLink(boost::asio::io_context& io, LinkConfig cfg, OnData on_data, OnState on_state);
   ~DeviceLink();
   DeviceLink(const DeviceLink&) = delete;
