@@ -58,3 +58,4 @@ gtest_discover_tests(sbnav_run_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds 
 add_subdirectory(render)
 add_subdirectory(drivers)
 add_subdirectory(recorder)
+add_subdirectory(netns)

@@ -1,0 +1,32 @@
+# Hardware in the loop: the AUV, the same components and parameter files as launch/auv.yaml,
+# with the devices' addresses, the mission and the output folder set by scripts/hil-run:
+# HIL_DEVICES (the world host's address as this host sees it), HIL_MISSION, HIL_OUT.
+launch: hil_auv
+grace_s: 5
+processes:
+  - name: dvl
+    command: [sbnav, component, dvl, --params, launch/params/auv_dvl.yaml,
+              --set, "host=${HIL_DEVICES}", --set, "port=9002", --set, "backoff_max_s=1",
+              --set, "stats_file=${HIL_OUT}/stats-dvl.json"]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
+    output: "${HIL_OUT}/dvl.log"
+  - name: modem
+    command: [sbnav, component, modem, --params, launch/params/auv_modem.yaml,
+              --set, "host=${HIL_DEVICES}", --set, "port=9200", --set, "backoff_max_s=1",
+              --set, "period_s=5", --set, "sound_speed_mps=1490.5",
+              --set, "stats_file=${HIL_OUT}/stats-modem.json"]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
+    output: "${HIL_OUT}/modem.log"
+  - name: estimator
+    command: [sbnav, component, estimator, --params, launch/params/auv_estimator.yaml,
+              --set, "mission=${HIL_MISSION}", --set, "max_range_wait_s=20",
+              --set, "stats_file=${HIL_OUT}/stats-estimator.json"]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
+    output: "${HIL_OUT}/estimator.log"
+  - name: recorder
+    command: [sbnav, component, recorder, --params, launch/params/auv_recorder.yaml,
+              --set, "output=${HIL_OUT}/mission.mcap", --set, "stats_file=${HIL_OUT}/stats-recorder.json",
+              --set, "mission=${HIL_MISSION}"]
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
+    stop_stage: 1
+    output: "${HIL_OUT}/recorder.log"

@@ -1,0 +1,2 @@
+# Everything the world host sees (the ground truth, the emulators' health) into a bag.
+output: mission.mcap

@@ -1,0 +1,101 @@
+// The hardware-in-the-loop mission across three network namespaces (scripts/hil-run): the
+// world (simulator, device emulators, gpsd), the ASV and the AUV, each with its own DDS domain
+// and bag; the vehicles share nothing but the emulated acoustic link.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "support/process.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json load(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error(p.string() + ": missing");
+  return json::parse(in);
+}
+
+// Every message a host's components published on a data topic is in its bag, and no writer
+// has a hole after the recorder's first message of it. Health published before the recorder
+// matched (each component starts with it, on a volatile topic) is the only leading loss allowed;
+// it is reported, not hidden.
+void expect_complete(const fs::path& host, const std::vector<std::string>& component_stats) {
+  SCOPED_TRACE(host.string());
+  const json rec = load(host / "stats-recorder.json");
+  for (const auto& name : component_stats) {
+    const json c = load(host / name);
+    for (const auto& [topic, n] : c["published"].items()) {
+      if (topic == "rt/sbnav/health") continue;
+      ASSERT_TRUE(rec["recorded"].contains(topic)) << topic << " not recorded";
+      EXPECT_EQ(rec["recorded"][topic].get<std::uint64_t>(), n.get<std::uint64_t>()) << topic;
+    }
+  }
+  for (const auto& [topic, t] : rec["topics"].items()) {
+    for (const auto& w : t["writers"]) {
+      const auto leading = w["first_sequence"].get<std::uint64_t>() - 1;
+      EXPECT_EQ(w["lost"].get<std::uint64_t>(), topic == "rt/sbnav/health" ? leading : 0u)
+          << topic << " writer " << w["guid"].get<std::string>() << " has holes";
+    }
+  }
+}
+
+TEST(Hil, short_mission_across_three_namespaces_matches_the_simulator) {
+  const fs::path out = sbnav::test::fresh_temp_dir("sbnav_netns", "hil_short");
+  const auto r = sbnav::test::run_command(std::string("SBNAV=") + SBNAV_BINARY + " " + SBNAV_SOURCE_DIR +
+                                          "/scripts/hil-run missions/hil_short.yaml --out " + out.string());
+  if (r.status == 77) GTEST_SKIP() << r.output;
+  ASSERT_EQ(r.status, 0) << r.output;
+
+  // Accuracy: the AUV's estimates (its bag) against the world's truth (another bag), as
+  // good as the same mission in the simulator, where the sensors and the channel have the
+  // errors the emulators were given.
+  std::map<std::string, json> hil, sim;
+  const json accuracy = load(out / "accuracy.json"), summary = load(out / "sim" / "summary.json");
+  for (const auto& s : accuracy) hil[s["series"].get<std::string>()] = s;
+  for (const auto& [e, s] : summary["vehicles"]["auv1"].items()) sim[e] = s;
+  for (const std::string e : {"dr", "ekf", "pf"}) {
+    ASSERT_TRUE(hil.count(e)) << e << " missing from accuracy.json";
+    ASSERT_TRUE(sim.count(e)) << e << " missing from the simulator's summary";
+    EXPECT_GE(hil[e]["compared"].get<int>(), 25) << e << ": estimates every 5 s over 150 s";
+  }
+  const double sim_dr = sim["dr"]["rms_m"].get<double>();
+  EXPECT_NEAR(hil["dr"]["rms_m"].get<double>(), sim_dr, 0.25 * sim_dr)
+      << "the emulated DVL should drift as the simulated one";
+  for (const std::string e : {"ekf", "pf"}) {
+    const double h = hil[e]["rms_m"].get<double>(), s = sim[e]["rms_m"].get<double>();
+    std::printf("%s: HIL RMS %.3f m, sim %.3f m; HIL end %.3f m\n", e.c_str(), h, s, hil[e]["end_m"].get<double>());
+    EXPECT_LE(h, std::max(1.5 * s, s + 0.3)) << e;
+    EXPECT_LT(h, sim_dr / 4.0) << e << " must use the ranges";
+    EXPECT_LT(hil[e]["end_m"].get<double>(), 1.5) << e;
+  }
+
+  // The acoustic link carried the ranging: most cycles measured a range from an authenticated
+  // beacon reply with a GNSS position that came through gpsd.
+  const json modem = load(out / "auv" / "stats-modem.json")["counters"];
+  EXPECT_GE(modem["cycle.measured"].get<int>(), 22) << "of 30 cycles, 10 % lost";
+  EXPECT_EQ(modem["cycle.replies_rejected"].get<int>(), 0);
+
+  expect_complete(out / "world", {"stats-sim.json"});
+  expect_complete(out / "auv", {"stats-dvl.json", "stats-modem.json", "stats-estimator.json"});
+  expect_complete(out / "asv", {"stats-modem.json", "stats-gnss.json"});
+  const json asv_rec = load(out / "asv" / "stats-recorder.json");
+  EXPECT_GE(asv_rec["recorded"]["rt/sbnav/asv1/gnss"].get<int>(), 140) << "1 Hz fixes through gpsd";
+  // The AUV's estimate reached the surface only through the pings (relayed by the beacon).
+  EXPECT_GE(asv_rec["recorded"]["rt/sbnav/auv1/nav_relay"].get<int>(), 20) << "of 30 cycles";
+  // Nothing from one host reached another by DDS: each bag has only its own host's topics.
+  EXPECT_FALSE(asv_rec["recorded"].contains("rt/sbnav/auv1/nav"));
+  EXPECT_FALSE(asv_rec["recorded"].contains("rt/sbnav/asv1/truth"));
+  EXPECT_FALSE(load(out / "auv" / "stats-recorder.json")["recorded"].contains("rt/sbnav/auv1/truth"));
+  EXPECT_TRUE(fs::exists(out / "render" / "auv1" / "trajectory.png"));
+  EXPECT_TRUE(fs::exists(out / "render" / "auv1" / "errors.png"));
+}
+
+}  // namespace
