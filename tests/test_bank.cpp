@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "sbnav/estimator/bank.hpp"
 
 namespace {
@@ -107,6 +109,125 @@ TEST(EstimatorBank, ring_initialised_pf_starts_at_the_first_range) {
   bank.add_dr({kDt, 1.0, 0.0, 50.0});
   EXPECT_TRUE(bank.particle_filter()->initialised());
   EXPECT_TRUE(bank.estimate_at("pf", kDt)->initialised);
+}
+
+// The estimate reports what its filter did with the last range: the EKF gates a 200 m outlier
+// ("gate", with the innovation and NIS the gate tested), the PF's likelihood takes it, and the
+// next good range is accepted by both.
+TEST(EstimatorBank, a_gated_outlier_shows_as_rejected_by_the_ekf_until_the_next_good_range) {
+  EstimatorBank bank(config());
+  const RangeErrorModel model = config().range_model;
+  for (std::int64_t k = 0; k <= 20; ++k) bank.add_dr({k * kDt, 1.0, 0.0, 50.0});
+
+  // Before any range: nothing to report.
+  for (const auto& e : bank.estimates_at(2 * kDt)) {
+    EXPECT_EQ(e.last_range_stamp_ns, 0) << e.estimator;
+    EXPECT_FALSE(e.last_range_accepted) << e.estimator;
+    EXPECT_EQ(e.last_range_reason, "") << e.estimator;
+    EXPECT_TRUE(std::isnan(e.last_range_innovation_m)) << e.estimator;
+    EXPECT_TRUE(std::isnan(e.last_range_nis)) << e.estimator;
+  }
+
+  bank.add_range(range_at(5 * kDt, {0.5, 0.0}, 50.0));
+  const auto good = bank.estimate_at("ekf", 5 * kDt);
+  ASSERT_TRUE(good);
+  EXPECT_EQ(good->last_range_stamp_ns, 5 * kDt);
+  EXPECT_TRUE(good->last_range_accepted);
+  EXPECT_EQ(good->last_range_reason, "");
+  EXPECT_LT(std::fabs(good->last_range_innovation_m), 0.5);  // EKF at DR, DR exact
+  EXPECT_LT(good->last_range_nis, 1.0);
+
+  const Eigen::Vector2d x_before = bank.ekf()->x();
+  RangeObs outlier = range_at(10 * kDt, {1.0, 0.0}, 50.0);
+  outlier.range_m += 200.0;
+  const auto out = bank.add_range(outlier);
+  ASSERT_EQ(out.size(), 2u);
+  // A gated range leaves the EKF at its prediction: innovation and NIS from that state.
+  const Eigen::Vector2d x_pred = bank.ekf()->x();
+  EXPECT_NEAR((x_pred - x_before).x(), 0.5, 1e-9);
+  const Eigen::RowVector2d h = range_jacobian(x_pred, 50.0, outlier.beacon_m);
+  const double sigma = model.sigma_at(outlier.range_m);
+  const double innovation = outlier.range_m - expected_range(x_pred, 50.0, outlier.beacon_m);
+  const double nis =
+      innovation * innovation / ((h * bank.ekf()->p() * h.transpose())(0, 0) + sigma * sigma);
+  for (const std::int64_t t : {10 * kDt, 15 * kDt}) {  // reported until the next range
+    const auto e = bank.estimate_at("ekf", t);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->last_range_stamp_ns, 10 * kDt);
+    EXPECT_FALSE(e->last_range_accepted);
+    EXPECT_EQ(e->last_range_reason, "gate");
+    EXPECT_NEAR(e->last_range_innovation_m, innovation, 1e-9);
+    EXPECT_NEAR(e->last_range_innovation_m, 200.0, 1.0);
+    EXPECT_NEAR(e->last_range_nis, nis, 1e-9 * nis);
+    EXPECT_GT(e->last_range_nis, config().ekf_config.gate_nis);
+    EXPECT_EQ(e->ranges_accepted, 1u);
+    EXPECT_EQ(e->ranges_rejected, 1u);
+  }
+  const auto pf = bank.estimate_at("pf", 10 * kDt);
+  ASSERT_TRUE(pf);
+  EXPECT_EQ(pf->last_range_stamp_ns, 10 * kDt);
+  EXPECT_TRUE(pf->last_range_accepted);  // the PF never rejects a valid range
+  EXPECT_EQ(pf->last_range_reason, "");
+  EXPECT_NEAR(pf->last_range_innovation_m, 200.0, 10.0);  // at its prior mean
+  EXPECT_TRUE(std::isnan(pf->last_range_nis));
+  EXPECT_EQ(pf->ranges_rejected, 0u);
+  const auto dr = bank.estimate_at("dr", 10 * kDt);
+  EXPECT_EQ(dr->last_range_stamp_ns, 0);
+  EXPECT_FALSE(dr->last_range_accepted);
+
+  bank.add_range(range_at(18 * kDt, {1.8, 0.0}, 50.0));
+  const auto next = bank.estimate_at("ekf", 20 * kDt);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->last_range_stamp_ns, 18 * kDt);
+  EXPECT_TRUE(next->last_range_accepted);
+  EXPECT_EQ(next->last_range_reason, "");
+  EXPECT_LT(std::fabs(next->last_range_innovation_m), 0.5);
+  EXPECT_EQ(next->ranges_accepted, 2u);
+  EXPECT_EQ(next->ranges_rejected, 1u);
+  EXPECT_EQ(bank.counters().rejected.at("ekf").at("gate"), 1u);
+}
+
+// A range model of zero sigma makes R_k = 0: neither filter can use the range; both report it
+// "invalid", with no innovation, and keep their state.
+TEST(EstimatorBank, a_range_the_filters_cannot_weigh_is_reported_invalid_without_innovation) {
+  BankConfig c = config();
+  c.range_model.abs_sigma_m = 0.0;
+  c.range_model.fraction = 0.0;
+  c.pf_config.sigma_floor_m = 0.0;
+  EstimatorBank bank(c);
+  for (std::int64_t k = 0; k <= 10; ++k) bank.add_dr({k * kDt, 1.0, 0.0, 50.0});
+  bank.add_range(range_at(5 * kDt, {0.5, 0.0}, 50.0));
+  for (const std::string name : {"ekf", "pf"}) {
+    const auto e = bank.estimate_at(name, 10 * kDt);
+    ASSERT_TRUE(e) << name;
+    EXPECT_EQ(e->last_range_stamp_ns, 5 * kDt) << name;
+    EXPECT_FALSE(e->last_range_accepted) << name;
+    EXPECT_EQ(e->last_range_reason, "invalid") << name;
+    EXPECT_TRUE(std::isnan(e->last_range_innovation_m)) << name;
+    EXPECT_TRUE(std::isnan(e->last_range_nis)) << name;
+    EXPECT_EQ(e->ranges_rejected, 1u) << name;
+  }
+}
+
+// The PF's first range places its ring: accepted, but there was no prior to innovate against.
+TEST(EstimatorBank, the_range_that_places_the_pf_ring_is_accepted_without_innovation) {
+  BankConfig c = config();
+  c.pf_config.init = PfInit::kRing;
+  EstimatorBank bank(c);
+  for (std::int64_t k = 0; k <= 10; ++k) bank.add_dr({k * kDt, 1.0, 0.0, 50.0});
+  bank.add_range(range_at(3 * kDt, {0.3, 0.0}, 50.0));
+  const auto first = bank.estimate_at("pf", 5 * kDt);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->last_range_stamp_ns, 3 * kDt);
+  EXPECT_TRUE(first->last_range_accepted);
+  EXPECT_TRUE(std::isnan(first->last_range_innovation_m));
+  bank.add_range(range_at(6 * kDt, {0.6, 0.0}, 50.0));
+  const auto second = bank.estimate_at("pf", 10 * kDt);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->last_range_stamp_ns, 6 * kDt);
+  EXPECT_TRUE(std::isfinite(second->last_range_innovation_m));
+  EXPECT_TRUE(std::isnan(second->last_range_nis));
+  EXPECT_EQ(second->ranges_accepted, 2u);
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <deque>
 #include <map>
+#include <tuple>
 #include <variant>
 
 #include "sbnav/common/rng.hpp"
@@ -17,11 +19,15 @@ using namespace sbnav::sim;
 // A stand-in for DDS between the simulator and the estimator: four streams (velocity,
 // attitude, depth, range), each delivered in order but interleaved with the others at random
 // and delayed by a random number of messages, as separate reliable writers may be.
+// Every estimate a link handed to its world, by (world, auv, estimator, instant).
+using EstimateLog =
+    std::map<std::tuple<std::string, std::size_t, std::string, std::int64_t>, est::Estimate>;
+
 class ShuffledFusionLink : public NavigationLink {
  public:
   ShuffledFusionLink(const Mission& m, std::uint64_t seed, const WorldPlan& plan,
-                     std::uint64_t shuffle_seed)
-      : rng_(shuffle_seed) {
+                     std::uint64_t shuffle_seed, EstimateLog* log = nullptr)
+      : rng_(shuffle_seed), world_(plan.name), log_(log) {
     for (const auto& a : m.auvs) {
       est::FusionConfig fc;
       fc.output_period_ns = output_period_ns(m);
@@ -60,7 +66,10 @@ class ShuffledFusionLink : public NavigationLink {
     // Like waiting on a DDS reader: deliver until the estimate of instant t is out.
     for (;;) {
       const auto it = ready_[auv].find({name, t});
-      if (it != ready_[auv].end()) return it->second;
+      if (it != ready_[auv].end()) {
+        if (log_) (*log_)[{world_, auv, name, t}] = it->second;
+        return it->second;
+      }
       if (!deliver_one(auv)) return std::nullopt;
     }
   }
@@ -96,10 +105,61 @@ class ShuffledFusionLink : public NavigationLink {
     return true;
   }
   Rng rng_;
+  std::string world_;
+  EstimateLog* log_;
   std::vector<est::FusionEstimator> estimators_;
   std::vector<std::array<std::deque<Msg>, 4>> streams_;
   std::vector<std::map<std::pair<std::string, std::int64_t>, est::Estimate>> ready_;
 };
+
+// The in-process BankLink, recording the estimates it hands to its world.
+class RecordingBankLink : public BankLink {
+ public:
+  RecordingBankLink(const Mission& m, std::uint64_t seed, const WorldPlan& plan, EstimateLog* log)
+      : BankLink(m, seed, plan.enabled), world_(plan.name), log_(log) {}
+  std::optional<est::Estimate> estimate(std::size_t auv, const std::string& name,
+                                        std::int64_t t) override {
+    auto e = BankLink::estimate(auv, name, t);
+    if (e) (*log_)[{world_, auv, name, t}] = *e;
+    return e;
+  }
+
+ private:
+  std::string world_;
+  EstimateLog* log_;
+};
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// The range bookkeeping each estimate carries (counters and the last range's fate) is the same
+// in both logs, to the bit. Returns the number of estimates whose last range was rejected.
+std::size_t expect_same_range_fields(const EstimateLog& a, const EstimateLog& b) {
+  EXPECT_EQ(a.size(), b.size());
+  std::size_t rejected = 0;
+  for (const auto& [key, ea] : a) {
+    const auto it = b.find(key);
+    if (it == b.end()) {
+      ADD_FAILURE() << std::get<0>(key) << "/" << std::get<2>(key) << " at " << std::get<3>(key)
+                    << " missing";
+      continue;
+    }
+    const est::Estimate& eb = it->second;
+    const std::string where = std::get<0>(key) + "/" + std::to_string(std::get<1>(key)) + "/" +
+                              std::get<2>(key) + " at " + std::to_string(std::get<3>(key));
+    EXPECT_EQ(ea.ranges_accepted, eb.ranges_accepted) << where;
+    EXPECT_EQ(ea.ranges_rejected, eb.ranges_rejected) << where;
+    EXPECT_EQ(ea.last_range_stamp_ns, eb.last_range_stamp_ns) << where;
+    EXPECT_EQ(ea.last_range_accepted, eb.last_range_accepted) << where;
+    EXPECT_EQ(ea.last_range_reason, eb.last_range_reason) << where;
+    EXPECT_TRUE(same_bits(ea.last_range_innovation_m, eb.last_range_innovation_m))
+        << where << ": " << ea.last_range_innovation_m << " vs " << eb.last_range_innovation_m;
+    EXPECT_TRUE(same_bits(ea.last_range_nis, eb.last_range_nis))
+        << where << ": " << ea.last_range_nis << " vs " << eb.last_range_nis;
+    EXPECT_LE(ea.last_range_stamp_ns, ea.stamp_ns) << where;
+    if (!ea.last_range_accepted && !ea.last_range_reason.empty()) ++rejected;
+  }
+  return rejected;
+}
 
 void expect_identical(const MissionResult& a, const MissionResult& b) {
   ASSERT_EQ(a.series.size(), b.series.size());
@@ -126,12 +186,23 @@ class FusionMatchesInProcess : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(FusionMatchesInProcess, shuffled_and_delayed_inputs_give_bit_identical_estimates) {
   const Mission m = shortened(GetParam(), 3600);
-  const MissionResult direct = run_mission(m, 3);
+  EstimateLog direct_log;
+  const MissionResult direct = run_with_links(m, 3, [&](const WorldPlan& plan) {
+    return std::make_unique<RecordingBankLink>(m, 3, plan, &direct_log);
+  });
+  ASSERT_FALSE(direct_log.empty());
   for (std::uint64_t shuffle : {1u, 2u}) {
+    EstimateLog fused_log;
     const MissionResult fused = run_with_links(m, 3, [&](const WorldPlan& plan) {
-      return std::make_unique<ShuffledFusionLink>(m, 3, plan, shuffle);
+      return std::make_unique<ShuffledFusionLink>(m, 3, plan, shuffle, &fused_log);
     });
     expect_identical(direct, fused);
+    const std::size_t rejected = expect_same_range_fields(direct_log, fused_log);
+    // Where the channel makes outliers and the EKF gates, the check covers rejections too.
+    const bool gated = m.estimators.ekf && m.estimators.ekf_config.gate_nis > 0.0;
+    if (gated && (m.acoustic.false_fraction > 0.0 || m.acoustic.multipath_fraction > 0.0)) {
+      EXPECT_GT(rejected, 0u);
+    }
   }
 }
 
@@ -236,6 +307,65 @@ TEST(FusionEstimator, an_incomplete_dr_sample_is_dropped_and_counted) {
   f.on_depth(1, 3.0);
   EXPECT_EQ(f.counters().dr_incomplete, 1u);
   EXPECT_EQ(f.bank().dead_reckoner().last_stamp_ns(), 1);
+}
+
+// Each estimate carries the fate of the last range before its instant, whatever the arrival
+// order: none at 0 and 5 s, the gated outlier of 7 s at 10 s, the good range of 12 s at 15 s.
+TEST(FusionEstimator, estimates_carry_the_fate_of_the_last_range_before_their_instant) {
+  struct Fate {
+    std::int64_t stamp_ns;
+    bool accepted;
+    std::string reason;
+    bool has_innovation;
+    bool operator==(const Fate& o) const {
+      return stamp_ns == o.stamp_ns && accepted == o.accepted && reason == o.reason &&
+             has_innovation == o.has_innovation;
+    }
+  };
+  auto run = [](bool ranges_first) {
+    est::BankConfig bc;
+    bc.pf = false;
+    est::FusionConfig fc;
+    fc.output_period_ns = 5'000'000'000;
+    est::FusionEstimator f(bc, fc);
+    std::vector<est::RangeInput> ranges;
+    for (const std::int64_t t : {7'000'000'000LL, 12'000'000'000LL}) {
+      est::RangeInput r;
+      r.transmit_ns = t;
+      r.next_ping_ns = t == 7'000'000'000LL ? 12'000'000'000LL : 100'000'000'000LL;
+      r.obs.stamp_ns = t;
+      r.obs.beacon_m = {7.0, 60.0, 1.5};
+      const double x_m = 1e-9 * static_cast<double>(t);  // 1 m/s north
+      r.obs.range_m = est::expected_range({x_m, 0.0}, 3.0, r.obs.beacon_m);
+      if (t == 7'000'000'000LL) r.obs.range_m += 300.0;  // an outlier
+      ranges.push_back(r);
+    }
+    est::RangeInput sched;
+    sched.status = est::RangeInput::Status::kSchedule;
+    sched.next_ping_ns = 7'000'000'000;
+    f.on_range(sched);
+    if (ranges_first)
+      for (const auto& r : ranges) f.on_range(r);
+    for (std::int64_t k = 0; k <= 160; ++k) {
+      f.on_velocity(k * 100'000'000, 1.0, true);
+      f.on_attitude(k * 100'000'000, 0.0);
+      f.on_depth(k * 100'000'000, 3.0);
+    }
+    if (!ranges_first)
+      for (const auto& r : ranges) f.on_range(r);
+    std::vector<Fate> fates;
+    for (const auto& e : f.take_ready())
+      if (e.estimator == "ekf")
+        fates.push_back({e.last_range_stamp_ns, e.last_range_accepted, e.last_range_reason,
+                         std::isfinite(e.last_range_innovation_m)});
+    return fates;
+  };
+  const std::vector<Fate> expected = {{0, false, "", false},  // t = 0
+                                      {0, false, "", false},  // 5 s
+                                      {7'000'000'000, false, "gate", true},
+                                      {12'000'000'000, true, "", true}};
+  EXPECT_EQ(run(true), expected);
+  EXPECT_EQ(run(false), expected);
 }
 
 }  // namespace

@@ -322,6 +322,16 @@ TEST_F(EstimatorComponent, a_valid_range_is_applied_by_the_ekf) {
   EXPECT_EQ(ekf->ranges_accepted(), 1u);
   EXPECT_EQ(ekf->ranges_rejected(), 0u);
   EXPECT_EQ(dr->ranges_accepted(), 0u);
+  // The fate of the last range, as of the estimate's instant.
+  EXPECT_EQ(ekf->last_range_stamp_ns(), range_stamp);
+  EXPECT_TRUE(ekf->last_range_accepted());
+  EXPECT_EQ(ekf->last_range_reason().to_string(), "");
+  EXPECT_LT(std::fabs(ekf->last_range_innovation_m()), 5.0);
+  EXPECT_GE(ekf->last_range_nis(), 0.0);
+  EXPECT_EQ(dr->last_range_stamp_ns(), 0);
+  EXPECT_FALSE(dr->last_range_accepted());
+  EXPECT_TRUE(std::isnan(dr->last_range_innovation_m()));
+  EXPECT_TRUE(std::isnan(dr->last_range_nis()));
   // The range is across track (the beacon is east): it shrinks the EKF's east variance.
   EXPECT_LT(ekf->cov_yy_m2(), dr->cov_yy_m2());
   EXPECT_NEAR(ekf->x_m(), 10.0, 1.0);

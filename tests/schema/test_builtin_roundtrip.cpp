@@ -233,6 +233,11 @@ Sample nav_estimate() {
   m.initialised(true);
   m.ranges_accepted(std::numeric_limits<uint32_t>::max());
   m.ranges_rejected(11);
+  m.last_range_stamp_ns(7'199'950'000'000);
+  m.last_range_accepted(false);
+  m.last_range_reason("gate");
+  m.last_range_innovation_m(212.625);
+  m.last_range_nis(1808.5);
   return sample<msg::NavEstimatePubSubType>(m, {{"stamp_ns", m.stamp_ns()},
                                                 {"estimator", "ekf"},
                                                 {"x_m", d(m.x_m())},
@@ -246,7 +251,12 @@ Sample nav_estimate() {
                                                 {"n_eff", d(m.n_eff())},
                                                 {"initialised", m.initialised()},
                                                 {"ranges_accepted", m.ranges_accepted()},
-                                                {"ranges_rejected", m.ranges_rejected()}});
+                                                {"ranges_rejected", m.ranges_rejected()},
+                                                {"last_range_stamp_ns", m.last_range_stamp_ns()},
+                                                {"last_range_accepted", m.last_range_accepted()},
+                                                {"last_range_reason", "gate"},
+                                                {"last_range_innovation_m", d(212.625)},
+                                                {"last_range_nis", d(1808.5)}});
 }
 
 Sample particle_cloud() {

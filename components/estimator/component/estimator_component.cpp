@@ -56,6 +56,11 @@ msg::NavEstimate to_msg(const est::Estimate& e) {
   // Counters as of the estimate's instant (not of its publication): output depends on inputs only.
   m.ranges_accepted(static_cast<std::uint32_t>(e.ranges_accepted));
   m.ranges_rejected(static_cast<std::uint32_t>(e.ranges_rejected));
+  m.last_range_stamp_ns(e.last_range_stamp_ns);
+  m.last_range_accepted(e.last_range_accepted);
+  m.last_range_reason(e.last_range_reason);
+  m.last_range_innovation_m(e.last_range_innovation_m);
+  m.last_range_nis(e.last_range_nis);
   return m;
 }
 

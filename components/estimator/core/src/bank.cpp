@@ -66,11 +66,14 @@ std::vector<RangeOutcome> EstimatorBank::drain() {
   return out;
 }
 
-void EstimatorBank::record(const std::string& name, const UpdateResult& r) {
+void EstimatorBank::record(const std::string& name, std::int64_t stamp_ns, const UpdateResult& r,
+                           std::vector<RangeOutcome>& out) {
   if (r.accepted)
     ++counters_.accepted[name];
   else
     ++counters_.rejected[name][r.reason];
+  out.push_back({name, stamp_ns, r});
+  last_outcome_[name] = out.back();
 }
 
 void EstimatorBank::apply(const RangeObs& in, std::vector<RangeOutcome>& out) {
@@ -81,8 +84,7 @@ void EstimatorBank::apply(const RangeObs& in, std::vector<RangeOutcome>& out) {
   if (ekf_) {
     ekf_->predict(d);
     const UpdateResult r = ekf_->correct(obs, z);
-    record("ekf", r);
-    out.push_back({"ekf", obs.stamp_ns, r});
+    record("ekf", obs.stamp_ns, r, out);
   }
   if (pf_) {
     UpdateResult r;
@@ -96,8 +98,7 @@ void EstimatorBank::apply(const RangeObs& in, std::vector<RangeOutcome>& out) {
       r = pf_->correct(obs, z);
     }
     if (r.resampled) ++counters_.pf_resamples;
-    record("pf", r);
-    out.push_back({"pf", obs.stamp_ns, r});
+    record("pf", obs.stamp_ns, r, out);
   }
   last_update_ns_ = obs.stamp_ns;
   dr_.forget_before(last_update_ns_);
@@ -122,6 +123,14 @@ std::optional<Estimate> EstimatorBank::estimate_at(const std::string& name,
     e.ranges_accepted = a->second;
   if (const auto r = counters_.rejected.find(name); r != counters_.rejected.end())
     for (const auto& [why, n] : r->second) e.ranges_rejected += n;
+  // Every applied range is at or before t_ns (checked above): the last one is the instant's.
+  if (const auto o = last_outcome_.find(name); o != last_outcome_.end()) {
+    e.last_range_stamp_ns = o->second.stamp_ns;
+    e.last_range_accepted = o->second.result.accepted;
+    e.last_range_reason = o->second.result.reason;
+    e.last_range_innovation_m = o->second.result.innovation_m;
+    e.last_range_nis = o->second.result.nis;
+  }
   // Plain DR from the dive point, its covariance N over the whole mission: the "dr" estimator,
   // and what a ring-initialised PF reports before its first range.
   auto dead_reckoned = [&] {

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -44,6 +45,14 @@ struct Estimate {
   double depth_m = 0.0;                ///< measured depth at the instant
   std::uint64_t ranges_accepted = 0;   ///< by this estimator, up to the instant
   std::uint64_t ranges_rejected = 0;
+  /// The last range this estimator processed up to the instant (ranges the bank dropped as
+  /// invalid or late never reach a filter and are not counted here). Without one (always for
+  /// "dr"): stamp 0, not accepted, empty reason, NaNs; a rejection always has a reason.
+  std::int64_t last_range_stamp_ns = 0;
+  bool last_range_accepted = false;
+  std::string last_range_reason;  ///< empty when accepted, else UpdateResult::reason
+  double last_range_innovation_m = std::numeric_limits<double>::quiet_NaN();
+  double last_range_nis = std::numeric_limits<double>::quiet_NaN();  ///< EKF only
 };
 
 struct RangeOutcome {
@@ -87,7 +96,8 @@ class EstimatorBank {
  private:
   std::vector<RangeOutcome> drain();
   void apply(const RangeObs& obs, std::vector<RangeOutcome>& out);
-  void record(const std::string& name, const UpdateResult& r);
+  void record(const std::string& name, std::int64_t stamp_ns, const UpdateResult& r,
+              std::vector<RangeOutcome>& out);
 
   BankConfig cfg_;
   DeadReckoner dr_;
@@ -99,6 +109,8 @@ class EstimatorBank {
   bool started_ = false;
   Eigen::Matrix2d p0_ = Eigen::Matrix2d::Identity();
   BankCounters counters_;
+  std::map<std::string, RangeOutcome> last_outcome_;  // per estimator; all at or before any
+                                                      // instant estimate_at() accepts
 };
 
 }  // namespace sbnav::est

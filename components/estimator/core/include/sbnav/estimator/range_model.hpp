@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 
 namespace sbnav::est {
@@ -45,9 +46,12 @@ inline Eigen::RowVector2d range_jacobian(const Eigen::Vector2d& x, double z_m,
 /// What a filter did with one range.
 struct UpdateResult {
   bool accepted = false;
-  std::string reason;      ///< empty when accepted, else why it was rejected
-  double innovation_m = 0.0;
-  double nis = 0.0;        ///< normalised innovation squared (EKF)
+  std::string reason;  ///< empty when accepted, else why it was rejected ("gate", "invalid", ...)
+  /// Measured minus expected range before the correction (EKF: at the predicted state; PF: at
+  /// the prior weighted mean); NaN when not computed.
+  double innovation_m = std::numeric_limits<double>::quiet_NaN();
+  /// Normalised innovation squared (EKF; what its gate tests); NaN when not computed.
+  double nis = std::numeric_limits<double>::quiet_NaN();
   double n_eff = 0.0;      ///< after the update (PF)
   bool resampled = false;  ///< (PF)
 };
