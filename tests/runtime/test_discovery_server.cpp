@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "../support/process.hpp"
+#include "../support/child.hpp"
 #include "sbnav/runtime/dds.hpp"
 
 namespace {
@@ -103,73 +104,7 @@ int run_reader(const std::string& topic, int n, double timeout_s) {
 
 std::string self_exe() { return fs::read_symlink("/proc/self/exe").string(); }
 
-/// A child process (stdout and stderr into a file), killed and reaped if still running at
-/// destruction.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, const fs::path& log) : log_(log) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-      }
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      ::execvp(args[0], args.data());
-      std::perror(args[0]);
-      ::_exit(127);
-    }
-  }
-  ~Child() { stop(SIGKILL, 2s); }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  /// The exit status, or -1 if it did not end within `timeout` (then killed).
-  int wait(std::chrono::milliseconds timeout) {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    while (pid_ > 0) {
-      int st = 0;
-      const pid_t r = ::waitpid(pid_, &st, WNOHANG);
-      if (r == pid_) {
-        pid_ = -1;
-        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-        break;
-      }
-      if (std::chrono::steady_clock::now() > until) {
-        stop(SIGKILL, 2s);
-        return -1;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return status_;
-  }
-  /// Sends `sig`, then SIGKILL if it has not ended after `grace`.
-  void stop(int sig, std::chrono::milliseconds grace) {
-    if (pid_ <= 0) return;
-    ::kill(pid_, sig);
-    const auto until = std::chrono::steady_clock::now() + grace;
-    int st = 0;
-    while (::waitpid(pid_, &st, WNOHANG) == 0) {
-      if (std::chrono::steady_clock::now() > until) {
-        ::kill(pid_, SIGKILL);
-        ::waitpid(pid_, &st, 0);
-        break;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    pid_ = -1;
-  }
-  bool running() { return pid_ > 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
-  std::string output() const { return sbnav::test::slurp(log_); }
-
- private:
-  pid_t pid_ = -1;
-  int status_ = -1;
-  fs::path log_;
-};
+using sbnav::test::Child;
 
 /// A fresh temporary folder, removed with everything in it whichever way the test ends.
 class TempDir {

@@ -134,6 +134,12 @@ class ModemComponent : public rt::Component {
         p.number("backoff_max_s", 10.0, "s", 0.01, 3600.0, "longest reconnect delay (doubling)");
     link_cfg_.connect_timeout_s =
         p.number("connect_timeout_s", 5.0, "s", 0.01, 600.0, "TCP connect timeout");
+    link_cfg_.dead_peer_timeout_s =
+        p.number("dead_peer_timeout_s", 10.0, "s", 0.0, 86400.0,
+                 "TCP: drop and reconnect a connection whose bytes stay unacknowledged (or "
+                 "whose keepalive probes go unanswered) this long; 0: off, else at least 1");
+    if (link_cfg_.dead_peer_timeout_s > 0.0 && link_cfg_.dead_peer_timeout_s < 1.0)
+      throw rt::ParamError(p.source() + ": dead_peer_timeout_s must be 0 (off) or at least 1 s");
     if (link_cfg_.backoff_max_s < link_cfg_.backoff_initial_s)
       throw rt::ParamError(p.source() + ": backoff_max_s < backoff_initial_s");
     vehicle_ = p.string("vehicle", "", "own vehicle name (topic prefix)", true);

@@ -2,11 +2,15 @@
 
 #include <sys/file.h>
 #include <termios.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/write.hpp>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -47,6 +51,9 @@ DeviceLink::DeviceLink(asio::io_context& io, LinkConfig cfg, OnData on_data, OnS
                                   std::to_string(cfg_.baud) +
                                   " is not a standard rate (e.g. 9600, 19200, 115200)");
   }
+  if (!(cfg_.dead_peer_timeout_s == 0.0 ||
+        (cfg_.dead_peer_timeout_s >= 1.0 && cfg_.dead_peer_timeout_s <= 86400.0)))
+    throw std::invalid_argument("device link: dead_peer_timeout_s must be 0 (off) or 1..86400 s");
   backoff_s_ = cfg_.backoff_initial_s;
 }
 
@@ -148,9 +155,32 @@ void DeviceLink::connect() {
               connect_timer_.cancel();
               error_code oec;
               socket_.set_option(asio::ip::tcp::no_delay(true), oec);
+              if (!set_dead_peer_detection()) return;
               on_connected();
             });
       });
+}
+
+bool DeviceLink::set_dead_peer_detection() {
+  if (!(cfg_.dead_peer_timeout_s > 0.0)) return true;
+  const int fd = socket_.native_handle();
+  const int on = 1;
+  const auto timeout_ms = static_cast<unsigned>(std::lround(cfg_.dead_peer_timeout_s * 1000.0));
+  // Keepalive for a silent connection: the first probe after half the timeout, then three
+  // probes; TCP_USER_TIMEOUT bounds both unacknowledged data and unanswered probes.
+  const int idle_s = std::max(1, static_cast<int>(cfg_.dead_peer_timeout_s / 2.0));
+  const int interval_s = std::max(1, static_cast<int>(cfg_.dead_peer_timeout_s / 8.0));
+  const int probes = 3;
+  if (::setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &on, sizeof on) != 0 ||
+      ::setsockopt(fd, IPPROTO_TCP, TCP_KEEPIDLE, &idle_s, sizeof idle_s) != 0 ||
+      ::setsockopt(fd, IPPROTO_TCP, TCP_KEEPINTVL, &interval_s, sizeof interval_s) != 0 ||
+      ::setsockopt(fd, IPPROTO_TCP, TCP_KEEPCNT, &probes, sizeof probes) != 0 ||
+      ::setsockopt(fd, IPPROTO_TCP, TCP_USER_TIMEOUT, &timeout_ms, sizeof timeout_ms) != 0) {
+    const int e = errno;
+    fail("cannot set dead-peer detection on " + endpoint() + ": " + std::strerror(e), false);
+    return false;
+  }
+  return true;
 }
 
 void DeviceLink::on_connected() {

@@ -32,6 +32,11 @@ struct LinkConfig {
   double backoff_max_s = 10.0;
   double connect_timeout_s = 5.0;
   double stable_after_s = 2.0;
+  /// TCP: a connection whose sent bytes stay unacknowledged this long (TCP_USER_TIMEOUT), or
+  /// that stays silent and does not answer keepalive probes (idle half of it, then 3 probes),
+  /// is dropped as dead and reconnected. A cut cable or a vanished host otherwise goes
+  /// unnoticed for the kernel's ~15 minutes of retransmissions. 0: off.
+  double dead_peer_timeout_s = 10.0;
 };
 
 struct LinkCounters {
@@ -82,6 +87,8 @@ class DeviceLink {
 
  private:
   void connect();
+  /// TCP keepalive and TCP_USER_TIMEOUT from dead_peer_timeout_s; false (failed) on error.
+  bool set_dead_peer_detection();
   void on_connected();
   void read();
   void flush();
