@@ -382,11 +382,15 @@ const Keys& keys() {
       throw std::runtime_error("cannot lock " + cache.string());
     std::error_code ec;
     const auto made = fs::last_write_time(cache / "complete", ec);
-    if (ec || fs::file_time_type::clock::now() - made > std::chrono::hours(24 * 7)) {
+    // Made again after a week, or when make-security changed (its grants are what the
+    // tests check): the marker holds the script it was made with.
+    const std::string marker = "made by sbnav_security_tests with:\n" + read_text(SBNAV_SOURCE_DIR "/scripts/make-security");
+    if (ec || fs::file_time_type::clock::now() - made > std::chrono::hours(24 * 7) ||
+        read_text(cache / "complete") != marker) {
       fs::remove_all(cache);
       fs::create_directories(cache);
       make_keys(s);
-      write_text(cache / "complete", "made by sbnav_security_tests\n");
+      write_text(cache / "complete", marker);
     }
     ::close(lock);  // releases the lock
     return s;
@@ -779,7 +783,7 @@ TEST(SecureDds, identities_are_refused_topics_outside_their_grant) {
             std::string::npos);
   EXPECT_NE(refusal([&] {
               rt::Reader<Fix, FixPST> r(modem, gnss_topic(), [](const Fix&) {});
-            }).find("lets 'modem_vehicle' subscribe nothing"),
+            }).find("lets 'modem_vehicle' subscribe only rt/sbnav/*/nav"),
             std::string::npos);
   EXPECT_NE(refusal([&] {
               rt::Writer<Range, RangePST> w(estimator, range_topic());
