@@ -9,6 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "commands.hpp"
@@ -77,7 +78,7 @@ int cmd_run(int argc, char** argv) {
   for (const auto& f : fs::directory_iterator(out)) {
     const std::string n = f.path().filename().string();
     const bool old_bag = n.rfind("mission.", 0) == 0 && f.path().extension() == ".mcap";
-    if (n.rfind("stats-", 0) == 0 || old_bag) fs::remove(f.path());
+    if (n.rfind("stats-", 0) == 0 || n.rfind("checkpoint-", 0) == 0 || old_bag) fs::remove(f.path());
   }
 
   launch::LaunchSpec spec;
@@ -107,7 +108,11 @@ int cmd_run(int argc, char** argv) {
       launch::ProcessSpec e;
       e.name = "estimator_" + (ns.empty() ? "" : ns + "_") + a.name;
       e.role = launch::Role::kService;
-      e.restart.max_restarts = 0;  // a restarted estimator cannot rejoin a lockstep run yet
+      // A killed estimator comes back and resumes from its checkpoint (the last instant it
+      // published); the simulator skips the instants it missed and reports them as a gap.
+      e.restart.max_restarts = 3;
+      e.restart.backoff_s = 0.2;
+      e.restart.backoff_max_s = 1.0;
       e.output = launch::Output::kFile;
       e.output_path = (out / "logs" / (e.name + ".log")).string();
       const fs::path params = out / "params" / (e.name + ".yaml");
@@ -115,7 +120,8 @@ int cmd_run(int argc, char** argv) {
                           {"world", quoted(plan.name)}, {"vehicle", quoted(a.name)}, {"ns", quoted(ns)},
                           {"stats_file", quoted((out / ("stats-" + e.name + ".json")).string())},
                           {"nav_readers", record ? "2" : "0"}, {"health_readers", record ? "1" : "0"},
-                          {"match_timeout_s", std::to_string(timeout)}});
+                          {"match_timeout_s", std::to_string(timeout)},
+                          {"checkpoint_file", quoted((out / ("checkpoint-" + e.name + ".json")).string())}});
       e.command = {"sbnav", "component", "estimator", "--params", params.string()};
       spec.processes.push_back(e);
     }
@@ -163,6 +169,7 @@ int cmd_run(int argc, char** argv) {
     for (const auto& [t, v] : s["received"].items())
       received[t] = received.value(t, std::uint64_t{0}) + v.get<std::uint64_t>();
     if (s.value("component", "") == "recorder") recorder_stats = s;
+    if (s.value("component", "") == "sim") summary["gaps"] = s.value("gaps", nlohmann::json::array());
   }
   // What was recorded is read from the bags themselves: a recorder killed and restarted
   // leaves a cut file (recovered here, the original kept as <stem>.cut.mcap) and continues in
@@ -210,8 +217,18 @@ int cmd_run(int argc, char** argv) {
   int recorder_restarts = 0;
   for (const auto& pr : rep.processes)
     if (pr.name == "recorder") recorder_restarts = pr.restarts;
+  // An estimator that was killed and restarted missed what was published while it was away:
+  // that is its gap (reported), not a transport loss. Its last instance's stats name its topics.
+  std::set<std::string> gap_topics;
+  for (const auto& pr : rep.processes) {
+    if (pr.restarts == 0 || pr.name.rfind("estimator_", 0) != 0) continue;
+    const fs::path f = out / ("stats-" + pr.name + ".json");
+    if (!fs::exists(f)) continue;
+    const nlohmann::json stats = read_json(f);  // named: a temporary would die before the loop
+    for (const auto& [t, v] : stats["received"].items()) gap_topics.insert(t);
+  }
   nlohmann::json messages = nlohmann::json::object();
-  std::uint64_t lost = 0, total = 0, unrecorded = 0;
+  std::uint64_t lost = 0, total = 0, unrecorded = 0, gap_messages = 0;
   for (const auto& [t, v] : published.items()) {
     nlohmann::json e;
     const auto pub = v.get<std::uint64_t>();
@@ -219,7 +236,12 @@ int cmd_run(int argc, char** argv) {
     if (received.contains(t)) {
       e["received"] = received[t];
       const auto rec = received[t].get<std::uint64_t>();
-      lost += pub > rec ? pub - rec : 0;
+      if (gap_topics.count(t)) {
+        e["missed_by_restarted_reader"] = pub > rec ? pub - rec : 0;
+        gap_messages += pub > rec ? pub - rec : 0;
+      } else {
+        lost += pub > rec ? pub - rec : 0;
+      }
       total += pub;
     } else {
       e["received"] = nullptr;  // no reader but the recorder in this run (health, ground truth)
@@ -251,6 +273,8 @@ int cmd_run(int argc, char** argv) {
   }
   summary["messages"] = messages;
   summary["messages_lost"] = lost;
+  if (!summary.contains("gaps")) summary["gaps"] = nlohmann::json::array();
+  summary["gap_messages"] = gap_messages;
   nlohmann::json procs = nlohmann::json::array();
   for (const auto& pr : rep.processes)
     procs.push_back({{"name", pr.name}, {"pids", pr.pids}, {"restarts", pr.restarts},

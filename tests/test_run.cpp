@@ -1,5 +1,10 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <signal.h>
+
+#include <chrono>
+#include <regex>
+#include <thread>
 
 #include <cstdio>
 #include <filesystem>
@@ -108,6 +113,78 @@ TEST(RunOverDds, invalid_mission_is_refused_before_any_process_starts) {
   EXPECT_NE(out.find("duration_s"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(d / "out" / "logs"));
   fs::remove_all(d);
+}
+
+// The pid the launch log gives for the latest start of `process` (0 if none yet).
+long latest_pid(const fs::path& launch_log, const std::string& process) {
+  const std::string text = slurp(launch_log);
+  const std::regex re(process + ": started pid ([0-9]+)");
+  long pid = 0;
+  for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it) pid = std::stol((*it)[1]);
+  return pid;
+}
+
+// kill -9 of each estimator in turn during a run: the launcher restarts it, it resumes from
+// its checkpoint, the simulator skips the instants it missed and reports them, the mission
+// completes with every message recorded and nothing left in /dev/shm.
+TEST(RunOverDds, kill_each_estimator_with_sigkill_restarts_it_and_the_mission_completes_with_the_gap_reported) {
+  const fs::path dir = temp_dir("kill");
+  const auto shm_before = shm_files();
+  const fs::path out = dir / "run";
+  int status = -1;
+  std::string output;
+  // novik_bay_2014: 935 s, one estimator process per filter world (ekf, pf); at 40x real time
+  // it lasts about 23 s.
+  std::thread runner([&] {
+    status = run("run " SBNAV_SOURCE_DIR "/missions/novik_bay_2014.yaml --rate 40 --out " + out.string(), &output);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::pair<std::string, long>> killed;
+  for (const auto& [name, at_s] : {std::pair<std::string, double>{"estimator_ekf_auv1", 6.0}, {"estimator_pf_auv1", 12.0}}) {
+    std::this_thread::sleep_until(t0 + std::chrono::duration<double>(at_s));
+    const long pid = latest_pid(out / "logs" / "launch.log", name);
+    ASSERT_GT(pid, 0) << name << " not started after " << at_s << " s";
+    ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0) << name;
+    killed.emplace_back(name, pid);
+  }
+  runner.join();
+  ASSERT_EQ(status, 0) << output;
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  for (const auto& [name, pid] : killed) {
+    bool seen = false;
+    for (const auto& p : j["processes"]) {
+      if (p["name"] != name) continue;
+      seen = true;
+      EXPECT_EQ(p["restarts"], 1) << name;
+      ASSERT_EQ(p["pids"].size(), 2u) << name;
+      EXPECT_EQ(p["pids"][0].get<long>(), pid);
+      EXPECT_EQ(p["exit"], "exit 0") << name << ": the restarted one ends cleanly";
+    }
+    EXPECT_TRUE(seen) << name;
+  }
+  // The gap: instants without an estimate, per estimator process, a few cycles at most.
+  ASSERT_EQ(j["gaps"].size(), 2u) << j["gaps"].dump();
+  for (const auto& g : j["gaps"]) {
+    EXPECT_EQ(g["estimator_restarts"], 1);
+    std::size_t skipped = 0;
+    for (const auto& [e, ts] : g["skipped_instants_s"].items()) skipped = std::max(skipped, ts.size());
+    EXPECT_GE(skipped, 1u) << g.dump();
+    EXPECT_LE(skipped, 4u) << g.dump();
+  }
+  EXPECT_GT(j["gap_messages"].get<long long>(), 0) << "the dead estimator missed samples";
+  EXPECT_EQ(j["messages_lost"], 0) << "nothing lost but the restarted readers' gap";
+  // Resumed, not restarted from the dive point: the filters stay on the track (about 0.5 m
+  // undisturbed; DR ends 41 m off).
+  for (const std::string e : {"ekf", "pf"}) {
+    EXPECT_LT(j["vehicles"]["auv1"][e]["final_m"].get<double>(), 3.0) << e;
+    EXPECT_LT(j["vehicles"]["auv1"][e]["rms_m"].get<double>(), 3.0) << e;
+  }
+  const std::string log = slurp(out / "logs" / "estimator_ekf_auv1.log");
+  EXPECT_NE(log.find("resuming from"), std::string::npos) << log;
+  // Every message was recorded, the estimates of both instances of each estimator included.
+  for (const auto& [topic, m] : j["messages"].items()) EXPECT_GE(m["recorded"], m["published"]) << topic;
+  EXPECT_EQ(j["bag"]["unrecorded"], 0);
+  for (const auto& f : shm_files()) EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
 }
 
 }  // namespace

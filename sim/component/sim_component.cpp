@@ -11,10 +11,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <climits>
 #include <condition_variable>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "sbnav/common/units.hpp"
@@ -115,6 +117,11 @@ class DdsLink : public sim::NavigationLink {
   void start_clock(std::int64_t epoch_ns) {
     wall0_ = std::chrono::steady_clock::now();
     clock_.epoch_ns = clock_.utc ? epoch_ns : 0;
+    for (auto& v : vehicles_) {
+      if (!sensors_) continue;
+      v->nav_matches_seen = v->nav->matches_total();
+      v->range_matches_seen = v->range->matches_total();
+    }
   }
 
   void dr_sample(std::size_t auv, const est::DrSample& s) override {
@@ -214,16 +221,34 @@ class DdsLink : public sim::NavigationLink {
                                         std::int64_t t_mission) override {
     if (!sensors_) return std::nullopt;  // the estimator is beyond the devices, out of reach
     const std::int64_t t = at(t_mission);
+    Vehicle& v = *vehicles_[auv];
     std::unique_lock<std::mutex> lock(mutex_);
-    auto& est = vehicles_[auv]->estimates;
+    auto& est = v.estimates;
     const auto key = std::make_pair(name, t);
     const auto deadline = std::chrono::steady_clock::now() + timeout_;
+    if (t <= v.skip_through_ns) return skip(v, name, t_mission);
     while (est.find(key) == est.end()) {
       if (stop_) throw rt::DdsError("stopped");
-      if (cv_.wait_until(lock, deadline) == std::cv_status::timeout && est.find(key) == est.end())
+      // A new estimator process (the launcher restarted a dead one) has matched the nav topic
+      // and the sensor topics: it only sees samples from now on, so it will never publish
+      // this instant. Skip it (reported as a gap) and go on; the restarted estimator resumes
+      // from its checkpoint with the samples that follow.
+      if (v.nav->matches_total() > v.nav_matches_seen && v.range->matches_total() > v.range_matches_seen) {
+        v.nav_matches_seen = v.nav->matches_total();
+        v.range_matches_seen = v.range->matches_total();
+        v.skip_through_ns = t;
+        ++v.restarts_seen;
+        return skip(v, name, t_mission);
+      }
+      const auto wake = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(20));
+      if (cv_.wait_until(lock, wake) == std::cv_status::timeout && std::chrono::steady_clock::now() >= deadline &&
+          est.find(key) == est.end())
         throw rt::DdsError("no " + name + " estimate for t = " + std::to_string(ns_to_s(t_mission)) +
-                           " s from " + vehicles_[auv]->nav->topic());
+                           " s from " + v.nav->topic());
     }
+    // Estimates came: a replaced estimator process (if any) delivers, nothing to skip.
+    v.nav_matches_seen = v.nav->matches_total();
+    v.range_matches_seen = std::max(v.range_matches_seen, v.range->matches_total());
     est::Estimate e = est[key];
     e.stamp_ns = t_mission;
     // Estimates of earlier instants are no longer needed by this world.
@@ -269,6 +294,21 @@ class DdsLink : public sim::NavigationLink {
       if (b.gnss) published[b.gnss->topic()] = b.gnss->published();
       published[b.truth->topic()] = b.truth->published();
     }
+    // Instants without an estimate because an estimator process died and was restarted.
+    for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+      const Vehicle& v = *vehicles_[i];
+      if (v.restarts_seen == 0) continue;
+      nlohmann::json g;
+      g["topic"] = v.nav->topic();
+      g["vehicle"] = m_.auvs[i].name;
+      g["estimator_restarts"] = v.restarts_seen;
+      for (const auto& [name, ts] : v.skipped) {
+        nlohmann::json list = nlohmann::json::array();
+        for (auto t : ts) list.push_back(ns_to_s(t));
+        g["skipped_instants_s"][name] = list;
+      }
+      (*traffic_)["gaps"].push_back(g);
+    }
   }
 
  private:
@@ -280,7 +320,16 @@ class DdsLink : public sim::NavigationLink {
     WriterPtr<msg::GroundTruth, msg::GroundTruthPubSubType> truth;
     std::unique_ptr<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>> nav;
     std::map<std::pair<std::string, std::int64_t>, est::Estimate> estimates;
+    // Restarted estimators: matches seen so far, instants skipped (mission time) by estimator.
+    std::uint64_t nav_matches_seen = 0, range_matches_seen = 0, restarts_seen = 0;
+    std::int64_t skip_through_ns = INT64_MIN;
+    std::map<std::string, std::set<std::int64_t>> skipped;
   };
+
+  std::optional<est::Estimate> skip(Vehicle& v, const std::string& name, std::int64_t t_mission) {
+    v.skipped[name].insert(t_mission);  // asked for by the planner and the evaluation: once
+    return std::nullopt;
+  }
 
   /// A mission time as stamped on the wire.
   std::int64_t at(std::int64_t t_ns) const { return clock_.epoch_ns + t_ns; }

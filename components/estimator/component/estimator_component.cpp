@@ -11,7 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include <condition_variable>
+#include <climits>
+#include <cstdlib>
 #include <deque>
+#include <filesystem>
+#include <iostream>
 #include <fstream>
 #include <mutex>
 #include <thread>
@@ -64,6 +68,46 @@ msg::NavEstimate to_msg(const est::Estimate& e) {
   return m;
 }
 
+/// The checkpoint file: the estimates of the last published instant and the DR velocity, as
+/// JSON (doubles printed round-trip exact), replaced atomically (write, then rename).
+nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& last, const est::DrSample& dr) {
+  nlohmann::json j;
+  j["stamp_ns"] = last.begin()->second.stamp_ns();
+  j["speed_mps"] = dr.speed_mps;
+  j["heading_rad"] = dr.heading_rad;
+  for (const auto& [name, m] : last) {
+    j["estimators"][name] = {{"x_m", m.x_m()},
+                             {"y_m", m.y_m()},
+                             {"cov_m2", {m.cov_xx_m2(), m.cov_xy_m2(), m.cov_yy_m2()}},
+                             {"initialised", m.initialised()}};
+  }
+  return j;
+}
+
+/// Throws std::runtime_error naming what is wrong.
+est::ResumeState resume_from(const nlohmann::json& j) {
+  est::ResumeState r;
+  try {
+    r.stamp_ns = j.at("stamp_ns").get<std::int64_t>();
+    r.speed_mps = j.at("speed_mps").get<double>();
+    r.heading_rad = j.at("heading_rad").get<double>();
+    for (const auto& [name, e] : j.at("estimators").items()) {
+      est::ResumeState::Entry x;
+      x.x_m = {e.at("x_m").get<double>(), e.at("y_m").get<double>()};
+      const auto& c = e.at("cov_m2");
+      x.p_m2 << c.at(0).get<double>(), c.at(1).get<double>(), c.at(1).get<double>(), c.at(2).get<double>();
+      x.initialised = e.at("initialised").get<bool>();
+      if (!x.x_m.allFinite() || !x.p_m2.allFinite()) throw std::runtime_error(name + ": not finite");
+      r.estimators[name] = x;
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(e.what());
+  }
+  if (!std::isfinite(r.speed_mps) || !std::isfinite(r.heading_rad) || r.estimators.empty())
+    throw std::runtime_error("no usable estimate in it");
+  return r;
+}
+
 class EstimatorComponent : public rt::Component {
  public:
   EstimatorComponent() : Component("estimator") {}
@@ -81,6 +125,10 @@ class EstimatorComponent : public rt::Component {
     nav_readers_ = static_cast<int>(p.integer("nav_readers", 0, 0, 64, "before subscribing to the sensors, wait (up to match_timeout_s) until the nav topic has this many readers: the simulator and a recorder"));
     health_readers_ = static_cast<int>(p.integer("health_readers", 0, 0, 64, "same for the health topic (a recorder)"));
     match_timeout_ = std::chrono::milliseconds(static_cast<std::int64_t>(1000.0 * p.number("match_timeout_s", 10.0, "s", 0.0, 3600.0, "how long the first estimates wait for a nav reader to match")));
+    checkpoint_file_ = p.string("checkpoint_file", "", "after each published instant, its estimates and the DR velocity go to this file (replaced atomically); a restarted process resumes from it (empty: no checkpoints)");
+    resume_ = p.string("resume", "restart", "restart: resume from checkpoint_file when the launcher restarted this process (SBNAV_LAUNCH_RESTART > 0), else start from the prior and remove a stale checkpoint; always: resume whenever the file exists; never");
+    if (resume_ != "restart" && resume_ != "always" && resume_ != "never") throw rt::ParamError("resume: expected restart, always or never, got '" + resume_ + "'");
+    gap_speed_sigma_mps_ = p.number("gap_speed_sigma_mps", 0.3, "m/s", 0.0, 10.0, "resuming: 1-sigma speed error assumed over the gap since the checkpoint (its covariance grows by (sigma * gap)^2)");
     const auto plans = sim::plan_worlds(*mission_);
     const sim::WorldPlan* plan = &plans.front();
     for (const auto& pl : plans) if (pl.name == world) plan = &pl;
@@ -106,6 +154,7 @@ class EstimatorComponent : public rt::Component {
   void on_activate() override {
     stop_ = false;
     stop_flag_ = false;
+    resume_if_asked();
     // Readers that must see every estimate (a recorder) match before any input can arrive:
     // the simulator starts only once the sensor readers below exist.
     if (nav_readers_ > 0 && !nav_->wait_for_readers(nav_readers_, match_timeout_))
@@ -192,6 +241,7 @@ class EstimatorComponent : public rt::Component {
       const bool can_write = nav_->matched() > 0 || Clock::now() >= give_up_waiting;
       const auto wake = std::min(next_health, Clock::now() + std::chrono::milliseconds(20));
       cv_.wait_until(lock, wake, [&] { return stop_ || (can_write && !outbox_.empty()); });
+      bool wrote = false;
       while (!outbox_.empty() && (nav_->matched() > 0 || Clock::now() >= give_up_waiting)) {
         msg::NavEstimate m = std::move(outbox_.front());
         outbox_.pop_front();
@@ -203,6 +253,16 @@ class EstimatorComponent : public rt::Component {
           failure_ = e.what();
           return;
         }
+        lock.lock();
+        // An instant is complete once the next message is of a later one (or none is left).
+        if (!last_written_.empty() && last_written_.begin()->second.stamp_ns() != m.stamp_ns()) last_written_.clear();
+        last_written_[m.estimator().to_string()] = m;
+        wrote = true;
+      }
+      if (wrote && !checkpoint_file_.empty() && (outbox_.empty() || outbox_.front().stamp_ns() != last_written_.begin()->second.stamp_ns())) {
+        const nlohmann::json j = checkpoint_json(last_written_, fusion_->last_sample());
+        lock.unlock();
+        write_checkpoint(j);
         lock.lock();
       }
       if (stop_) {
@@ -217,6 +277,47 @@ class EstimatorComponent : public rt::Component {
         next_health += std::chrono::nanoseconds(health_period_ns_);
       }
     }
+  }
+
+  void resume_if_asked() {
+    if (checkpoint_file_.empty() || resume_ == "never") return;
+    const char* restart = std::getenv("SBNAV_LAUNCH_RESTART");
+    const bool restarted = restart && std::atoi(restart) > 0;
+    std::error_code ec;
+    if (!std::filesystem::exists(checkpoint_file_, ec)) return;
+    if (resume_ == "restart" && !restarted) {
+      std::filesystem::remove(checkpoint_file_, ec);  // a previous run's: not this mission's state
+      return;
+    }
+    std::ifstream in(checkpoint_file_);
+    try {
+      est::ResumeState r = resume_from(nlohmann::json::parse(in));
+      r.gap_speed_sigma_mps = gap_speed_sigma_mps_;
+      std::lock_guard<std::mutex> lock(mutex_);
+      fusion_->resume(r);
+      resumed_from_ns_ = r.stamp_ns;
+      std::cerr << "estimator: resuming from " << checkpoint_file_ << " (instant " << r.stamp_ns << " ns)\n";
+    } catch (const std::exception& e) {
+      // Navigation goes on from the prior; Health says why.
+      checkpoint_error_ = checkpoint_file_ + " unreadable (" + e.what() + "): started from the prior";
+      std::cerr << "estimator: " << checkpoint_error_ << "\n";
+    }
+  }
+
+  void write_checkpoint(const nlohmann::json& j) {
+    const std::string tmp = checkpoint_file_ + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::trunc);
+      out << j.dump() << "\n";
+      if (!out) {
+        ++checkpoint_failures_;
+        return;
+      }
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, checkpoint_file_, ec);
+    if (ec) ++checkpoint_failures_;
+    else ++checkpoints_;
   }
 
   void publish_health() {
@@ -234,13 +335,17 @@ class EstimatorComponent : public rt::Component {
       c["ranges_invalid"] = b.ranges_invalid;
       c["dr_rejected"] = b.dr_rejected;
       c["estimates_unsent"] = unsent_;
+      c["checkpoints"] = checkpoints_;
+      c["checkpoint_failures"] = checkpoint_failures_;
+      if (resumed_from_ns_ != INT64_MIN) c["resumed_from_ns"] = static_cast<std::uint64_t>(resumed_from_ns_);
       for (const auto& [e, n] : b.accepted) c[e + ".accepted"] = n;
       for (const auto& [e, why] : b.rejected)
         for (const auto& [r, n] : why) c[e + ".rejected." + r] = n;
     }
-    const bool degraded = c["inputs_rejected"] + c["ranges_invalid"] + c["dr_rejected"] > 0;
+    const bool degraded = c["inputs_rejected"] + c["ranges_invalid"] + c["dr_rejected"] + c["checkpoint_failures"] > 0 ||
+                          !checkpoint_error_.empty();
     health_->publish(degraded ? rt::HealthState::kDegraded : rt::HealthState::kNormal, c,
-                     degraded ? "rejected inputs, see counters" : "");
+                     !checkpoint_error_.empty() ? checkpoint_error_ : degraded ? "rejected inputs, see counters" : "");
   }
 
   void write_stats() {
@@ -276,6 +381,11 @@ class EstimatorComponent : public rt::Component {
   std::map<std::string, std::uint64_t> received_;
   std::chrono::milliseconds match_timeout_{10000};
   std::uint64_t unsent_ = 0;
+  std::string checkpoint_file_, resume_, checkpoint_error_;
+  double gap_speed_sigma_mps_ = 0.3;
+  std::map<std::string, msg::NavEstimate> last_written_;  // the last instant published, by estimator
+  std::uint64_t checkpoints_ = 0, checkpoint_failures_ = 0;
+  std::int64_t resumed_from_ns_ = INT64_MIN;
 };
 
 }  // namespace

@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
 
 namespace sbnav::est {
 
 EstimatorBank::EstimatorBank(BankConfig cfg) : cfg_(cfg), dr_(cfg.dr_model) {
   const double s2 = cfg_.initial_sigma_m * cfg_.initial_sigma_m;
   p0_ = s2 * Eigen::Matrix2d::Identity();
+  dr_origin_m_ = cfg_.initial_m;
   if (cfg_.dr) names_.push_back("dr");
   if (cfg_.ekf) {
     names_.push_back("ekf");
@@ -34,8 +38,44 @@ std::vector<RangeOutcome> EstimatorBank::add_dr(const DrSample& s) {
   if (!started_) {
     started_ = true;
     last_update_ns_ = s.stamp_ns;
+    if (resume_) apply_resume(s.stamp_ns);
   }
   return drain();
+}
+
+void EstimatorBank::resume(const ResumeState& r) {
+  if (started_) throw std::logic_error("EstimatorBank::resume after the first DR sample");
+  resume_ = r;
+}
+
+void EstimatorBank::apply_resume(std::int64_t t_ns) {
+  const ResumeState& r = *resume_;
+  const double gap_s = std::max(0.0, static_cast<double>(t_ns - r.stamp_ns) * 1e-9);
+  const Eigen::Vector2d moved =
+      r.speed_mps * gap_s * Eigen::Vector2d(std::cos(r.heading_rad), std::sin(r.heading_rad));
+  const double grow = (r.gap_speed_sigma_mps * gap_s) * (r.gap_speed_sigma_mps * gap_s);
+  auto carried = [&](const ResumeState::Entry& e) {
+    ResumeState::Entry out = e;
+    out.x_m = e.x_m + moved;
+    out.p_m2 = e.p_m2 + grow * Eigen::Matrix2d::Identity();
+    return out;
+  };
+  if (auto it = r.estimators.find("dr"); it != r.estimators.end()) {
+    const auto e = carried(it->second);
+    dr_origin_m_ = e.x_m;
+    p0_ = e.p_m2;
+  }
+  if (auto it = r.estimators.find("ekf"); it != r.estimators.end() && ekf_) {
+    const auto e = carried(it->second);
+    ekf_->init(e.x_m, e.p_m2);
+  }
+  if (auto it = r.estimators.find("pf"); it != r.estimators.end() && pf_ && it->second.initialised) {
+    const auto e = carried(it->second);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(e.p_m2);
+    const double sigma_m = std::sqrt(std::max(eig.eigenvalues().maxCoeff(), 1e-6));
+    pf_->init_disc(e.x_m, 2.5 * sigma_m);
+  }
+  resume_.reset();
 }
 
 std::vector<RangeOutcome> EstimatorBank::add_range(const RangeObs& obs) {
@@ -134,7 +174,7 @@ std::optional<Estimate> EstimatorBank::estimate_at(const std::string& name,
   // Plain DR from the dive point, its covariance N over the whole mission: the "dr" estimator,
   // and what a ring-initialised PF reports before its first range.
   auto dead_reckoned = [&] {
-    e.x_m = cfg_.initial_m + dr_.position_at(t_ns);
+    e.x_m = dr_origin_m_ + dr_.position_at(t_ns);
     e.p_m2 = p0_ + dr_.cumulative_covariance(t_ns);
     return e;
   };

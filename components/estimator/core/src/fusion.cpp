@@ -56,9 +56,11 @@ void FusionEstimator::complete(std::int64_t stamp_ns) {
   if (bank_.dead_reckoner().empty() && cfg_.output_period_ns > 0) {
     // The first output instant DR can cover: ceil(stamp / period) * period.
     const std::int64_t period = cfg_.output_period_ns;
-    const std::int64_t first = (stamp_ns / period + (stamp_ns % period > 0 ? 1 : 0)) * period;
+    const std::int64_t from = outputs_after_ns_ == INT64_MIN ? stamp_ns : std::max(stamp_ns, outputs_after_ns_ + 1);
+    const std::int64_t first = (from / period + (from % period > 0 ? 1 : 0)) * period;
     next_output_ns_ = std::max(next_output_ns_, first);
   }
+  last_sample_ = s;
   bank_.add_dr(s);
   process();
 }

@@ -72,9 +72,32 @@ struct BankCounters {
   std::uint64_t pf_resamples = 0;
 };
 
+/// Where each estimator stood at a checkpoint, for a restarted estimator process to carry on.
+struct ResumeState {
+  struct Entry {
+    Eigen::Vector2d x_m = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d p_m2 = Eigen::Matrix2d::Identity();
+    bool initialised = true;
+  };
+  std::int64_t stamp_ns = 0;   ///< the instant of the entries
+  double speed_mps = 0.0;      ///< DR velocity at it: carries the positions over the gap
+  double heading_rad = 0.0;
+  /// Extra 1-sigma speed error over the gap (the AUV may have turned or changed speed while
+  /// nobody was dead reckoning): adds (gap_speed_sigma_mps * gap)^2 per axis.
+  double gap_speed_sigma_mps = 0.3;
+  std::map<std::string, Entry> estimators;  ///< by name: dr, ekf, pf
+};
+
 class EstimatorBank {
  public:
   explicit EstimatorBank(BankConfig cfg);
+
+  /// Before the first DR sample: start from `r` instead of the prior. At the first sample
+  /// (stamp t) every estimator's position is carried from r.stamp_ns to t with r's velocity
+  /// and its covariance grown by the gap's uncertainty; the EKF starts from it, the PF from a
+  /// disc of 2.5 sigma around it (a PF not yet initialised stays so, to ring-initialise on the
+  /// next range), DR from it. Throws std::logic_error after the first sample.
+  void resume(const ResumeState& r);
 
   /// Adds a DR sample, then applies every queued range that DR now covers.
   /// Returns the outcomes of the ranges applied.
@@ -108,6 +131,9 @@ class EstimatorBank {
   std::int64_t last_update_ns_ = 0;
   bool started_ = false;
   Eigen::Matrix2d p0_ = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d dr_origin_m_ = Eigen::Vector2d::Zero();  ///< where the "dr" estimate starts
+  std::optional<ResumeState> resume_;
+  void apply_resume(std::int64_t t_ns);
   BankCounters counters_;
   std::map<std::string, RangeOutcome> last_outcome_;  // per estimator; all at or before any
                                                       // instant estimate_at() accepts

@@ -21,6 +21,8 @@
 /// Output instants start at the first multiple of `output_period_ns` that DR covers: a
 /// vehicle's clock (UTC) starts wherever it is, the simulator's at 0.
 
+#include <algorithm>
+#include <climits>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -65,6 +67,15 @@ class FusionEstimator {
   /// instant).
   std::vector<Estimate> take_ready();
 
+  /// A restarted estimator process: carry on from a checkpoint (see EstimatorBank::resume).
+  /// Outputs then start after the first DR sample, never at or before the checkpoint.
+  void resume(const ResumeState& r) {
+    bank_.resume(r);
+    outputs_after_ns_ = r.stamp_ns;
+  }
+  /// The last complete DR sample (stamp 0 before the first).
+  const DrSample& last_sample() const { return last_sample_; }
+
   const EstimatorBank& bank() const { return bank_; }
   const FusionCounters& counters() const { return counters_; }
   std::int64_t next_output_ns() const { return next_output_ns_; }
@@ -85,6 +96,8 @@ class FusionEstimator {
   std::map<int, std::int64_t> next_ping_;         // per beacon
   std::int64_t next_output_ns_ = 0;
   double last_valid_speed_mps_ = 0.0;
+  DrSample last_sample_;
+  std::int64_t outputs_after_ns_ = INT64_MIN;  ///< resumed: instants up to it were published
   std::vector<Estimate> ready_;
   FusionCounters counters_;
 };

@@ -103,11 +103,18 @@ class MatchCounter {
   void add(int change) {
     std::lock_guard<std::mutex> lock(m_);
     matched_ += change;
+    if (change > 0) total_ += static_cast<std::uint64_t>(change);
     cv_.notify_all();
   }
   int matched() const {
     std::lock_guard<std::mutex> lock(m_);
     return matched_;
+  }
+  /// Matches ever made (never decreases): a peer that was replaced (a restarted process)
+  /// shows as a new match even while its dead predecessor is still matched.
+  std::uint64_t total() const {
+    std::lock_guard<std::mutex> lock(m_);
+    return total_;
   }
   bool wait_for(int n, std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(m_);
@@ -118,6 +125,7 @@ class MatchCounter {
   mutable std::mutex m_;
   std::condition_variable cv_;
   int matched_ = 0;
+  std::uint64_t total_ = 0;
 };
 
 /// Lossless typed writer on a topic.
@@ -164,6 +172,7 @@ class Writer {
     return writer_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
   int matched() const { return listener_.counter.matched(); }
+  std::uint64_t matches_total() const { return listener_.counter.total(); }
   std::uint64_t published() const { return published_; }
   std::uint64_t blocked() const { return blocked_; }
   const std::string& topic() const { return topic_; }
@@ -209,6 +218,7 @@ class Reader {
     return listener_.counter.wait_for(n, timeout);
   }
   int matched() const { return listener_.counter.matched(); }
+  std::uint64_t matches_total() const { return listener_.counter.total(); }
   std::uint64_t received() const { return listener_.received; }
   const std::string& topic() const { return topic_; }
 
