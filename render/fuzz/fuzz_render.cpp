@@ -4,7 +4,9 @@
 //
 // Bytes: [flags] [size] then records [kind] [fields...] until the input ends.
 //   flags: bit 0 truth, 1 two vehicles, 2 end inset, 3 tiny ellipse interval,
-//          bits 4-5 range circles (0, 1, 3, 1000), bit 6 a long mission name
+//          bits 4-5 range circles (0, 1, 3, 1000), bit 6 a long mission name, bit 7 the size
+//          byte applies; without it the smallest image the renderer allows, 320 x 240 (drawing
+//          is most of an input's time, and pixels cost: half the inputs draw small ones)
 //   size:  width 320 + 24 * (low nibble), height 240 + 18 * (high nibble)
 //   kind:  low 3 bits the series (0 truth, 1 dr, 2 ekf, 3 pf, 4 gnss, 5 beacon, 6 range,
 //          7 a series named by the next byte); bit 3 vehicle 2; bit 4 raw values (8-byte
@@ -116,8 +118,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   }
   Options opt;
-  opt.width_px = 320 + 24 * (dims & 0x0f);
-  opt.height_px = 240 + 18 * (dims >> 4);
+  const bool sized = (flags & 0x80) != 0;
+  opt.width_px = 320 + (sized ? 24 * (dims & 0x0f) : 0);
+  opt.height_px = 240 + (sized ? 18 * (dims >> 4) : 0);
   opt.end_inset = flags & 0x04;
   opt.ellipse_interval_s = (flags & 0x08) ? 1e-6 : 600.0;
   static const int circles[] = {0, 1, 3, 1000};

@@ -2,6 +2,7 @@
 // drivers-usbl_evologics (tests/drivers/data/evologics) and bad input.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <string>
@@ -408,6 +409,61 @@ TEST(EvologicsDecoder, counters_are_listed_by_name_for_health) {
   EXPECT_EQ(stray, 2u + 9u);  // "xx", then "AT:99999:" after the bad frame's "+++"
   EXPECT_EQ(d.counters().discarded_bytes, 3u);
   EXPECT_EQ(d.counters().oversize_length, 1u);
+}
+
+// Regression (found by fuzz.evologics): a command-mode line waiting for its end was scanned
+// again from its start on every push, so a long line fed a byte at a time cost its length
+// squared. The remembered scan must give the same events and counters in every split.
+TEST(EvologicsDecoder, command_mode_lines_resumed_after_a_partial_push_decode_as_in_one_push) {
+  DecoderConfig cfg = command_mode();
+  cfg.max_line_bytes = 40;
+  const std::string bytes = "DELIVEREDIM,7\r\n" + std::string(30, 'A') + "\r\n" +    // unknown
+                            "SENDEND,1,0,2,3\r\n" + std::string(60, 'B') + "\r\n" +  // too long
+                            std::string(35, 'C') + "," + std::string(10, 'D') + "\r\n" +
+                            "RECVIM,3,2,1,ack,1,-1,1,0.0,a\nb\r\n" + "FAILEDIM,9\r\n";
+  Decoder whole(cfg);
+  const auto expected = decode(whole, bytes, bytes.size());
+  ASSERT_EQ(expected.size(), 5u);
+  EXPECT_EQ(expected[0].ev.address, 7);
+  EXPECT_EQ(expected[1].text, std::string(30, 'A'));
+  EXPECT_EQ(expected[3].data, "a\nb");
+  EXPECT_EQ(expected[4].ev.address, 9);
+  EXPECT_EQ(whole.counters().line_too_long, 2u);
+  for (std::size_t chunk = 1; chunk <= 17; ++chunk) {
+    Decoder d(cfg);
+    const auto got = decode(d, bytes, chunk);
+    ASSERT_EQ(got.size(), expected.size()) << chunk;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].ev.kind, expected[i].ev.kind) << chunk << " " << i;
+      EXPECT_EQ(got[i].text, expected[i].text) << chunk << " " << i;
+      EXPECT_EQ(got[i].data, expected[i].data) << chunk << " " << i;
+    }
+    std::vector<std::uint64_t> a, b;
+    d.counters().for_each([&](const char*, std::uint64_t v) { a.push_back(v); });
+    whole.counters().for_each([&](const char*, std::uint64_t v) { b.push_back(v); });
+    EXPECT_EQ(a, b) << chunk;
+  }
+}
+
+TEST(EvologicsDecoder, a_long_command_mode_line_fed_one_byte_at_a_time_costs_linear_time) {
+  // 250 lines of 8000 bytes without a comma, one byte per push: 2e6 pushes. Scanned again
+  // from the line start on every push (the bug) this was 8e9 byte comparisons, 4 s in a
+  // Release build; now it is 20 ms. The bound is loose for slow or loaded machines.
+  DecoderConfig cfg = command_mode();
+  cfg.max_line_bytes = 8000;
+  const std::string line = std::string(7998, 'A') + "\r\n";
+  Decoder d(cfg);
+  std::size_t events = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 250; ++i) {
+    for (const char c : line) {
+      d.feed(std::string_view(&c, 1), [&](const Event&) { ++events; });
+    }
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(events, 250u);
+  EXPECT_EQ(d.counters().line_too_long, 0u);
+  EXPECT_LT(s, 1.0);
 }
 
 }  // namespace

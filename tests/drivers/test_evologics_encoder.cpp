@@ -2,6 +2,7 @@
 // replies), checked against literal bytes and round-tripped through the decoders.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
@@ -165,6 +166,48 @@ TEST(EvologicsCommandDecoder, bad_commands_are_counted_and_skipped) {
   EXPECT_EQ(d.counters().bad_command, 3u);
   EXPECT_EQ(d.counters().oversize_length, 1u);
   EXPECT_EQ(d.counters().bad_terminator, 1u);
+}
+
+// Regression (found by fuzz.evologics): a line waiting for its end was scanned again from its
+// start on every push (a long line fed a byte at a time cost its length squared). Resumed
+// scans must give the same commands and counters in every split.
+TEST(EvologicsCommandDecoder, lines_resumed_after_a_partial_push_decode_as_in_one_push) {
+  const std::string bytes = "+++AT?T\r\n" + std::string(300, 'A') + "\n" + "AT" +
+                            std::string(200, 'x') + ",arg\r\n" + "+++AT*SENDIM,2,1,ack,\n\r\n" +
+                            "\r\nHELLO\n" + "AT+" + std::string(260, 'y') + "\n";
+  CommandDecoder whole;
+  std::vector<std::string> expected_data;
+  const auto expected = commands(bytes, bytes.size(), whole, expected_data);
+  ASSERT_EQ(expected.size(), 3u);
+  EXPECT_EQ(expected_data[3], "AT" + std::string(200, 'x'));
+  EXPECT_EQ(expected_data[4], "\n\r");
+  EXPECT_EQ(whole.counters().line_too_long, 2u);
+  EXPECT_EQ(whole.counters().bad_command, 1u);
+  for (std::size_t chunk = 1; chunk <= 13; ++chunk) {
+    CommandDecoder d;
+    std::vector<std::string> data;
+    const auto got = commands(bytes, chunk, d, data);
+    ASSERT_EQ(got.size(), expected.size()) << chunk;
+    EXPECT_EQ(data, expected_data) << chunk;
+    EXPECT_EQ(d.counters().commands, whole.counters().commands) << chunk;
+    EXPECT_EQ(d.counters().line_too_long, whole.counters().line_too_long) << chunk;
+    EXPECT_EQ(d.counters().bad_command, whole.counters().bad_command) << chunk;
+    EXPECT_EQ(d.counters().discarded_bytes, whole.counters().discarded_bytes) << chunk;
+  }
+}
+
+TEST(EvologicsCommandDecoder, a_long_line_fed_one_byte_at_a_time_costs_linear_time) {
+  // 250 lines of 8000 bytes, one byte per push (see the decoder's twin test).
+  CommandDecoder d(8000);
+  const std::string line = "AT" + std::string(7996, 'Z') + "\r\n";
+  std::size_t got = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 250; ++i) {
+    for (const char c : line) d.feed(std::string_view(&c, 1), [&](const Command&) { ++got; });
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(got, 250u);
+  EXPECT_LT(s, 1.0);
 }
 
 }  // namespace

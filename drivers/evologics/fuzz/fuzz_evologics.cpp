@@ -1,9 +1,11 @@
 // libFuzzer target of the EvoLogics modem decoder, the host-command decoder and the ranging
 // cycle. The first two bytes choose the configuration and how the input is split; the oracle
-// is that decoding is independent of the split and that no event breaks its invariants.
+// is that decoding (every field of every event, and the counters) is independent of the
+// split and that no event breaks its invariants.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,15 +22,49 @@ void require(bool ok) {
   if (!ok) std::abort();
 }
 
-std::string signature(const Event& ev) {
-  std::string s = to_string(ev.kind);
-  s += '|';
-  s.append(ev.command.data(), ev.command.size());
-  s += '|';
-  s.append(ev.text.data(), ev.text.size());
-  s += '|';
-  s.append(ev.im.data.data(), ev.im.data.size());
-  return s;
+// Appends every field of an event to `sig`: views length-prefixed, numbers bit for bit. One
+// growing buffer per decoding instead of a string per event (the fuzzer's hot path).
+template <typename T>
+void put(std::string& sig, T v) {
+  char b[sizeof v];
+  std::memcpy(b, &v, sizeof v);
+  sig.append(b, sizeof v);
+}
+
+void put_view(std::string& sig, std::string_view v) {
+  put(sig, v.size());
+  sig.append(v.data(), v.size());
+}
+
+void signature(std::string& sig, const Event& ev) {
+  put(sig, ev.kind);
+  put(sig, ev.framed);
+  put_view(sig, ev.command);
+  put_view(sig, ev.name);
+  put_view(sig, ev.text);
+  put(sig, ev.address);
+  put(sig, ev.propagation_time_raw);
+  put(sig, ev.propagation_time_s);
+  const InstantMessage& m = ev.im;
+  put(sig, m.source);
+  put(sig, m.destination);
+  put(sig, m.ack);
+  put(sig, m.timestamp_us);
+  put(sig, m.duration_us);
+  put(sig, m.rssi_db);
+  put(sig, m.integrity);
+  put(sig, m.velocity_mps);
+  put_view(sig, m.data);
+  const UsblLong& u = ev.usbl;
+  for (const double v :
+       {u.current_time_s, u.measurement_time_s, u.x_m, u.y_m, u.z_m, u.e_m, u.n_m, u.u_m,
+        u.roll_rad, u.pitch_rad, u.yaw_rad, u.propagation_time_s, u.accuracy_m}) {
+    put(sig, v);
+  }
+  put(sig, u.remote_address);
+  put(sig, u.propagation_time_raw);
+  put(sig, u.rssi_db);
+  put(sig, u.integrity);
 }
 
 void check(const Event& ev, const DecoderConfig& cfg) {
@@ -46,30 +82,50 @@ void check(const Event& ev, const DecoderConfig& cfg) {
   }
 }
 
-std::vector<std::string> decode(std::string_view in, DecoderConfig cfg, std::size_t chunk,
-                                int expect, std::vector<Event>* events_out,
-                                std::vector<std::string>* keep) {
+struct Decoded {
+  std::string events;  // signatures of all events, in order
+  std::size_t count = 0;
+  std::vector<std::uint64_t> counters;
+  bool operator==(const Decoded& o) const {
+    return events == o.events && count == o.count && counters == o.counters;
+  }
+};
+
+// Owned copies of an event's views: the views point into the decoder's buffer, which is gone
+// when the ranging replay below runs (keeping only the data was a use after free of the
+// harness, found by ASan in issue 7).
+struct Owned {
+  std::string command, name, text, data;
+};
+
+// `out` is reused from input to input (its capacity stays: no allocation per event).
+void decode(std::string_view in, DecoderConfig cfg, std::size_t chunk, int expect,
+            std::vector<Event>* events_out, std::vector<Owned>* keep, Decoded& out) {
+  out.events.clear();
+  out.count = 0;
+  out.counters.clear();
   Decoder d(cfg);
   if (expect == 1) d.expect_reply("AT?T");
   if (expect == 2) d.expect_reply("AT&V");
-  std::vector<std::string> sigs;
   for (std::size_t i = 0; i < in.size(); i += chunk) {
     d.feed(in.substr(i, chunk), [&](const Event& ev) {
       check(ev, cfg);
-      sigs.push_back(signature(ev));
+      signature(out.events, ev);
+      ++out.count;
       if (events_out != nullptr) {
         // Keep the event's bytes alive for the ranging replay below.
-        keep->push_back(std::string(ev.im.data));
+        keep->push_back(Owned{std::string(ev.command), std::string(ev.name), std::string(ev.text),
+                              std::string(ev.im.data)});
         Event copy = ev;
-        copy.im.data = {};
+        copy.command = copy.name = copy.text = copy.im.data = {};
         events_out->push_back(copy);
       }
     });
   }
   const DecoderCounters& c = d.counters();
   require(c.bytes == in.size());
-  require(c.events == sigs.size());
-  return sigs;
+  require(c.events == out.count);
+  c.for_each([&](const char*, std::uint64_t v) { out.counters.push_back(v); });
 }
 
 }  // namespace
@@ -86,10 +142,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   cfg.max_payload_bytes = (mode & 4) != 0 ? 64 : 1024;
   const int expect = (mode >> 3) % 3;
 
-  std::vector<Event> events;
-  std::vector<std::string> keep;
-  const auto whole = decode(in, cfg, in.size() + 1, expect, nullptr, nullptr);
-  const auto split = decode(in, cfg, chunk, expect, &events, &keep);
+  static std::vector<Event> events;
+  static std::vector<Owned> keep;
+  events.clear();
+  keep.clear();
+  static Decoded whole;
+  static Decoded split;
+  decode(in, cfg, in.size() + 1, expect, nullptr, nullptr, whole);
+  decode(in, cfg, chunk, expect, &events, &keep, split);
   require(whole == split);
 
   // The host-command side, same bytes.
@@ -112,7 +172,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   cycle.start(now, "ping");
   for (std::size_t i = 0; i < events.size(); ++i) {
     Event ev = events[i];
-    ev.im.data = keep[i];
+    ev.command = keep[i].command;
+    ev.name = keep[i].name;
+    ev.text = keep[i].text;
+    ev.im.data = keep[i].data;
     now += 100'000'000;
     if (i % 7 == 6) cycle.start(now, "p");
     cycle.on_event(ev, now);

@@ -1,5 +1,6 @@
-// libFuzzer target of the NMEA splitter (split-independence, every good sentence's checksum
-// re-checked) and of the generator (whatever it writes, the splitter must accept).
+// libFuzzer target of the NMEA splitter (split-independence of the sentences and of every
+// counter, every good sentence's checksum re-checked) and of the generator (whatever it
+// writes, the splitter must accept).
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -19,19 +20,35 @@ void require(bool ok) {
   if (!ok) std::abort();
 }
 
-std::vector<std::string> run(std::string_view in, std::size_t chunk, SplitterCounters* c) {
+// The good sentences' bodies, each after its length, in one buffer (no string per sentence:
+// the fuzzer's hot path), and every counter.
+struct Result {
+  std::string bodies;
+  std::vector<std::uint64_t> counters;
+  bool operator==(const Result& o) const { return bodies == o.bodies && counters == o.counters; }
+};
+
+// `out` is reused from input to input (its capacity stays: no allocation per sentence).
+void run(std::string_view in, std::size_t chunk, SplitterCounters* c, Result& out) {
+  out.bodies.clear();
   Splitter sp;
-  std::vector<std::string> out;
+  std::uint64_t good = 0;
   const auto on = [&](const Sentence& s) {
     const std::string again = sentence(s.body);
     require(again.size() == s.body.size() + 6);
-    out.emplace_back(s.body);
+    const std::size_t n = s.body.size();
+    out.bodies.append(reinterpret_cast<const char*>(&n), sizeof n);
+    out.bodies.append(s.body.data(), s.body.size());
+    ++good;
   };
   for (std::size_t i = 0; i < in.size(); i += chunk) sp.feed(in.substr(i, chunk), on);
   sp.flush(on);
-  require(sp.counters().good == out.size());
-  if (c != nullptr) *c = sp.counters();
-  return out;
+  const SplitterCounters& k = sp.counters();
+  require(k.good == good);
+  require(k.bytes == in.size());
+  out.counters = {k.bytes,     k.good,     k.checksum_mismatch, k.no_checksum, k.bad_checksum_field,
+                  k.bad_bytes, k.too_long, k.garbage,           k.bad_address, k.comment_lines};
+  if (c != nullptr) *c = k;
 }
 
 double take(const uint8_t*& p, const uint8_t* end) {
@@ -64,7 +81,8 @@ void generate(const uint8_t* p, const uint8_t* end) {
     }
   }
   SplitterCounters c;
-  const auto got = run(all, all.size() + 1, &c);
+  static Result got;
+  run(all, all.size() + 1, &c, got);
   require(c.bad() == 0);
 }
 
@@ -74,7 +92,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::size_t chunk = 1 + data[0] % 11;
   const std::string_view in(reinterpret_cast<const char*>(data) + 1, size - 1);
-  require(run(in, in.size() + 1, nullptr) == run(in, chunk, nullptr));
+  static Result whole;
+  static Result split;
+  run(in, in.size() + 1, nullptr, whole);
+  run(in, chunk, nullptr, split);
+  require(whole == split);
   generate(data + 1, data + size);
   return 0;
 }

@@ -1,10 +1,12 @@
 // libFuzzer target of the PD6 decoder: the first byte chooses how the input is split; the
-// oracle is that the sentences do not depend on the split and never carry an invalid number.
+// oracle is that the sentences (every field, bit for bit), the counters and the number of
+// ensembles do not depend on the split, and that no sentence carries an invalid number.
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-#include <string>
+#include <cstring>
 #include <string_view>
 #include <vector>
 
@@ -18,14 +20,41 @@ void require(bool ok) {
   if (!ok) std::abort();
 }
 
-std::string signature(const Sentence& s) {
-  std::string out = to_string(s.id);
-  const double values[] = {
-      s.attitude.pitch_rad, s.attitude.roll_rad, s.attitude.heading_rad,
-      s.velocity.v1_mps,    s.velocity.v2_mps,   s.velocity.v3_mps,
-      s.distance.range_m,   s.timing.depth_m,    static_cast<double>(s.timing.time_ns)};
-  for (const double v : values) out += std::to_string(v) + ",";
-  return out;
+// Every field of a sentence, bit for bit (NaN payloads and -0.0 included): the split must
+// not change a single bit. Plain words, no text: the fuzzer runs this for every sentence.
+struct Signature {
+  std::array<std::uint64_t, 20> words{};
+  bool operator==(const Signature& o) const { return words == o.words; }
+};
+
+std::uint64_t bits(double v) {
+  std::uint64_t b = 0;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+Signature signature(const Sentence& s) {
+  const auto u = [](auto v) { return static_cast<std::uint64_t>(v); };
+  return Signature{{u(s.id),
+                    bits(s.attitude.pitch_rad),
+                    bits(s.attitude.roll_rad),
+                    bits(s.attitude.heading_rad),
+                    u(s.timing.time_ns),
+                    bits(s.timing.salinity_ppt),
+                    bits(s.timing.temperature_c),
+                    bits(s.timing.depth_m),
+                    bits(s.timing.sound_speed_mps),
+                    u(s.timing.bit_errors) << 32 | u(static_cast<std::uint32_t>(s.timing.bit_code)),
+                    bits(s.velocity.v1_mps),
+                    bits(s.velocity.v2_mps),
+                    bits(s.velocity.v3_mps),
+                    bits(s.velocity.error_mps),
+                    u(s.velocity.status_good) << 1 | u(s.velocity.valid),
+                    bits(s.distance.east_m),
+                    bits(s.distance.north_m),
+                    bits(s.distance.up_m),
+                    bits(s.distance.range_m),
+                    bits(s.distance.time_since_good_s)}};
 }
 
 void check(const Sentence& s) {
@@ -54,21 +83,34 @@ void check(const Sentence& s) {
   }
 }
 
-std::vector<std::string> run(std::string_view in, std::size_t chunk) {
+struct Result {
+  std::vector<Signature> sentences;
+  std::vector<std::uint64_t> counters;
+  std::size_t ensembles = 0;
+  bool operator==(const Result& o) const {
+    return sentences == o.sentences && counters == o.counters && ensembles == o.ensembles;
+  }
+};
+
+// `out` is reused from input to input (its capacity stays: no allocation per sentence).
+void run(std::string_view in, std::size_t chunk, Result& out) {
+  out.sentences.clear();
+  out.counters.clear();
+  out.ensembles = 0;
   Decoder d;
   EnsembleBuilder eb;
-  std::vector<std::string> out;
   for (std::size_t i = 0; i < in.size(); i += chunk) {
     d.feed(in.substr(i, chunk), [&](const Sentence& s) {
       check(s);
-      out.push_back(signature(s));
-      (void)eb.add(s);
+      out.sentences.push_back(signature(s));
+      if (eb.add(s)) ++out.ensembles;
     });
   }
   d.flush();
-  (void)eb.flush();
-  require(d.counters().sentences == out.size());
-  return out;
+  if (eb.flush()) ++out.ensembles;
+  require(d.counters().sentences == out.sentences.size());
+  require(d.counters().bytes == in.size());
+  d.counters().for_each([&](const char*, std::uint64_t v) { out.counters.push_back(v); });
 }
 
 }  // namespace
@@ -77,6 +119,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::size_t chunk = 1 + data[0] % 11;
   const std::string_view in(reinterpret_cast<const char*>(data) + 1, size - 1);
-  require(run(in, in.size() + 1) == run(in, chunk));
+  static Result whole;
+  static Result split;
+  run(in, in.size() + 1, whole);
+  run(in, chunk, split);
+  require(whole == split);
   return 0;
 }

@@ -1,5 +1,6 @@
 #include "sbnav/evologics/decoder.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -109,6 +110,11 @@ Decoder::Decoder(DecoderConfig cfg) : cfg_(cfg) {}
 void Decoder::push(std::string_view bytes) {
   if (pos_ > 0) {
     buf_.erase(0, pos_);
+    if (scan_.line == pos_) {  // the waiting line moves to the front with its scan
+      scan_ = LineScan{0, scan_.keyword_end - pos_, scan_.newline_from - pos_};
+    } else {
+      scan_ = LineScan{};
+    }
     pos_ = 0;
   }
   counters_.bytes += bytes.size();
@@ -124,6 +130,7 @@ void Decoder::expect_reply(std::string_view command) {
 void Decoder::reset() {
   buf_.clear();
   pos_ = 0;
+  scan_ = LineScan{};
   skipping_line_ = false;
   pending_.clear();
   multiline_ = false;
@@ -141,6 +148,7 @@ bool Decoder::next(Event& ev) {
         if (pos_ > 0 && pos_ == buf_.size()) {
           buf_.clear();
           pos_ = 0;
+          scan_ = LineScan{};
         }
         return false;
     }
@@ -273,11 +281,17 @@ Decoder::Step Decoder::line(Event& ev) {
     return Step::kContinue;
   }
   // The keyword decides whether the line carries `<len>` raw bytes.
+  // A line that waited for more bytes is not scanned again from its start: what was scanned
+  // of it is remembered (fed one byte at a time, a long line would cost its length squared).
+  const bool resume = scan_.line == pos_;
   const std::size_t limit = std::min(n, pos_ + cfg_.max_line_bytes + 1);
-  std::size_t k = pos_;
+  std::size_t k = resume ? scan_.keyword_end : pos_;
   while (k < limit && buf_[k] != ',' && buf_[k] != '\n' && buf_[k] != '\r') ++k;
   if (k == limit) {
-    if (limit == n && n - pos_ <= cfg_.max_line_bytes) return Step::kNeedMore;
+    if (limit == n && n - pos_ <= cfg_.max_line_bytes) {
+      scan_ = LineScan{pos_, k, k};
+      return Step::kNeedMore;
+    }
     skip_line(counters_.line_too_long, pos_);
     return Step::kContinue;
   }
@@ -286,9 +300,12 @@ Decoder::Step Decoder::line(Event& ev) {
     if (kw == "RECVIM" || kw == "RECVIMS") return binary_line(k, 9, ev);
     if (kw == "RECVPBM") return binary_line(k, 8, ev);
   }
-  const std::size_t nl = buf_.find('\n', k);
+  const std::size_t nl = buf_.find('\n', resume ? std::max(k, scan_.newline_from) : k);
   if (nl == std::string::npos || nl > pos_ + cfg_.max_line_bytes + 1) {
-    if (nl == std::string::npos && n - pos_ <= cfg_.max_line_bytes + 1) return Step::kNeedMore;
+    if (nl == std::string::npos && n - pos_ <= cfg_.max_line_bytes + 1) {
+      scan_ = LineScan{pos_, k, n};
+      return Step::kNeedMore;
+    }
     skip_line(counters_.line_too_long, pos_);
     return Step::kContinue;
   }

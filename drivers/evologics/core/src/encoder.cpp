@@ -1,5 +1,6 @@
 #include "sbnav/evologics/encoder.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -166,6 +167,11 @@ std::string format_usbllong(const UsblLong& u) {
 void CommandDecoder::push(std::string_view bytes) {
   if (pos_ > 0) {
     buf_.erase(0, pos_);
+    if (scan_.line == pos_) {  // the waiting line moves to the front with its scan
+      scan_ = LineScan{0, scan_.keyword_end - pos_, scan_.line_end_from - pos_};
+    } else {
+      scan_ = LineScan{};
+    }
     pos_ = 0;
   }
   counters_.bytes += bytes.size();
@@ -183,6 +189,7 @@ bool CommandDecoder::next(Command& cmd) {
         if (pos_ == buf_.size()) {
           buf_.clear();
           pos_ = 0;
+          scan_ = LineScan{};
         }
         return false;
     }
@@ -217,11 +224,17 @@ CommandDecoder::Step CommandDecoder::step(Command& cmd) {
     data_mode = true;
     p += 3;
   }
+  // A line that waited for more bytes is not scanned again from its start (fed one byte at a
+  // time, a long line would cost its length squared).
+  const bool resume = scan_.line == pos_;
   const std::size_t limit = std::min(n, pos_ + max_line_ + 1);
-  std::size_t k = p;
+  std::size_t k = resume ? std::max(p, scan_.keyword_end) : p;
   while (k < limit && buf_[k] != ',' && buf_[k] != '\r' && buf_[k] != '\n') ++k;
   if (k == limit) {
-    if (limit == n && n - pos_ <= max_line_) return Step::kNeedMore;
+    if (limit == n && n - pos_ <= max_line_) {
+      scan_ = LineScan{pos_, k, k};
+      return Step::kNeedMore;
+    }
     return skip(counters_.line_too_long);
   }
   cmd = Command{};
@@ -265,9 +278,12 @@ CommandDecoder::Step CommandDecoder::step(Command& cmd) {
     ++counters_.commands;
     return Step::kCommand;
   }
-  const std::size_t e = buf_.find_first_of("\r\n", k);
+  const std::size_t e = buf_.find_first_of("\r\n", resume ? std::max(k, scan_.line_end_from) : k);
   if (e == std::string::npos || e > pos_ + max_line_) {
-    if (e == std::string::npos && n - pos_ <= max_line_) return Step::kNeedMore;
+    if (e == std::string::npos && n - pos_ <= max_line_) {
+      scan_ = LineScan{pos_, k, n};
+      return Step::kNeedMore;
+    }
     return skip(counters_.line_too_long);
   }
   const std::string_view line(buf_.data() + pos_, e - pos_);

@@ -194,6 +194,14 @@ class Decoder {
   bool multiline_ = false;  // pending_ answers with lines up to an empty line
   std::string reply_text_;  // multi-line reply collected so far
   std::string reply_cmd_;   // its command, kept while the event is out
+  // Command mode: how far the line starting at `line` was scanned while it waited for more
+  // bytes, so that it is not scanned again from its start (indices into buf_).
+  struct LineScan {
+    std::size_t line = std::string::npos;
+    std::size_t keyword_end = 0;   // [line, keyword_end) holds no ',', CR or LF
+    std::size_t newline_from = 0;  // [keyword_end, newline_from) holds no LF
+  };
+  LineScan scan_;
   DecoderCounters counters_;
 };
 

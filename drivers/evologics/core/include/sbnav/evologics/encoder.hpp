@@ -114,6 +114,14 @@ class CommandDecoder {
   std::string buf_;
   std::size_t pos_ = 0;
   bool skipping_ = false;
+  // How far the line starting at `line` was scanned while it waited for more bytes, so that
+  // it is not scanned again from its start (indices into buf_).
+  struct LineScan {
+    std::size_t line = std::string::npos;
+    std::size_t keyword_end = 0;    // [line + prefix, keyword_end) holds no ',', CR or LF
+    std::size_t line_end_from = 0;  // [keyword_end, line_end_from) holds no CR or LF
+  };
+  LineScan scan_;
   CommandCounters counters_;
 };
 
