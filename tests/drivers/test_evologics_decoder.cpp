@@ -445,25 +445,23 @@ TEST(EvologicsDecoder, command_mode_lines_resumed_after_a_partial_push_decode_as
   }
 }
 
-TEST(EvologicsDecoder, a_long_command_mode_line_fed_one_byte_at_a_time_costs_linear_time) {
+TEST(EvologicsDecoder, a_long_command_mode_line_fed_one_byte_at_a_time_decodes_once) {
   // 250 lines of 8000 bytes without a comma, one byte per push: 2e6 pushes. Scanned again
   // from the line start on every push (the bug) this was 8e9 byte comparisons, 4 s in a
-  // Release build; now it is 20 ms. The bound is loose for slow or loaded machines.
+  // Release build; now it is 20 ms. Its cost is measured in BENCHMARKS.md (Fuzzing), not asserted here: no timed
+  // assertions in tests.
   DecoderConfig cfg = command_mode();
   cfg.max_line_bytes = 8000;
   const std::string line = std::string(7998, 'A') + "\r\n";
   Decoder d(cfg);
   std::size_t events = 0;
-  const auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < 250; ++i) {
     for (const char c : line) {
       d.feed(std::string_view(&c, 1), [&](const Event&) { ++events; });
     }
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(events, 250u);
   EXPECT_EQ(d.counters().line_too_long, 0u);
-  EXPECT_LT(s, 1.0);
 }
 
 }  // namespace
