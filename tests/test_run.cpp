@@ -185,6 +185,7 @@ TEST(RunOverDds, kill_each_estimator_with_sigkill_restarts_it_and_the_mission_co
   for (const auto& [topic, m] : j["messages"].items()) EXPECT_GE(m["recorded"], m["published"]) << topic;
   EXPECT_EQ(j["bag"]["unrecorded"], 0);
   for (const auto& f : shm_files()) EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);  // kept for a look when it failed
 }
 
 }  // namespace

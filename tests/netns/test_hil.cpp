@@ -96,6 +96,7 @@ TEST(Hil, short_mission_across_three_namespaces_matches_the_simulator) {
   EXPECT_FALSE(load(out / "auv" / "stats-recorder.json")["recorded"].contains("rt/sbnav/auv1/truth"));
   EXPECT_TRUE(fs::exists(out / "render" / "auv1" / "trajectory.png"));
   EXPECT_TRUE(fs::exists(out / "render" / "auv1" / "errors.png"));
+  if (!::testing::Test::HasFailure()) fs::remove_all(out);  // kept for a look when it failed
 }
 
 }  // namespace
