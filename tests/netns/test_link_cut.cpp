@@ -62,6 +62,7 @@
 #include "../drivers/io/io_test_util.hpp"
 #include "../support/process.hpp"
 #include "../support/child.hpp"
+#include "../support/netns_pair.hpp"
 #include "sbnav/runtime/dds.hpp"
 
 namespace {
@@ -307,69 +308,7 @@ std::vector<json> json_lines(const Child& c) {
   return out;
 }
 
-/// Two namespaces A and B joined by a veth pair, 10.201.<index>.1/24 in A and .2 in B, only
-/// loopback besides (no multicast route); deleted with their veth ends on every path.
-class NetnsPair {
- public:
-  explicit NetnsPair(int index) : index_(index) {
-    const std::string id = std::to_string(::getpid()) + "-" + std::to_string(index);
-    a_ = "sbnav-lc-" + id + "-a";
-    b_ = "sbnav-lc-" + id + "-b";
-    const std::string short_id = std::to_string(::getpid() % 1000000) + std::to_string(index);
-    veth_a_ = "sblc" + short_id + "a";  // at most 15 characters
-    veth_b_ = "sblc" + short_id + "b";
-  }
-  ~NetnsPair() {
-    if (made_a_) sbnav::test::run_command("ip netns del " + a_);
-    if (made_b_) sbnav::test::run_command("ip netns del " + b_);
-    sbnav::test::run_command("ip link del " + veth_a_ + " 2>/dev/null");  // never moved
-  }
-  NetnsPair(const NetnsPair&) = delete;
-  NetnsPair& operator=(const NetnsPair&) = delete;
-
-  /// "" or why not: the namespaces, then the veth and the addresses.
-  std::string create() {
-    auto r = sbnav::test::run_command("ip netns add " + a_);
-    if (r.status != 0) return "ip netns add " + a_ + ": " + r.output;
-    made_a_ = true;
-    r = sbnav::test::run_command("ip netns add " + b_);
-    if (r.status != 0) return "ip netns add " + b_ + ": " + r.output;
-    made_b_ = true;
-    for (const std::string& s :
-         {"ip link add " + veth_a_ + " type veth peer name " + veth_b_,
-          "ip link set " + veth_a_ + " netns " + a_, "ip link set " + veth_b_ + " netns " + b_,
-          "ip -n " + a_ + " addr add " + address_a() + "/24 dev " + veth_a_,
-          "ip -n " + b_ + " addr add " + address_b() + "/24 dev " + veth_b_,
-          "ip -n " + a_ + " link set " + veth_a_ + " up",
-          "ip -n " + b_ + " link set " + veth_b_ + " up", "ip -n " + a_ + " link set lo up",
-          "ip -n " + b_ + " link set lo up"}) {
-      r = sbnav::test::run_command(s);
-      if (r.status != 0) return s + ": " + r.output;
-    }
-    return "";
-  }
-  /// `ip -n A link set VETH down|up`: "" or the error.
-  std::string set_link(bool up) const {
-    const std::string s = "ip -n " + a_ + " link set " + veth_a_ + (up ? " up" : " down");
-    const auto r = sbnav::test::run_command(s);
-    return r.status == 0 ? "" : s + ": " + r.output;
-  }
-  std::vector<std::string> in_a(std::vector<std::string> argv) const { return in(a_, argv); }
-  std::vector<std::string> in_b(std::vector<std::string> argv) const { return in(b_, argv); }
-  std::string address_a() const { return "10.201." + std::to_string(index_) + ".1"; }
-  std::string address_b() const { return "10.201." + std::to_string(index_) + ".2"; }
-  const std::string& a() const { return a_; }
-  const std::string& b() const { return b_; }
-
- private:
-  static std::vector<std::string> in(const std::string& ns, std::vector<std::string> argv) {
-    argv.insert(argv.begin(), {"ip", "netns", "exec", ns});
-    return argv;
-  }
-  int index_;
-  std::string a_, b_, veth_a_, veth_b_;
-  bool made_a_ = false, made_b_ = false;
-};
+using sbnav::test::NetnsPair;
 
 /// A fresh temporary folder, removed whichever way the test ends.
 class TempDir {
@@ -558,7 +497,7 @@ int cut_seconds() {
 // instant for 60 s and restored.
 TEST(LinkCut, dds_and_the_modem_driver_resume_by_themselves_after_the_link_is_cut_for_60_s) {
   if (::geteuid() != 0) GTEST_SKIP() << "needs root (ip netns add, veth)";
-  NetnsPair dds_ns(1), modem_ns(2);
+  NetnsPair dds_ns("lc", "10.201.1", 1), modem_ns("lc", "10.201.2", 2);
   if (const std::string why = dds_ns.create(); !why.empty())
     GTEST_SKIP() << "network namespaces unavailable: " << why;
   ASSERT_EQ(modem_ns.create(), "");

@@ -36,6 +36,7 @@
 
 #include "../support/process.hpp"
 #include "../support/child.hpp"
+#include "../support/netns_pair.hpp"
 #include "sbnav/runtime/dds.hpp"
 
 namespace {
@@ -273,74 +274,7 @@ TEST(DiscoveryServer, loopback_ros_discovery_server_variable_makes_default_profi
   EXPECT_EQ(r.reader, kExitNotDiscovered) << r.reader_out;
 }
 
-/// Two network namespaces joined by a veth pair (10.199.0.1/24 - 10.199.0.2/24), loopback up,
-/// no other route: no multicast. Removed with their veth in every path.
-class NetnsPair {
- public:
-  NetnsPair() {
-    const std::string id = std::to_string(::getpid());
-    a_ = "sbnav-ds-" + id + "-a";
-    b_ = "sbnav-ds-" + id + "-b";
-    veth_a_ = "sbds" + id + "a";  // interface names: at most 15 characters
-    veth_b_ = "sbds" + id + "b";
-  }
-  ~NetnsPair() {
-    if (made_a_) sbnav::test::run_command("ip netns del " + a_);  // takes its veth end along
-    if (made_b_) sbnav::test::run_command("ip netns del " + b_);
-    // A veth still in the root namespace (failure before it moved): the pair goes with it.
-    sbnav::test::run_command("ip link del " + veth_a_ + " 2>/dev/null");
-  }
-  NetnsPair(const NetnsPair&) = delete;
-  NetnsPair& operator=(const NetnsPair&) = delete;
-
-  /// "" or why not.
-  std::string create_namespaces() {
-    auto r = sbnav::test::run_command("ip netns add " + a_);
-    if (r.status != 0) return "ip netns add " + a_ + ": " + r.output;
-    made_a_ = true;
-    r = sbnav::test::run_command("ip netns add " + b_);
-    if (r.status != 0) return "ip netns add " + b_ + ": " + r.output;
-    made_b_ = true;
-    return "";
-  }
-  /// "" or the failing command and its output.
-  std::string connect() {
-    const std::vector<std::string> steps = {
-        "ip link add " + veth_a_ + " type veth peer name " + veth_b_,
-        "ip link set " + veth_a_ + " netns " + a_,
-        "ip link set " + veth_b_ + " netns " + b_,
-        "ip -n " + a_ + " addr add " + address_a() + "/24 dev " + veth_a_,
-        "ip -n " + b_ + " addr add " + address_b() + "/24 dev " + veth_b_,
-        "ip -n " + a_ + " link set " + veth_a_ + " up",
-        "ip -n " + b_ + " link set " + veth_b_ + " up",
-        "ip -n " + a_ + " link set lo up",
-        "ip -n " + b_ + " link set lo up",
-    };
-    for (const auto& s : steps) {
-      const auto r = sbnav::test::run_command(s);
-      if (r.status != 0) return s + ": " + r.output;
-    }
-    return "";
-  }
-  std::vector<std::string> in_a() const { return {"ip", "netns", "exec", a_}; }
-  std::vector<std::string> in_b() const { return {"ip", "netns", "exec", b_}; }
-  const std::string& a() const { return a_; }
-  const std::string& b() const { return b_; }
-  const std::string& veth_b() const { return veth_b_; }
-  static std::string address_a() { return "10.199.0.1"; }
-  static std::string address_b() { return "10.199.0.2"; }
-
-  /// Bytes received on B's veth end so far.
-  long long rx_bytes_b() const {
-    const auto r = sbnav::test::run_command("ip netns exec " + b_ + " cat /sys/class/net/" +
-                                            veth_b_ + "/statistics/rx_bytes");
-    return r.status == 0 ? std::atoll(r.output.c_str()) : -1;
-  }
-
- private:
-  std::string a_, b_, veth_a_, veth_b_;
-  bool made_a_ = false, made_b_ = false;
-};
+using sbnav::test::NetnsPair;
 
 // Across two network namespaces: the server and the writer in A, the reader in B, found
 // through the server at 10.199.0.1 and every sample delivered over the veth. The namespaces
@@ -355,7 +289,7 @@ TEST(DiscoveryServer, netns_clients_in_two_namespaces_meet_through_the_server_ov
   if (!have_discovery_server())
     GTEST_SKIP() << "fast-discovery-server not installed (Debian package fastdds-tools)";
   if (::geteuid() != 0) GTEST_SKIP() << "needs root (ip netns add, veth)";
-  NetnsPair ns;
+  NetnsPair ns("ds", "10.199.0");
   if (const std::string why = ns.create_namespaces(); !why.empty())
     GTEST_SKIP() << "network namespaces unavailable: " << why;
   ASSERT_EQ(ns.connect(), "");
@@ -366,12 +300,12 @@ TEST(DiscoveryServer, netns_clients_in_two_namespaces_meet_through_the_server_ov
   const TempDir tmp("netns");
   const fs::path& dir = tmp.path();
   constexpr int kPort = 11811;  // the namespaces' own: nothing else listens there
-  const fs::path profile = write_client_profile(dir, NetnsPair::address_a(), kPort);
+  const fs::path profile = write_client_profile(dir, ns.address_a(), kPort);
   ASSERT_FALSE(profile.empty());
   set_client_env(profile);
   constexpr int kSamples = 2000;
   {
-    auto server = start_server(ns.in_a(), NetnsPair::address_a(), kPort, dir / "server.log");
+    auto server = start_server(ns.in_a(), ns.address_a(), kPort, dir / "server.log");
     ASSERT_TRUE(server);
     const long long rx0 = ns.rx_bytes_b();
     const PairResult r = run_pair(ns.in_a(), ns.in_b(), dir, "with", kSamples, 20.0);
