@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "dvl_component.hpp"
+#include "dvl_outputs.hpp"
 #include "io_test_util.hpp"
 #include "pd6_emulator_component.hpp"
 #include "sbnav/emulators/pd6_emulator.hpp"
@@ -22,40 +23,14 @@ constexpr double kDepthM = 35.5;
 
 TrueState auv(std::int64_t) { return {0.0, 0.0, kDepthM, kHeadingRad, kSpeedMps}; }
 
-class Pd6Io : public ::testing::Test {
+class Pd6Io : public DvlOutputsTest {
  protected:
-  void SetUp() override {
-    ns_ = private_namespace();
-    p_ = std::make_unique<rt::Participant>("pd6_io_test");
-    health_ = std::make_unique<HealthWatch>(*p_);
-    dvl_r_ = std::make_unique<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "dvl"),
-        [this](const msg::DvlVelocity& m) { dvl_.push(m); });
-    att_r_ = std::make_unique<rt::Reader<msg::Attitude, msg::AttitudePubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "attitude"),
-        [this](const msg::Attitude& m) { att_.push(m); });
-    depth_r_ = std::make_unique<rt::Reader<msg::Depth, msg::DepthPubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "depth"), [this](const msg::Depth& m) { depth_.push(m); });
-  }
+  void SetUp() override { open("pd6_io_test"); }
   std::string dvl_yaml(int port, const std::string& extra = "") const {
     return "vehicle: auv1\nns: " + ns_ + "\nhost: 127.0.0.1\nport: " + std::to_string(port) +
            "\nhealth_period_s: 0.1\nbackoff_initial_s: 0.1\nbackoff_max_s: 0.4\n" + extra;
   }
   std::string health_name() const { return "dvl/" + ns_ + "/auv1"; }
-  std::size_t wait_dvl(std::size_t n, std::chrono::milliseconds t) {
-    dvl_.wait([&](const auto& v) { return v.size() >= n; }, t);
-    return dvl_.all().size();
-  }
-
-  std::string ns_;
-  std::unique_ptr<rt::Participant> p_;
-  std::unique_ptr<HealthWatch> health_;
-  Inbox<msg::DvlVelocity> dvl_;
-  Inbox<msg::Attitude> att_;
-  Inbox<msg::Depth> depth_;
-  std::unique_ptr<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>> dvl_r_;
-  std::unique_ptr<rt::Reader<msg::Attitude, msg::AttitudePubSubType>> att_r_;
-  std::unique_ptr<rt::Reader<msg::Depth, msg::DepthPubSubType>> depth_r_;
 };
 
 int read_port(const std::string& path) {

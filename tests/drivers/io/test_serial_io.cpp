@@ -31,6 +31,7 @@
 #include <stdexcept>
 
 #include "dvl_component.hpp"
+#include "dvl_outputs.hpp"
 #include "io_test_util.hpp"
 #include "modem_component.hpp"
 #include "sbnav/beacon_packet/packet.hpp"
@@ -401,21 +402,9 @@ std::int64_t pd6_stamp_ns(int k) {
   return static_cast<std::int64_t>(::timegm(&tm)) * 1'000'000'000 + k * 100'000'000LL;
 }
 
-class SerialPd6 : public ::testing::Test {
+class SerialPd6 : public DvlOutputsTest {
  protected:
-  void SetUp() override {
-    ns_ = private_namespace();
-    p_ = std::make_unique<rt::Participant>("serial_pd6_test");
-    health_ = std::make_unique<HealthWatch>(*p_);
-    dvl_r_ = std::make_unique<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "dvl"),
-        [this](const msg::DvlVelocity& m) { dvl_.push(m); });
-    att_r_ = std::make_unique<rt::Reader<msg::Attitude, msg::AttitudePubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "attitude"),
-        [this](const msg::Attitude& m) { att_.push(m); });
-    depth_r_ = std::make_unique<rt::Reader<msg::Depth, msg::DepthPubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "depth"), [this](const msg::Depth& m) { depth_.push(m); });
-  }
+  void SetUp() override { open("serial_pd6_test"); }
   std::string yaml(const std::string& device, const std::string& extra = "") const {
     return "vehicle: auv1\nns: " + ns_ + "\ndevice: " + device +
            "\nstamp_source: device\nhealth_period_s: 0.1\nbackoff_initial_s: 0.1\n"
@@ -424,20 +413,6 @@ class SerialPd6 : public ::testing::Test {
   }
   std::string who() const { return "dvl/" + ns_ + "/auv1"; }
   std::uint64_t count(const std::string& name) { return health_->counter(who(), name).value_or(0); }
-  std::size_t wait_dvl(std::size_t n, std::chrono::milliseconds t) {
-    dvl_.wait([&](const auto& v) { return v.size() >= n; }, t);
-    return dvl_.all().size();
-  }
-
-  std::string ns_;
-  std::unique_ptr<rt::Participant> p_;
-  std::unique_ptr<HealthWatch> health_;
-  Inbox<msg::DvlVelocity> dvl_;
-  Inbox<msg::Attitude> att_;
-  Inbox<msg::Depth> depth_;
-  std::unique_ptr<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>> dvl_r_;
-  std::unique_ptr<rt::Reader<msg::Attitude, msg::AttitudePubSubType>> att_r_;
-  std::unique_ptr<rt::Reader<msg::Depth, msg::DepthPubSubType>> depth_r_;
 };
 
 // PD6 over the pty at 115200 baud: every ensemble gives DvlVelocity, Attitude and Depth with
