@@ -3,6 +3,7 @@
 // threads, the latest Health per component, a synthetic truth publisher, a component guard.
 
 #include <gtest/gtest.h>
+#include <sbnav/msg/AcousticRangePubSubTypes.h>
 #include <sbnav/msg/GnssFixPubSubTypes.h>
 #include <sbnav/msg/GroundTruthPubSubTypes.h>
 #include <sbnav/msg/HealthPubSubTypes.h>
@@ -195,5 +196,22 @@ class Running {
  private:
   std::unique_ptr<rt::Component> c_;
 };
+
+/// Waits until `inbox` holds `n` ranges of `status` (0 measured, 1 failed cycle), or for
+/// `timeout`; returns the ranges of that status it holds.
+inline std::vector<msg::AcousticRange> wait_ranges(Inbox<msg::AcousticRange>& inbox, int status,
+                                                   std::size_t n, std::chrono::milliseconds timeout) {
+  inbox.wait(
+      [&](const std::vector<msg::AcousticRange>& v) {
+        std::size_t k = 0;
+        for (const auto& r : v) k += r.status() == status;
+        return k >= n;
+      },
+      timeout);
+  std::vector<msg::AcousticRange> out;
+  for (const auto& r : inbox.all())
+    if (r.status() == status) out.push_back(r);
+  return out;
+}
 
 }  // namespace sbnav::iotest

@@ -724,17 +724,7 @@ class SerialEvologics : public ::testing::Test {
   std::uint64_t count(const std::string& name) { return health_->counter(who(), name).value_or(0); }
   std::vector<msg::AcousticRange> wait_ranges(int status, std::size_t n,
                                               std::chrono::milliseconds timeout) {
-    ranges_.wait(
-        [&](const std::vector<msg::AcousticRange>& v) {
-          std::size_t k = 0;
-          for (const auto& r : v) k += r.status() == status;
-          return k >= n;
-        },
-        timeout);
-    std::vector<msg::AcousticRange> out;
-    for (const auto& r : ranges_.all())
-      if (r.status() == status) out.push_back(r);
-    return out;
+    return iotest::wait_ranges(ranges_, status, n, timeout);
   }
 
   std::string ns_;
