@@ -214,4 +214,17 @@ inline std::vector<msg::AcousticRange> wait_ranges(Inbox<msg::AcousticRange>& in
   return out;
 }
 
+/// The ParamError message `c` gives when configured with `yaml`; "" when it configures (it is
+/// then released).
+inline std::string configure_error(std::unique_ptr<rt::Component> c, const std::string& yaml) {
+  rt::Params p = rt::Params::from_text(yaml, "t");
+  try {
+    c->configure(p);
+  } catch (const rt::ParamError& e) {
+    return e.what();
+  }
+  c->release();
+  return "";
+}
+
 }  // namespace sbnav::iotest

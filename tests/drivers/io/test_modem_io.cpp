@@ -308,16 +308,7 @@ TEST_F(ModemIo, evologics_garbage_from_the_modem_is_counted_and_ranging_goes_on)
 
 TEST(ModemParams, evologics_bad_parameters_are_refused_with_the_key) {
   private_namespace();
-  auto bad = [](const std::string& yaml) {
-    auto c = modem::make_modem_component();
-    rt::Params p = rt::Params::from_text(yaml, "t");
-    try {
-      c->configure(p);
-    } catch (const rt::ParamError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto bad = [](const std::string& yaml) { return configure_error(modem::make_modem_component(), yaml); };
   EXPECT_NE(bad("role: vehicle\nvehicle: a\n").find("psk_hex"), std::string::npos);
   EXPECT_NE(bad("role: boat\nvehicle: a\npsk_hex: \"" + kKey + "\"\n").find("role"),
             std::string::npos);

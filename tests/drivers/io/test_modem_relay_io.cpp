@@ -351,17 +351,7 @@ TEST_F(ModemRelay, evologics_relay_beacon_without_relay_vehicle_counts_and_publi
 
 TEST(ModemRelayParams, evologics_relay_bad_parameters_are_refused_with_the_key) {
   private_namespace();
-  auto bad = [](const std::string& yaml) {
-    auto c = modem::make_modem_component();
-    rt::Params p = rt::Params::from_text(yaml, "t");
-    try {
-      c->configure(p);
-    } catch (const rt::ParamError& e) {
-      return std::string(e.what());
-    }
-    c->release();
-    return std::string();
-  };
+  auto bad = [](const std::string& yaml) { return configure_error(modem::make_modem_component(), yaml); };
   const std::string key = "psk_hex: \"" + kKey + "\"\n";
   EXPECT_NE(
       bad("role: vehicle\nvehicle: a\n" + key + "relay_max_age_s: -1\n").find("relay_max_age_s"),
