@@ -210,6 +210,15 @@ INSTANTIATE_TEST_SUITE_P(Missions, FusionMatchesInProcess,
                          ::testing::Values("paper_sim", "novik_bay_2014", "unknown_start",
                                            "multi_auv"));
 
+// DR samples k = 0..last, every 0.1 s from `t0_ns`, at 1 m/s heading north and `depth_m`.
+void feed_dr(est::FusionEstimator& f, std::int64_t t0_ns, std::int64_t last, double depth_m) {
+  for (std::int64_t k = 0; k <= last; ++k) {
+    f.on_velocity(t0_ns + k * 100'000'000, 1.0, true);
+    f.on_attitude(t0_ns + k * 100'000'000, 0.0);
+    f.on_depth(t0_ns + k * 100'000'000, depth_m);
+  }
+}
+
 TEST(FusionEstimator, rejects_garbage_inputs_and_counts_them) {
   est::BankConfig bc;
   bc.pf_config.particles = 100;
@@ -246,11 +255,7 @@ TEST(FusionEstimator, waits_for_the_schedule_before_publishing) {
   est::FusionConfig fc;
   fc.output_period_ns = 1'000'000'000;
   est::FusionEstimator f(bc, fc);
-  for (std::int64_t k = 0; k <= 20; ++k) {
-    f.on_velocity(k * 100'000'000, 1.0, true);
-    f.on_attitude(k * 100'000'000, 0.0);
-    f.on_depth(k * 100'000'000, 5.0);
-  }
+  feed_dr(f, 0, 20, 5.0);
   EXPECT_TRUE(f.take_ready().empty());  // a range stamped before 1 s might still come
   est::RangeInput r;
   r.status = est::RangeInput::Status::kSchedule;
@@ -279,11 +284,7 @@ TEST(FusionEstimator, estimates_carry_the_range_counters_of_their_instant) {
     sched.next_ping_ns = 7'000'000'000;
     f.on_range(sched);
     if (range_first) f.on_range(r);
-    for (std::int64_t k = 0; k <= 100; ++k) {
-      f.on_velocity(k * 100'000'000, 1.0, true);
-      f.on_attitude(k * 100'000'000, 0.0);
-      f.on_depth(k * 100'000'000, 3.0);
-    }
+    feed_dr(f, 0, 100, 3.0);
     if (!range_first) f.on_range(r);
     std::vector<std::uint64_t> accepted;
     for (const auto& e : f.take_ready())
@@ -346,11 +347,7 @@ TEST(FusionEstimator, estimates_carry_the_fate_of_the_last_range_before_their_in
     f.on_range(sched);
     if (ranges_first)
       for (const auto& r : ranges) f.on_range(r);
-    for (std::int64_t k = 0; k <= 160; ++k) {
-      f.on_velocity(k * 100'000'000, 1.0, true);
-      f.on_attitude(k * 100'000'000, 0.0);
-      f.on_depth(k * 100'000'000, 3.0);
-    }
+    feed_dr(f, 0, 160, 3.0);
     if (!ranges_first)
       for (const auto& r : ranges) f.on_range(r);
     std::vector<Fate> fates;
@@ -380,11 +377,7 @@ TEST(FusionEstimator, outputs_start_at_the_first_period_multiple_of_a_utc_clock)
   fc.wait_for_schedule = false;
   est::FusionEstimator f(bc, fc);
   const std::int64_t t0 = 1'781'000'003'250'000'000;  // 2026-06-09, 3.25 s past a multiple of 5 s
-  for (std::int64_t k = 0; k <= 100; ++k) {
-    f.on_velocity(t0 + k * 100'000'000, 1.0, true);
-    f.on_attitude(t0 + k * 100'000'000, 0.0);
-    f.on_depth(t0 + k * 100'000'000, 3.0);
-  }
+  feed_dr(f, t0, 100, 3.0);
   const auto ready = f.take_ready();
   ASSERT_EQ(ready.size(), 4u);  // dr and ekf at t0 + 1.75 s and t0 + 6.75 s
   EXPECT_EQ(ready.front().stamp_ns, t0 + 1'750'000'000);
@@ -406,11 +399,7 @@ TEST(FusionEstimator, a_bounded_schedule_wait_publishes_without_the_modem) {
     sched.status = est::RangeInput::Status::kSchedule;
     sched.next_ping_ns = 2'000'000'000;  // the last ping announced; its result never comes
     f.on_range(sched);
-    for (std::int64_t k = 0; k <= 100; ++k) {  // DR up to 10 s
-      f.on_velocity(k * 100'000'000, 1.0, true);
-      f.on_attitude(k * 100'000'000, 0.0);
-      f.on_depth(k * 100'000'000, 3.0);
-    }
+    feed_dr(f, 0, 100, 3.0);  // DR up to 10 s
     std::vector<std::int64_t> stamps;
     for (const auto& e : f.take_ready())
       if (e.estimator == "ekf") stamps.push_back(e.stamp_ns / 1'000'000'000);
