@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
@@ -159,10 +160,12 @@ int cmd_run(int argc, char** argv) {
   nlohmann::json summary = read_json(out / "summary.json");
   nlohmann::json published = nlohmann::json::object(), received = nlohmann::json::object();
   nlohmann::json recorder_stats;
+  std::map<std::string, nlohmann::json> received_by_process;  // from stats-<process>.json
   for (const auto& f : fs::directory_iterator(out)) {
     const std::string n = f.path().filename().string();
     if (n.rfind("stats-", 0) != 0) continue;
     const auto s = read_json(f.path());
+    received_by_process[f.path().stem().string().substr(6)] = s.value("received", nlohmann::json::object());
     // Several processes publish on one topic (health): their counts add up.
     for (const auto& [t, v] : s["published"].items())
       published[t] = published.value(t, std::uint64_t{0}) + v.get<std::uint64_t>();
@@ -222,10 +225,9 @@ int cmd_run(int argc, char** argv) {
   std::set<std::string> gap_topics;
   for (const auto& pr : rep.processes) {
     if (pr.restarts == 0 || pr.name.rfind("estimator_", 0) != 0) continue;
-    const fs::path f = out / ("stats-" + pr.name + ".json");
-    if (!fs::exists(f)) continue;
-    const nlohmann::json stats = read_json(f);  // named: a temporary would die before the loop
-    for (const auto& [t, v] : stats["received"].items()) gap_topics.insert(t);
+    const auto it = received_by_process.find(pr.name);
+    if (it == received_by_process.end()) continue;
+    for (const auto& [t, v] : it->second.items()) gap_topics.insert(t);
   }
   nlohmann::json messages = nlohmann::json::object();
   std::uint64_t lost = 0, total = 0, unrecorded = 0, gap_messages = 0;
