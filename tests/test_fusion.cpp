@@ -296,6 +296,60 @@ TEST(FusionEstimator, estimates_carry_the_range_counters_of_their_instant) {
   EXPECT_EQ(run(false), expected);
 }
 
+// A restarted source (the simulator resuming, a driver reconnecting) re-sends its last
+// samples: each is dropped and counted, and the estimates are those of a single delivery.
+TEST(FusionEstimator, repeated_samples_are_dropped_and_counted_and_change_nothing) {
+  auto run = [](bool repeat) {
+    est::BankConfig bc;
+    bc.pf_config.particles = 200;
+    est::FusionConfig fc;
+    fc.output_period_ns = 5'000'000'000;
+    est::FusionEstimator f(bc, fc);
+    est::RangeInput sched;
+    sched.status = est::RangeInput::Status::kSchedule;
+    sched.next_ping_ns = 7'000'000'000;
+    f.on_range(sched);
+    est::RangeInput r;
+    r.transmit_ns = 7'000'000'000;
+    r.next_ping_ns = 12'000'000'000;
+    r.obs.stamp_ns = 7'040'000'000;
+    r.obs.beacon_m = {7.0, 60.0, 1.5};
+    r.obs.range_m = est::expected_range({6.0, 0.0}, 3.0, r.obs.beacon_m);
+    est::RangeInput failed;
+    failed.status = est::RangeInput::Status::kFailed;
+    failed.transmit_ns = 12'000'000'000;
+    failed.next_ping_ns = 100'000'000'000;
+    feed_dr(f, 0, 60, 3.0);
+    f.on_range(r);
+    if (repeat) {
+      feed_dr(f, 4'000'000'000, 20, 3.0);  // 4.0 .. 6.0 s again
+      f.on_range(sched);                    // a schedule repeated is harmless, not counted
+      f.on_range(r);
+    }
+    feed_dr(f, 6'100'000'000, 80, 3.0);
+    f.on_range(failed);
+    if (repeat) f.on_range(failed);
+    std::vector<est::Estimate> out = f.take_ready();
+    return std::make_pair(out, f.counters());
+  };
+  const auto [once, c1] = run(false);
+  const auto [twice, c2] = run(true);
+  EXPECT_EQ(c1.inputs_repeated, 0u);
+  EXPECT_EQ(c2.inputs_repeated, 21u * 3u + 2u);
+  EXPECT_EQ(c2.ranges_failed, 1u);
+  EXPECT_EQ(c2.dr_incomplete, 0u);
+  ASSERT_EQ(once.size(), twice.size());
+  ASSERT_GE(once.size(), 9u);  // dr, ekf, pf at 0, 5, 10 s
+  for (std::size_t i = 0; i < once.size(); ++i) {
+    EXPECT_EQ(once[i].estimator, twice[i].estimator);
+    EXPECT_EQ(once[i].stamp_ns, twice[i].stamp_ns);
+    EXPECT_EQ(once[i].x_m, twice[i].x_m) << once[i].estimator << " at " << once[i].stamp_ns;
+    EXPECT_EQ(once[i].p_m2, twice[i].p_m2) << once[i].estimator << " at " << once[i].stamp_ns;
+    EXPECT_EQ(once[i].ranges_accepted, twice[i].ranges_accepted);
+  }
+  EXPECT_EQ(once.back().ranges_accepted, 1u) << "the range was applied once";
+}
+
 TEST(FusionEstimator, an_incomplete_dr_sample_is_dropped_and_counted) {
   est::BankConfig bc;
   est::FusionConfig fc;

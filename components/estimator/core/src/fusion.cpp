@@ -7,11 +7,21 @@ namespace sbnav::est {
 
 FusionEstimator::FusionEstimator(BankConfig bank, FusionConfig cfg) : cfg_(cfg), bank_(bank) {}
 
+bool FusionEstimator::repeated(std::int64_t stamp_ns, std::int64_t& last_ns) {
+  if (stamp_ns <= last_ns) {
+    ++counters_.inputs_repeated;
+    return true;
+  }
+  last_ns = stamp_ns;
+  return false;
+}
+
 void FusionEstimator::on_velocity(std::int64_t stamp_ns, double speed_mps, bool valid) {
   if (!std::isfinite(speed_mps) || std::fabs(speed_mps) > 50.0) {
     ++counters_.inputs_rejected;
     return;
   }
+  if (repeated(stamp_ns, last_velocity_ns_)) return;
   auto& p = partial_[stamp_ns];
   p.speed = speed_mps;
   p.valid = valid;
@@ -23,6 +33,7 @@ void FusionEstimator::on_attitude(std::int64_t stamp_ns, double heading_rad) {
     ++counters_.inputs_rejected;
     return;
   }
+  if (repeated(stamp_ns, last_attitude_ns_)) return;
   partial_[stamp_ns].heading = heading_rad;
   complete(stamp_ns);
 }
@@ -32,6 +43,7 @@ void FusionEstimator::on_depth(std::int64_t stamp_ns, double depth_m) {
     ++counters_.inputs_rejected;
     return;
   }
+  if (repeated(stamp_ns, last_depth_ns_)) return;
   partial_[stamp_ns].depth = depth_m;
   complete(stamp_ns);
 }
@@ -66,15 +78,17 @@ void FusionEstimator::complete(std::int64_t stamp_ns) {
 }
 
 void FusionEstimator::on_range(const RangeInput& r) {
-  if (r.status == RangeInput::Status::kMeasured) {
-    if (!std::isfinite(r.obs.range_m) || !(r.obs.range_m > 0.0) || !r.obs.beacon_m.allFinite() ||
-        r.obs.stamp_ns < r.transmit_ns) {
-      ++counters_.inputs_rejected;
-    } else {
-      ranges_.emplace(r.obs.stamp_ns, r.obs);
-    }
-  } else if (r.status == RangeInput::Status::kFailed) {
-    ++counters_.ranges_failed;
+  const bool measured = r.status == RangeInput::Status::kMeasured;
+  if (measured && (!std::isfinite(r.obs.range_m) || !(r.obs.range_m > 0.0) || !r.obs.beacon_m.allFinite() ||
+                   r.obs.stamp_ns < r.transmit_ns)) {
+    ++counters_.inputs_rejected;
+  } else if (r.status != RangeInput::Status::kSchedule) {
+    // One message per cycle and beacon, in transmission order. (Schedule-only messages only
+    // raise the next ping time: repeating one changes nothing.)
+    auto last = last_transmit_ns_.try_emplace(r.obs.beacon_id, INT64_MIN).first;
+    if (repeated(r.transmit_ns, last->second)) return;
+    if (measured) ranges_.emplace(r.obs.stamp_ns, r.obs);
+    else ++counters_.ranges_failed;
   }
   auto& next = next_ping_[r.obs.beacon_id];
   next = std::max(next, r.next_ping_ns);

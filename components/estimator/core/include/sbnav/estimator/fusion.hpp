@@ -7,6 +7,10 @@
 /// Rules:
 /// - a DR sample is complete when velocity, attitude and depth of the same stamp are in
 ///   (each stream arrives in order: DDS reliable, one writer);
+/// - a sample not later than the last one of its stream (a DR stream; a range or failed cycle
+///   of the same beacon not transmitted after the last one) is a repeat: counted
+///   (`inputs_repeated`) and dropped. A restarted source (the simulator resuming, a driver
+///   reconnecting) re-sends its last samples; applying a range twice would count it twice;
 /// - a range, or an output instant, at time t is processed once DR covers t and the ranging
 ///   schedule guarantees no range stamped before t is still to come: every AcousticRange
 ///   (measured, failed or schedule-only) carries the next ping time of its beacon, and a
@@ -52,6 +56,7 @@ struct FusionCounters {
   std::uint64_t dr_invalid_velocity = 0;
   std::uint64_t ranges_failed = 0;   ///< cycles the modem reported without a range
   std::uint64_t inputs_rejected = 0; ///< non-finite or absurd values at the input
+  std::uint64_t inputs_repeated = 0; ///< samples not later than their stream's last (dropped)
 };
 
 class FusionEstimator {
@@ -94,6 +99,10 @@ class FusionEstimator {
   std::map<std::int64_t, Partial> partial_;
   std::multimap<std::int64_t, RangeObs> ranges_;  // waiting, by stamp
   std::map<int, std::int64_t> next_ping_;         // per beacon
+  std::map<int, std::int64_t> last_transmit_ns_;  // per beacon: the last cycle received
+  std::int64_t last_velocity_ns_ = INT64_MIN, last_attitude_ns_ = INT64_MIN, last_depth_ns_ = INT64_MIN;
+  /// True (and counted) when `stamp_ns` is not after `last_ns`; else `last_ns` = `stamp_ns`.
+  bool repeated(std::int64_t stamp_ns, std::int64_t& last_ns);
   std::int64_t next_output_ns_ = 0;
   double last_valid_speed_mps_ = 0.0;
   DrSample last_sample_;
