@@ -18,6 +18,7 @@
 #include <iostream>
 #include <fstream>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "sbnav/estimator/fusion.hpp"
@@ -194,10 +195,13 @@ class EstimatorComponent : public rt::Component {
     if (attitude_) received_[attitude_->topic()] = attitude_->received();
     if (depth_) received_[depth_->topic()] = depth_->received();
     if (range_) received_[range_->topic()] = range_->received();
-    dvl_.reset();
-    attitude_.reset();
-    depth_.reset();
-    range_.reset();
+    {
+      std::lock_guard<std::mutex> lock(readers_mutex_);
+      dvl_.reset();
+      attitude_.reset();
+      depth_.reset();
+      range_.reset();
+    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
@@ -238,6 +242,30 @@ class EstimatorComponent : public rt::Component {
     const auto give_up_waiting = Clock::now() + match_timeout_;
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
+      // A source of our inputs that started after our first estimates (a restarted simulator
+      // resuming from its journal) waits for the estimates of the instant it stopped at, which
+      // its dead predecessor may have received instead. Once that participant both reads our
+      // nav topic (matched on our side) and has delivered inputs to us (so its reader had
+      // matched us before it published), it gets our last instant again. Counted in
+      // `published`, and as `republished` in Health.
+      lock.unlock();
+      const std::vector<rt::ParticipantId> fresh = new_sources();
+      lock.lock();
+      if (!fresh.empty()) {
+        const std::map<std::string, msg::NavEstimate> last = last_written_;
+        if (!last.empty()) {
+          lock.unlock();
+          try {
+            for (const auto& [name, m] : last) nav_->write(m, &stop_flag_);
+          } catch (const std::exception& e) {
+            lock.lock();
+            failure_ = e.what();
+            return;
+          }
+          lock.lock();
+          republished_ += last.size();
+        }
+      }
       const bool can_write = nav_->matched() > 0 || Clock::now() >= give_up_waiting;
       const auto wake = std::min(next_health, Clock::now() + std::chrono::milliseconds(20));
       cv_.wait_until(lock, wake, [&] { return stop_ || (can_write && !outbox_.empty()); });
@@ -246,6 +274,11 @@ class EstimatorComponent : public rt::Component {
         msg::NavEstimate m = std::move(outbox_.front());
         outbox_.pop_front();
         lock.unlock();
+        // The sources of the first estimates are the original ones: nothing to re-send them.
+        if (!first_written_) {
+          new_sources();
+          first_written_ = true;
+        }
         try {
           nav_->write(m, &stop_flag_);
         } catch (const std::exception& e) {
@@ -277,6 +310,21 @@ class EstimatorComponent : public rt::Component {
         next_health += std::chrono::nanoseconds(health_period_ns_);
       }
     }
+  }
+
+  /// Participants that now both read our nav topic and sent us inputs, not seen before.
+  std::vector<rt::ParticipantId> new_sources() {
+    std::set<rt::ParticipantId> senders;
+    {
+      std::lock_guard<std::mutex> lock(readers_mutex_);  // deactivation deletes the readers
+      if (!dvl_ || !attitude_ || !depth_ || !range_) return {};
+      for (const auto& s : {dvl_->sources(), attitude_->sources(), depth_->sources(), range_->sources()})
+        senders.insert(s.begin(), s.end());
+    }
+    std::vector<rt::ParticipantId> out;
+    for (const auto& p : nav_->reader_participants())
+      if (senders.count(p) && served_sources_.insert(p).second) out.push_back(p);
+    return out;
   }
 
   void resume_if_asked() {
@@ -330,6 +378,8 @@ class EstimatorComponent : public rt::Component {
       c["dr_invalid_velocity"] = f.dr_invalid_velocity;
       c["ranges_failed"] = f.ranges_failed;
       c["inputs_rejected"] = f.inputs_rejected;
+      c["inputs_repeated"] = f.inputs_repeated;
+      c["republished"] = republished_;
       c["ranges_in"] = b.ranges_in;
       c["ranges_late"] = b.ranges_late;
       c["ranges_invalid"] = b.ranges_invalid;
@@ -353,6 +403,17 @@ class EstimatorComponent : public rt::Component {
     nlohmann::json j;
     j["component"] = name();
     j["received"] = received_;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      j["inputs_repeated"] = fusion_->counters().inputs_repeated;
+      j["republished"] = republished_;
+      const auto& f = fusion_->counters();
+      j["fusion"] = {{"dr_incomplete", f.dr_incomplete},
+                     {"inputs_rejected", f.inputs_rejected},
+                     {"ranges_failed", f.ranges_failed},
+                     {"next_output_ns", fusion_->next_output_ns()},
+                     {"last_dr_ns", fusion_->last_sample().stamp_ns}};
+    }
     j["published"][nav_->topic()] = nav_->published();
     j["published"][health_->topic()] = health_->published();
     std::ofstream(stats_file_) << j.dump(2) << "\n";
@@ -372,6 +433,7 @@ class EstimatorComponent : public rt::Component {
   std::unique_ptr<rt::Reader<msg::Depth, msg::DepthPubSubType>> depth_;
   std::unique_ptr<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>> range_;
   mutable std::mutex mutex_;
+  std::mutex readers_mutex_;  // the sensor readers' lifetime against the publish thread
   std::condition_variable cv_;
   std::deque<msg::NavEstimate> outbox_;
   bool stop_ = false;
@@ -384,7 +446,9 @@ class EstimatorComponent : public rt::Component {
   std::string checkpoint_file_, resume_, checkpoint_error_;
   double gap_speed_sigma_mps_ = 0.3;
   std::map<std::string, msg::NavEstimate> last_written_;  // the last instant published, by estimator
-  std::uint64_t checkpoints_ = 0, checkpoint_failures_ = 0;
+  std::set<rt::ParticipantId> served_sources_;  // publish thread only
+  bool first_written_ = false;                  // publish thread only
+  std::uint64_t checkpoints_ = 0, checkpoint_failures_ = 0, republished_ = 0;
   std::int64_t resumed_from_ns_ = INT64_MIN;
 };
 

@@ -16,13 +16,16 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <condition_variable>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -97,14 +100,33 @@ class Participant {
 /// governance and permissions ("; ..."); empty without DDS-Security.
 std::string permission_hint(const Participant& p, const std::string& topic, bool publish);
 
-/// Counts matched remote endpoints of a writer or reader.
+/// The participant part of a GUID (the first 12 bytes of an entity's instance handle): which
+/// process an endpoint belongs to.
+using ParticipantId = std::array<std::uint8_t, 12>;
+inline ParticipantId participant_of(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
+  ParticipantId id{};
+  const eprosima::fastrtps::rtps::octet* v = h.value;
+  std::memcpy(id.data(), v, id.size());
+  return id;
+}
+
+/// Counts matched remote endpoints of a writer or reader, and remembers the participants of
+/// every one ever matched.
 class MatchCounter {
  public:
-  void add(int change) {
+  void add(int change, const eprosima::fastrtps::rtps::InstanceHandle_t& remote = {}) {
     std::lock_guard<std::mutex> lock(m_);
     matched_ += change;
-    if (change > 0) total_ += static_cast<std::uint64_t>(change);
+    if (change > 0) {
+      total_ += static_cast<std::uint64_t>(change);
+      peers_.insert(participant_of(remote));
+    }
     cv_.notify_all();
+  }
+  /// Participants that ever had an endpoint matched with this one.
+  std::set<ParticipantId> peers() const {
+    std::lock_guard<std::mutex> lock(m_);
+    return peers_;
   }
   int matched() const {
     std::lock_guard<std::mutex> lock(m_);
@@ -126,6 +148,7 @@ class MatchCounter {
   std::condition_variable cv_;
   int matched_ = 0;
   std::uint64_t total_ = 0;
+  std::set<ParticipantId> peers_;
 };
 
 /// Lossless typed writer on a topic.
@@ -173,6 +196,8 @@ class Writer {
   }
   int matched() const { return listener_.counter.matched(); }
   std::uint64_t matches_total() const { return listener_.counter.total(); }
+  /// Participants whose readers ever matched this writer.
+  std::set<ParticipantId> reader_participants() const { return listener_.counter.peers(); }
   std::uint64_t published() const { return published_; }
   std::uint64_t blocked() const { return blocked_; }
   const std::string& topic() const { return topic_; }
@@ -181,7 +206,7 @@ class Writer {
   struct Listener : eprosima::fastdds::dds::DataWriterListener {
     void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
                                 const eprosima::fastdds::dds::PublicationMatchedStatus& s) override {
-      counter.add(s.current_count_change);
+      counter.add(s.current_count_change, s.last_subscription_handle);
     }
     MatchCounter counter;
   };
@@ -220,6 +245,12 @@ class Reader {
   int matched() const { return listener_.counter.matched(); }
   std::uint64_t matches_total() const { return listener_.counter.total(); }
   std::uint64_t received() const { return listener_.received; }
+  /// Participants whose writers delivered at least one sample to this reader (a reader
+  /// matched is not yet a source: its samples prove the writer's side is up).
+  std::set<ParticipantId> sources() const {
+    std::lock_guard<std::mutex> lock(listener_.sources_mutex);
+    return listener_.sources;
+  }
   const std::string& topic() const { return topic_; }
 
  private:
@@ -231,17 +262,28 @@ class Reader {
       while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
         ++received;
+        {
+          const ParticipantId from = participant_of(info.publication_handle);
+          std::lock_guard<std::mutex> lock(sources_mutex);
+          if (from != last_source) {
+            sources.insert(from);
+            last_source = from;
+          }
+        }
         on_sample(sample);
       }
     }
     void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                  const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
-      counter.add(s.current_count_change);
+      counter.add(s.current_count_change, s.last_publication_handle);
     }
     using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
     std::function<void(const T&)> on_sample;
     MatchCounter counter;
     std::atomic<std::uint64_t> received{0};
+    mutable std::mutex sources_mutex;
+    std::set<ParticipantId> sources;
+    ParticipantId last_source{};
   };
   Participant& p_;
   std::string topic_;
