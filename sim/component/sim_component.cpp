@@ -1,5 +1,7 @@
 #include "sim_component.hpp"
 
+#include "journal.hpp"
+
 #include <algorithm>
 #include <sbnav/msg/AcousticRangePubSubTypes.h>
 #include <sbnav/msg/AttitudePubSubTypes.h>
@@ -13,7 +15,10 @@
 
 #include <climits>
 #include <condition_variable>
+#include <deque>
+#include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -47,11 +52,16 @@ struct LinkClock {
 class DdsLink : public sim::NavigationLink {
  public:
   /// Message counters go to `traffic` when the link is destroyed (with its world).
-  DdsLink(rt::Participant& p, const sim::Mission& m, const std::string& ns,
+  /// `journal` (may be null) receives every answer of the estimators; `replay` are the answers
+  /// of a previous instance of this simulator, which the link gives back without publishing
+  /// anything until they are used up (a restart resuming silently).
+  DdsLink(rt::Participant& p, const sim::Mission& m, const std::string& world, const std::string& ns,
           const std::atomic<bool>& stop, LinkClock clock, bool sensors,
-          std::int64_t truth_period_ns, std::chrono::milliseconds timeout, nlohmann::json* traffic)
-      : m_(m), stop_(stop), clock_(clock), sensors_(sensors), truth_period_ns_(truth_period_ns),
-        timeout_(timeout), traffic_(traffic) {
+          std::int64_t truth_period_ns, std::chrono::milliseconds timeout, nlohmann::json* traffic,
+          std::unique_ptr<Journal> journal = nullptr, std::deque<JournalRecord> replay = {})
+      : m_(m), world_(world), stop_(stop), clock_(clock), sensors_(sensors), truth_period_ns_(truth_period_ns),
+        timeout_(timeout), traffic_(traffic), journal_(std::move(journal)), replay_(std::move(replay)),
+        replay_records_(replay_.size()) {
     for (const auto& a : m.auvs) {
       auto v = std::make_unique<Vehicle>();
       v->truth = std::make_unique<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, rt::topic_name(ns, a.name, "truth"));
@@ -116,6 +126,7 @@ class DdsLink : public sim::NavigationLink {
   /// `epoch_ns`: UTC of mission time 0 (utc clock only).
   void start_clock(std::int64_t epoch_ns) {
     wall0_ = std::chrono::steady_clock::now();
+    replay_started_ = wall0_;
     clock_.epoch_ns = clock_.utc ? epoch_ns : 0;
     for (auto& v : vehicles_) {
       if (!sensors_) continue;
@@ -125,23 +136,23 @@ class DdsLink : public sim::NavigationLink {
   }
 
   void dr_sample(std::size_t auv, const est::DrSample& s) override {
-    pace(s.stamp_ns);
-    if (!sensors_) return;
+    if (!sensors_) return pace(s.stamp_ns);
+    if (!replaying()) pace(s.stamp_ns);
     Vehicle& v = *vehicles_[auv];
     msg::DvlVelocity d;
     d.stamp_ns(at(s.stamp_ns));
     d.vx_mps(s.speed_mps);
     d.valid(true);
     d.bottom_range_m(-1.0);
-    v.dvl->write(d, &stop_);
+    put(v.dvl, d);
     msg::Attitude a;
     a.stamp_ns(at(s.stamp_ns));
     a.heading_rad(s.heading_rad);
-    v.attitude->write(a, &stop_);
+    put(v.attitude, a);
     msg::Depth z;
     z.stamp_ns(at(s.stamp_ns));
     z.depth_m(s.depth_m);
-    v.depth->write(z, &stop_);
+    put(v.depth, z);
   }
 
   void schedule(std::size_t auv, int beacon, std::int64_t first) override {
@@ -151,7 +162,7 @@ class DdsLink : public sim::NavigationLink {
     r.status(2);
     r.beacon_id(beacon);
     r.next_ping_ns(at(first));
-    vehicles_[auv]->range->write(r, &stop_);
+    put(vehicles_[auv]->range, r);
   }
 
   void ping(std::size_t auv, int beacon, std::int64_t t, std::int64_t next,
@@ -176,7 +187,7 @@ class DdsLink : public sim::NavigationLink {
       r.status(1);
       r.stamp_ns(at(t));
     }
-    vehicles_[auv]->range->write(r, &stop_);
+    put(vehicles_[auv]->range, r);
   }
 
   void truth(std::size_t auv, std::int64_t t, const sim::AuvState& s) override {
@@ -188,7 +199,7 @@ class DdsLink : public sim::NavigationLink {
     g.depth_m(s.depth_m);
     g.heading_rad(s.heading_rad);
     g.speed_mps(s.speed_mps);
-    vehicles_[auv]->truth->write(g, &stop_);
+    put(vehicles_[auv]->truth, g);
   }
 
   void beacon_truth(std::size_t b, std::int64_t t, const Eigen::Vector2d& true_m) override {
@@ -198,7 +209,7 @@ class DdsLink : public sim::NavigationLink {
     g.x_m(true_m.x());
     g.y_m(true_m.y());
     g.depth_m(m_.beacons[b].depth_m);
-    beacons_[b].truth->write(g, &stop_);
+    put(beacons_[b].truth, g);
   }
 
   void beacon_fix(std::size_t b, std::int64_t t, const Eigen::Vector2d& /*true_m*/,
@@ -214,7 +225,7 @@ class DdsLink : public sim::NavigationLink {
     f.fix_type(sigma_m < 0.1 ? 6 : 3);  // RTK fixed for centimetre sigmas, else 3-D
     f.hdop(1.0);
     f.sigma_h_m(sigma_m);
-    beacons_[b].gnss->write(f, &stop_);
+    put(beacons_[b].gnss, f);
   }
 
   std::optional<est::Estimate> estimate(std::size_t auv, const std::string& name,
@@ -223,10 +234,11 @@ class DdsLink : public sim::NavigationLink {
     const std::int64_t t = at(t_mission);
     Vehicle& v = *vehicles_[auv];
     std::unique_lock<std::mutex> lock(mutex_);
+    if (replaying()) return replay_next(v, auv, name, t_mission);
     auto& est = v.estimates;
     const auto key = std::make_pair(name, t);
     const auto deadline = std::chrono::steady_clock::now() + timeout_;
-    if (t <= v.skip_through_ns) return skip(v, name, t_mission);
+    if (t <= v.skip_through_ns) return skip(v, auv, name, t_mission, false);
     while (est.find(key) == est.end()) {
       if (stop_) throw rt::DdsError("stopped");
       // A new estimator process (the launcher restarted a dead one) has matched the nav topic
@@ -238,7 +250,7 @@ class DdsLink : public sim::NavigationLink {
         v.range_matches_seen = v.range->matches_total();
         v.skip_through_ns = t;
         ++v.restarts_seen;
-        return skip(v, name, t_mission);
+        return skip(v, auv, name, t_mission, true);
       }
       const auto wake = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(20));
       if (cv_.wait_until(lock, wake) == std::cv_status::timeout && std::chrono::steady_clock::now() >= deadline &&
@@ -251,6 +263,7 @@ class DdsLink : public sim::NavigationLink {
     v.range_matches_seen = std::max(v.range_matches_seen, v.range->matches_total());
     est::Estimate e = est[key];
     e.stamp_ns = t_mission;
+    if (journal_) journal_->append({auv, name, t_mission, e, false});
     // Estimates of earlier instants are no longer needed by this world.
     for (auto it = est.begin(); it != est.end();) it = it->first.second < t ? est.erase(it) : std::next(it);
     return e;
@@ -281,18 +294,32 @@ class DdsLink : public sim::NavigationLink {
     if (!traffic_) return;
     auto& published = (*traffic_)["published"];
     auto& received = (*traffic_)["received"];
+    // Published: by this instance, plus, after a restart, what the previous instances
+    // published up to where this one resumed (the samples it replayed silently).
+    auto count = [&](const auto& w) {
+      const auto it = replayed_.find(w->topic());
+      published[w->topic()] = w->published() + (it == replayed_.end() ? 0 : it->second);
+    };
     for (const auto& v : vehicles_) {
-      published[v->truth->topic()] = v->truth->published();
+      count(v->truth);
       if (!sensors_) continue;
-      published[v->dvl->topic()] = v->dvl->published();
-      published[v->attitude->topic()] = v->attitude->published();
-      published[v->depth->topic()] = v->depth->published();
-      published[v->range->topic()] = v->range->published();
+      count(v->dvl);
+      count(v->attitude);
+      count(v->depth);
+      count(v->range);
       received[v->nav->topic()] = v->nav->received();
     }
     for (const auto& b : beacons_) {
-      if (b.gnss) published[b.gnss->topic()] = b.gnss->published();
-      published[b.truth->topic()] = b.truth->published();
+      if (b.gnss) count(b.gnss);
+      count(b.truth);
+    }
+    if (replay_records_ > 0) {
+      (*traffic_)["resumed"].push_back({{"world", world_},
+                                        {"journal", journal_ ? journal_->path() : ""},
+                                        {"records_replayed", replay_records_},
+                                        {"resumed_at_s", ns_to_s(resumed_at_ns_)},
+                                        {"replay_wall_s", replay_wall_s_},
+                                        {"samples_replayed", replayed_}});
     }
     // Instants without an estimate because an estimator process died and was restarted.
     for (std::size_t i = 0; i < vehicles_.size(); ++i) {
@@ -326,9 +353,56 @@ class DdsLink : public sim::NavigationLink {
     std::map<std::string, std::set<std::int64_t>> skipped;
   };
 
-  std::optional<est::Estimate> skip(Vehicle& v, const std::string& name, std::int64_t t_mission) {
+  std::optional<est::Estimate> skip(Vehicle& v, std::size_t auv, const std::string& name, std::int64_t t_mission,
+                                    bool restart) {
     v.skipped[name].insert(t_mission);  // asked for by the planner and the evaluation: once
+    if (journal_) journal_->append({auv, name, t_mission, std::nullopt, restart});
     return std::nullopt;
+  }
+
+  bool replaying() const { return !replay_.empty(); }
+
+  /// Writes, or while replaying counts what the previous instance published.
+  template <class W, class M>
+  void put(W& w, const M& m) {
+    if (replaying()) ++replayed_[w->topic()];
+    else w->write(m, &stop_);
+  }
+
+  /// The previous instance's answer for this instant (the same questions come in the same
+  /// order: the simulation is deterministic). The last one switches the link to live.
+  std::optional<est::Estimate> replay_next(Vehicle& v, std::size_t auv, const std::string& name,
+                                           std::int64_t t_mission) {
+    JournalRecord r = std::move(replay_.front());
+    replay_.pop_front();
+    if (r.auv != auv || r.estimator != name || r.t_ns != t_mission)
+      throw rt::DdsError(journal_->path() + " does not match the mission: it has " + r.estimator + " of AUV " +
+                         std::to_string(r.auv) + " at " + std::to_string(r.t_ns) + " ns where the world asks for " +
+                         name + " of AUV " + std::to_string(auv) + " at " + std::to_string(t_mission) + " ns");
+    if (!r.estimate) {
+      v.skipped[name].insert(t_mission);
+      if (r.restart) {
+        ++v.restarts_seen;
+        v.skip_through_ns = at(t_mission);
+      }
+    }
+    if (replay_.empty()) {
+      // Live from here: pace on from this instant; estimator processes matched so far are
+      // the ones that answer (a replaced one is noticed by a new match from now on).
+      resumed_at_ns_ = t_mission;
+      replay_wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - replay_started_).count();
+      std::cerr << "sim: world " << world_ << ": live again at t = " << ns_to_s(t_mission) << " s after replaying "
+                << replay_records_ << " answers in " << replay_wall_s_ << " s\n";
+      if (clock_.rate > 0.0)
+        wall0_ = std::chrono::steady_clock::now() -
+                 std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(t_mission) / clock_.rate));
+      for (auto& x : vehicles_) {
+        if (!x->nav) continue;
+        x->nav_matches_seen = x->nav->matches_total();
+        x->range_matches_seen = x->range->matches_total();
+      }
+    }
+    return r.estimate;
   }
 
   /// A mission time as stamped on the wire.
@@ -349,12 +423,20 @@ class DdsLink : public sim::NavigationLink {
   }
 
   const sim::Mission& m_;
+  std::string world_;
   const std::atomic<bool>& stop_;
   LinkClock clock_;
   bool sensors_;
   std::int64_t truth_period_ns_;
   std::chrono::milliseconds timeout_;
   nlohmann::json* traffic_;
+  std::unique_ptr<Journal> journal_;
+  std::deque<JournalRecord> replay_;
+  std::size_t replay_records_ = 0;
+  std::int64_t resumed_at_ns_ = 0;
+  double replay_wall_s_ = 0.0;  // from the start of the clock (peers matched) to live
+  std::chrono::steady_clock::time_point replay_started_ = std::chrono::steady_clock::now();
+  std::map<std::string, std::uint64_t> replayed_;  // samples not published again, by topic
   std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
   std::mutex mutex_;
   std::condition_variable cv_;
@@ -397,6 +479,11 @@ class SimComponent : public rt::Component {
     timeout_ms_ = static_cast<int>(1000.0 * p.number("timeout_s", 60.0, "s", 0.1, 3600.0, "longest wait for discovery or an estimate"));
     truth_period_ns_ = static_cast<std::int64_t>(1e9 * p.number("truth_period_s", 1.0, "s", 0.0, 3600.0, "GroundTruth publication period (0: none)"));
     threads_ = static_cast<int>(p.integer("threads", 2, 1, 64, "worlds simulated in parallel"));
+    journal_dir_ = p.string("journal_dir", "", "each world journals the estimators' answers to journal-<world>.txt here, so that a restarted simulator can resume (empty: no journal)");
+    resume_ = p.string("resume", "restart", "restart: when the launcher restarted this process (SBNAV_LAUNCH_RESTART > 0), replay the mission silently up to the end of the journal and go on from there, else start a new journal; never: always start anew");
+    if (resume_ != "restart" && resume_ != "never") throw rt::ParamError("resume: expected restart or never, got '" + resume_ + "'");
+    if (!journal_dir_.empty() && (utc_ || !sensors_))
+      throw rt::ParamError("journal_dir: only a simulator on the mission clock with sensors can resume (a utc clock cannot be replayed)");
     participant_ = std::make_unique<rt::Participant>("sim_" + mission_->name);
     health_ = std::make_unique<rt::HealthPublisher>(*participant_, "sim/" + mission_->name);
     for (const auto& plan : sim::plan_worlds(*mission_)) {
@@ -437,8 +524,25 @@ class SimComponent : public rt::Component {
             LinkClock clock;
             clock.rate = rate_;
             clock.utc = utc_;
-            auto link = std::make_unique<DdsLink>(*participant_, *mission_, namespaces_.at(plan.name), stop_, clock,
-                                                  sensors_, truth_period_ns_, std::chrono::milliseconds(timeout_ms_), &stats);
+            std::unique_ptr<Journal> journal;
+            std::deque<JournalRecord> replay;
+            if (!journal_dir_.empty()) {
+              journal = std::make_unique<Journal>(journal_dir_ + "/journal-" + plan.name + ".txt", mission_->name, seed_,
+                                                  plan.name);
+              const char* restart = std::getenv("SBNAV_LAUNCH_RESTART");
+              if (resume_ == "restart" && restart && std::atoi(restart) > 0) {
+                replay = journal->resume();
+                std::lock_guard<std::mutex> lock(mutex_);
+                std::cerr << "sim: world " << plan.name << ": resuming from " << journal->path() << " ("
+                          << replay.size() << " answers to replay)\n";
+              } else {
+                journal->create();
+              }
+            }
+            auto link = std::make_unique<DdsLink>(*participant_, *mission_, plan.name, namespaces_.at(plan.name), stop_,
+                                                  clock, sensors_, truth_period_ns_,
+                                                  std::chrono::milliseconds(timeout_ms_), &stats, std::move(journal),
+                                                  std::move(replay));
             link->wait_for_peers(readers_, std::max(recorders_, truth_readers_), std::chrono::milliseconds(timeout_ms_));
             link->start_clock(epoch_ns());
             return link;
@@ -507,6 +611,7 @@ class SimComponent : public rt::Component {
   int timeout_ms_ = 60000;
   std::int64_t truth_period_ns_ = 0;
   int threads_ = 2;
+  std::string journal_dir_, resume_;
   std::unique_ptr<rt::Participant> participant_;
   std::unique_ptr<rt::HealthPublisher> health_;
   std::map<std::string, std::string> namespaces_;

@@ -68,3 +68,10 @@ add_test(NAME netns.discovery_server
   COMMAND sbnav_discovery_server_tests --gtest_filter=DiscoveryServer.netns_*)
 set_tests_properties(dds.discovery_server_loopback netns.discovery_server PROPERTIES
   LABELS dds TIMEOUT 180 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
+# The simulator's journal (resume after kill -9): round trip, cut records, foreign files.
+add_executable(sbnav_sim_journal_tests test_sim_journal.cpp)
+target_link_libraries(sbnav_sim_journal_tests PRIVATE sbnav_sim_component sbnav_sim_core GTest::gtest_main
+                      sbnav_warnings)
+target_include_directories(sbnav_sim_journal_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/component)
+gtest_discover_tests(sbnav_sim_journal_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "sim.")
