@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "launch_test_util.hpp"
@@ -272,6 +273,37 @@ TEST(LaunchSupervisor, children_get_the_environment_and_output_goes_to_the_file)
             "FROM_PROCESS=p\n"
             "SBNAV_PROCESS_NAME=env_probe\nSBNAV_LAUNCH_RESTART=1\nFROM_LAUNCH=overridden\n"
             "FROM_PROCESS=p\n");
+}
+
+// unique_participant_ids: every start, restarts included, gets its own participant id, so a
+// restarted process never takes the DDS ports its dead predecessor's peers still remember.
+TEST(LaunchSupervisor, unique_participant_ids_gives_every_start_its_own_id) {
+  TempDir d;
+  auto p = child("restarted", {"--print-env", "SBNAV_PARTICIPANT_ID", "--exit", "1"});
+  p.restart.max_restarts = 2;
+  p.output = Output::kFile;
+  p.output_path = d / "restarted.log";
+  auto other = child("other", {"--print-env", "SBNAV_PARTICIPANT_ID", "--exit", "0"});
+  other.output = Output::kFile;
+  other.output_path = d / "other.log";
+  LaunchSpec l = launch_of({p, other});
+  l.unique_participant_ids = true;
+  Running run(l);
+  run.join();
+  std::set<std::string> ids;
+  std::istringstream lines(test::slurp(d / "restarted.log") + test::slurp(d / "other.log"));
+  for (std::string line; std::getline(lines, line);) {
+    ASSERT_EQ(line.rfind("SBNAV_PARTICIPANT_ID=", 0), 0u) << line;
+    EXPECT_TRUE(ids.insert(line).second) << "given twice: " << line;
+  }
+  EXPECT_EQ(ids.size(), 4u);  // three starts of one, one of the other
+  // Without it, Fast DDS chooses (the variable is not set).
+  auto plain = child("plain", {"--print-env", "SBNAV_PARTICIPANT_ID", "--exit", "0"});
+  plain.output = Output::kFile;
+  plain.output_path = d / "plain.log";
+  Running run2(launch_of({plain}));
+  run2.join();
+  EXPECT_EQ(test::slurp(d / "plain.log"), "SBNAV_PARTICIPANT_ID unset\n");
 }
 
 TEST(LaunchSupervisor, sbnav_as_first_word_runs_the_configured_executable) {

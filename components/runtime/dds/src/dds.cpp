@@ -51,6 +51,16 @@ Participant::Participant(const std::string& name,
   if (f->get_participant_qos_from_profile("sbnav_participant", qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError("QoS profile sbnav_participant missing");
   qos.name(name);
+  // The launcher may give this process's first participant its own id (see
+  // LaunchSpec::unique_participant_ids); later ones, and a bad value, let Fast DDS choose.
+  static std::atomic<bool> first{true};
+  if (first.exchange(false)) {
+    if (const char* id = std::getenv("SBNAV_PARTICIPANT_ID"); id && *id) {
+      char* end = nullptr;
+      const long v = std::strtol(id, &end, 10);
+      if (*end == '\0' && v >= 0 && v < 120) qos.wire_protocol().participant_id = static_cast<int32_t>(v);
+    }
+  }
   // DDS-Security when $SBNAV_SECURITY_DIR is set (docs/security.md).
   std::optional<security::Identity> identity;
   try {

@@ -225,6 +225,7 @@ struct Supervisor::Impl {
   LaunchReport report;
   Clock::time_point t0;
   unsigned terminate_seen = 0;
+  int next_participant_id = 0;  // unique_participant_ids
 
   Impl(LaunchSpec s, SupervisorOptions o)
       : spec(std::move(s)), opts(std::move(o)), shm(opts.shm), rt(spec.processes.size()) {
@@ -319,6 +320,10 @@ struct Supervisor::Impl {
     plan.argv_s = rt[i].argv;
     plan.envp_s = rt[i].env;
     plan.envp_s.push_back("SBNAV_LAUNCH_RESTART=" + std::to_string(restart));
+    // Ids 0..119 keep the ports inside the domain's range (participant id gain 2, 250 ports
+    // per domain); past that, Fast DDS picks (only a launch with 120 starts gets there).
+    if (spec.unique_participant_ids && next_participant_id < 120)
+      plan.envp_s.push_back("SBNAV_PARTICIPANT_ID=" + std::to_string(next_participant_id++));
     for (auto& s : plan.argv_s) plan.argv.push_back(s.data());
     plan.argv.push_back(nullptr);
     for (auto& s : plan.envp_s) plan.envp.push_back(s.data());

@@ -58,6 +58,13 @@ struct LaunchSpec {
   double grace_s = 5.0;  ///< SIGTERM -> SIGKILL grace period when stopping
   std::map<std::string, std::string> env;  ///< applied to every process
   std::vector<ProcessSpec> processes;
+  /// Each start of a process gets its own Fast DDS participant id (SBNAV_PARTICIPANT_ID,
+  /// 0, 1, 2, ... per start, which sets its ports). A restarted process then never takes the
+  /// ports of its dead predecessor, which its peers keep for a lease duration (10 s): with
+  /// the same locators, a restarted simulator's traffic stalled for about 40 s when the
+  /// predecessor's lease ran out (Fast DDS 2.9.1). For a launch alone on its domain
+  /// (sbnav run); from a launch file, not yet.
+  bool unique_participant_ids = false;
 };
 
 /// Loads and validates a launch file.
