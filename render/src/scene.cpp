@@ -139,6 +139,17 @@ std::vector<TrackPoint> clean_points(const std::vector<TrackPoint>& in, const st
     std::stable_sort(out.begin(), out.end(), by_stamp);
     warnings.push_back(what + ": stamps not in time order; sorted");
   }
+  // A publisher that was restarted and resumed (the simulator after kill -9) sends its last
+  // samples again: the same stamp with the same values is one point.
+  auto same = [](const TrackPoint& a, const TrackPoint& b) {
+    return a.stamp_ns == b.stamp_ns && a.x_m == b.x_m && a.y_m == b.y_m && a.has_cov == b.has_cov &&
+           (!a.has_cov || (a.cov_xx_m2 == b.cov_xx_m2 && a.cov_xy_m2 == b.cov_xy_m2 && a.cov_yy_m2 == b.cov_yy_m2));
+  };
+  const std::size_t before = out.size();
+  out.erase(std::unique(out.begin(), out.end(), same), out.end());
+  if (out.size() < before)
+    warnings.push_back(what + ": " + plural(before - out.size(), "repeated point", "repeated points") +
+                       " (same stamp, same values: a restarted publisher) drawn once");
   return out;
 }
 

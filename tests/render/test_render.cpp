@@ -509,6 +509,9 @@ TEST(BadInput, empty_series_one_point_nan_and_broken_covariances_render_with_war
   v.estimates[2].pts[5].cov_xy_m2 = 1e9;
   v.estimates[2].pts[6].cov_yy_m2 = std::numeric_limits<double>::infinity();
   std::swap(v.estimates[2].pts[10], v.estimates[2].pts[20]);  // out of order
+  v.estimates[2].pts.insert(v.estimates[2].pts.begin() + 31, v.estimates[2].pts[30]);  // sent twice
+  v.estimates[2].pts.insert(v.estimates[2].pts.begin() + 41, v.estimates[2].pts[40]);
+  v.estimates[2].pts[41].x_m += 1.0;  // same stamp, another value: kept
   v.ranges[0].horizontal_range_m = std::nan("");
   v.ranges[1].horizontal_range_m = -3.0;
   Drawing d;
@@ -517,6 +520,7 @@ TEST(BadInput, empty_series_one_point_nan_and_broken_covariances_render_with_war
   EXPECT_TRUE(any_contains(d.warnings, "auv1/ekf: 31 of 91 points skipped"));
   EXPECT_TRUE(any_contains(d.warnings, "auv1/pf: 3 covariances not finite or not positive"));
   EXPECT_TRUE(any_contains(d.warnings, "auv1/pf: stamps not in time order; sorted"));
+  EXPECT_TRUE(any_contains(d.warnings, "auv1/pf: 1 repeated point (same stamp, same values"));
   EXPECT_TRUE(any_contains(d.warnings, "auv1: 2 ranging cycles"));
   const Image* traj = find(d, ImageKind::trajectory);
   ASSERT_TRUE(traj);
