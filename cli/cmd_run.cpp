@@ -79,25 +79,31 @@ int cmd_run(int argc, char** argv) {
   for (const auto& f : fs::directory_iterator(out)) {
     const std::string n = f.path().filename().string();
     const bool old_bag = n.rfind("mission.", 0) == 0 && f.path().extension() == ".mcap";
-    if (n.rfind("stats-", 0) == 0 || n.rfind("checkpoint-", 0) == 0 || old_bag) fs::remove(f.path());
+    if (n.rfind("stats-", 0) == 0 || n.rfind("checkpoint-", 0) == 0 || n.rfind("journal-", 0) == 0 || old_bag)
+      fs::remove(f.path());
   }
 
   launch::LaunchSpec spec;
   spec.name = m.name;
   spec.grace_s = 10.0;
+  spec.unique_participant_ids = true;
   // A domain of its own, so that concurrent runs (tests, CI) never see each other.
   const char* dom = std::getenv("SBNAV_DOMAIN");
   spec.env["SBNAV_DOMAIN"] = dom && *dom ? dom : std::to_string(1 + ::getpid() % 200);
   launch::ProcessSpec sim_proc;
   sim_proc.name = "sim";
   sim_proc.role = launch::Role::kMain;
-  sim_proc.restart.max_restarts = 0;
+  // A killed simulator comes back, replays the mission silently up to the end of its journal
+  // (the estimators' answers it had received) and goes on from there.
+  sim_proc.restart.max_restarts = 3;
+  sim_proc.restart.backoff_s = 0.2;
+  sim_proc.restart.backoff_max_s = 1.0;
   sim_proc.output = launch::Output::kFile;
   sim_proc.output_path = (out / "logs" / "sim.log").string();
   write_yaml(out / "params" / "sim.yaml",
              {{"mission", quoted(mission_path.string())}, {"seed", std::to_string(seed)},
               {"out", quoted(out.string())}, {"rate", std::to_string(rate)},
-              {"timeout_s", std::to_string(timeout)},
+              {"timeout_s", std::to_string(timeout)}, {"journal_dir", quoted(out.string())},
               // With a recorder: it reads every sensor topic too, and the truth, GNSS and
               // health topics must wait for it.
               {"readers", record ? "2" : "1"}, {"recorders", record ? "1" : "0"}});
@@ -132,11 +138,11 @@ int cmd_run(int argc, char** argv) {
     launch::ProcessSpec r;
     r.name = "recorder";
     r.role = launch::Role::kService;
-    // Not restarted yet: a restarted recorder continues in mission.1.mcap and the run below
-    // recovers the cut file and reports the gap, but in one of two tries the simulator's
-    // writers then blocked for good on the dead reader's unacknowledged samples (Fast DDS
-    // 2.9.1, try_remove_change); until that is understood a dead recorder fails the run.
-    r.restart.max_restarts = 0;
+    // A killed recorder comes back and continues in mission.1.mcap; the cut file is recovered
+    // below and what went unrecorded while it was away is reported.
+    r.restart.max_restarts = 3;
+    r.restart.backoff_s = 0.2;
+    r.restart.backoff_max_s = 1.0;
     r.stop_stage = 1;
     r.output = launch::Output::kFile;
     r.output_path = (out / "logs" / "recorder.log").string();
@@ -161,18 +167,26 @@ int cmd_run(int argc, char** argv) {
   nlohmann::json published = nlohmann::json::object(), received = nlohmann::json::object();
   nlohmann::json recorder_stats;
   std::map<std::string, nlohmann::json> received_by_process;  // from stats-<process>.json
+  nlohmann::json sim_resumed = nlohmann::json::array();
+  std::map<std::string, nlohmann::json> input_repeats;  // estimators: repeats dropped, re-sent
   for (const auto& f : fs::directory_iterator(out)) {
     const std::string n = f.path().filename().string();
     if (n.rfind("stats-", 0) != 0) continue;
     const auto s = read_json(f.path());
-    received_by_process[f.path().stem().string().substr(6)] = s.value("received", nlohmann::json::object());
+    const std::string proc = f.path().stem().string().substr(6);
+    received_by_process[proc] = s.value("received", nlohmann::json::object());
+    if (s.contains("inputs_repeated"))
+      input_repeats[proc] = {{"inputs_repeated", s["inputs_repeated"]}, {"republished", s.value("republished", 0)}};
     // Several processes publish on one topic (health): their counts add up.
     for (const auto& [t, v] : s["published"].items())
       published[t] = published.value(t, std::uint64_t{0}) + v.get<std::uint64_t>();
     for (const auto& [t, v] : s["received"].items())
       received[t] = received.value(t, std::uint64_t{0}) + v.get<std::uint64_t>();
     if (s.value("component", "") == "recorder") recorder_stats = s;
-    if (s.value("component", "") == "sim") summary["gaps"] = s.value("gaps", nlohmann::json::array());
+    if (s.value("component", "") == "sim") {
+      summary["gaps"] = s.value("gaps", nlohmann::json::array());
+      sim_resumed = s.value("resumed", nlohmann::json::array());
+    }
   }
   // What was recorded is read from the bags themselves: a recorder killed and restarted
   // leaves a cut file (recovered here, the original kept as <stem>.cut.mcap) and continues in
@@ -217,9 +231,14 @@ int cmd_run(int argc, char** argv) {
       bag_files.push_back(entry);
     }
   }
-  int recorder_restarts = 0;
-  for (const auto& pr : rep.processes)
+  int recorder_restarts = 0, sim_restarts = 0;
+  for (const auto& pr : rep.processes) {
     if (pr.name == "recorder") recorder_restarts = pr.restarts;
+    if (pr.name == "sim") sim_restarts = pr.restarts;
+  }
+  // A restarted simulator published again what its dead predecessor had sent after the last
+  // answer it journaled: the estimators dropped those repeats, the recorder has them twice.
+  summary["simulator"] = {{"restarts", sim_restarts}, {"resumed", sim_resumed}};
   // An estimator that was killed and restarted missed what was published while it was away:
   // that is its gap (reported), not a transport loss. Its last instance's stats name its topics.
   std::set<std::string> gap_topics;
@@ -229,6 +248,12 @@ int cmd_run(int argc, char** argv) {
     if (it == received_by_process.end()) continue;
     for (const auto& [t, v] : it->second.items()) gap_topics.insert(t);
   }
+  // A restarted simulator counts only what its last instance received (its predecessors'
+  // counts died with them; every answer they acted on is in its journal): not a loss.
+  std::set<std::string> restarted_sim_topics;
+  if (sim_restarts > 0)
+    if (const auto it = received_by_process.find("sim"); it != received_by_process.end())
+      for (const auto& [t, v] : it->second.items()) restarted_sim_topics.insert(t);
   nlohmann::json messages = nlohmann::json::object();
   std::uint64_t lost = 0, total = 0, unrecorded = 0, gap_messages = 0;
   for (const auto& [t, v] : published.items()) {
@@ -238,7 +263,9 @@ int cmd_run(int argc, char** argv) {
     if (received.contains(t)) {
       e["received"] = received[t];
       const auto rec = received[t].get<std::uint64_t>();
-      if (gap_topics.count(t)) {
+      if (restarted_sim_topics.count(t)) {
+        e["received_by_earlier_simulators"] = pub > rec ? pub - rec : 0;
+      } else if (gap_topics.count(t)) {
         e["missed_by_restarted_reader"] = pub > rec ? pub - rec : 0;
         gap_messages += pub > rec ? pub - rec : 0;
       } else {
@@ -252,6 +279,7 @@ int cmd_run(int argc, char** argv) {
       const auto rec = recorded.value(t, std::uint64_t{0});
       e["recorded"] = rec;
       unrecorded += pub > rec ? pub - rec : 0;
+      if (sim_restarts > 0 && rec > pub) e["repeated_after_restart"] = rec - pub;
     }
     messages[t] = e;
   }
@@ -278,9 +306,11 @@ int cmd_run(int argc, char** argv) {
   if (!summary.contains("gaps")) summary["gaps"] = nlohmann::json::array();
   summary["gap_messages"] = gap_messages;
   nlohmann::json procs = nlohmann::json::array();
-  for (const auto& pr : rep.processes)
-    procs.push_back({{"name", pr.name}, {"pids", pr.pids}, {"restarts", pr.restarts},
-                     {"exit", pr.last.describe()}});
+  for (const auto& pr : rep.processes) {
+    nlohmann::json e = {{"name", pr.name}, {"pids", pr.pids}, {"restarts", pr.restarts}, {"exit", pr.last.describe()}};
+    if (const auto it = input_repeats.find(pr.name); it != input_repeats.end()) e.update(it->second);
+    procs.push_back(e);
+  }
   summary["processes"] = procs;
   summary["launch_wall_s"] = rep.wall_s;
   if (record && !p.vm["no-render"].as<bool>()) {

@@ -188,4 +188,132 @@ TEST(RunOverDds, kill_each_estimator_with_sigkill_restarts_it_and_the_mission_co
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);  // kept for a look when it failed
 }
 
+// Kills `names` (each at its time after the start, by the pid the launch log gives) during a
+// paced run of novik_bay_2014 (935 s at 40x real time: about 23 s); returns the pids killed.
+std::vector<std::pair<std::string, long>> run_killing(const fs::path& out, const std::vector<std::pair<std::string, double>>& names,
+                                                     int* status, std::string* output) {
+  std::thread runner([&] {
+    *status = run("run " SBNAV_SOURCE_DIR "/missions/novik_bay_2014.yaml --rate 40 --out " + out.string(), output);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::pair<std::string, long>> killed;
+  for (const auto& [name, at_s] : names) {
+    std::this_thread::sleep_until(t0 + std::chrono::duration<double>(at_s));
+    const long pid = latest_pid(out / "logs" / "launch.log", name);
+    if (pid <= 0 || ::kill(static_cast<pid_t>(pid), SIGKILL) != 0) {
+      ADD_FAILURE() << name << " not running after " << at_s << " s";
+      continue;
+    }
+    killed.emplace_back(name, pid);
+  }
+  runner.join();
+  return killed;
+}
+
+void expect_restarted(const nlohmann::json& summary, const std::string& name, std::size_t kills) {
+  for (const auto& p : summary["processes"]) {
+    if (p["name"] != name) continue;
+    EXPECT_EQ(p["restarts"], kills) << name;
+    EXPECT_EQ(p["pids"].size(), kills + 1) << name;
+    EXPECT_EQ(p["exit"], "exit 0") << name << ": the last instance ends cleanly";
+    return;
+  }
+  ADD_FAILURE() << "no process " << name << " in " << summary["processes"].dump();
+}
+
+// kill -9 of the simulator, twice: the launcher restarts it, it replays the mission silently
+// up to the end of its journal and goes on; the estimators drop what they already had and
+// re-send their last instant. The mission ends with the numbers of an unbroken run, bit for bit.
+TEST(RunOverDds, kill_the_simulator_with_sigkill_twice_and_the_mission_ends_bit_for_bit_as_unbroken) {
+  const fs::path dir = temp_dir("kill_sim");
+  const auto shm_before = shm_files();
+  int status = -1;
+  std::string output;
+  const auto killed = run_killing(dir / "run", {{"sim", 7.0}, {"sim", 14.0}}, &status, &output);
+  ASSERT_EQ(killed.size(), 2u);
+  ASSERT_EQ(status, 0) << output;
+  std::string out;
+  ASSERT_EQ(run("sim " SBNAV_SOURCE_DIR "/missions/novik_bay_2014.yaml -q --out " + (dir / "sim").string(), &out), 0) << out;
+  const std::string a = slurp(dir / "run" / "estimates.csv"), b = slurp(dir / "sim" / "estimates.csv");
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "estimates differ from sbnav sim after the simulator's restarts";
+  const auto j = nlohmann::json::parse(slurp(dir / "run" / "summary.json"));
+  const auto js = nlohmann::json::parse(slurp(dir / "sim" / "summary.json"));
+  EXPECT_EQ(j["vehicles"].dump(), js["vehicles"].dump());
+  expect_restarted(j, "sim", 2);
+  EXPECT_EQ(j["simulator"]["restarts"], 2);
+  // The last instance resumed both worlds from their journals, past the first kill.
+  ASSERT_EQ(j["simulator"]["resumed"].size(), 2u) << j["simulator"].dump();
+  for (const auto& r : j["simulator"]["resumed"]) {
+    EXPECT_GT(r["records_replayed"].get<long long>(), 20) << r.dump();
+    EXPECT_GT(r["resumed_at_s"].get<double>(), 7.0 * 40 * 0.5) << r.dump();
+  }
+  // The estimators ran through: never restarted, each re-sent its last instant to the new
+  // simulators and dropped the samples sent twice.
+  for (const std::string e : {"estimator_ekf_auv1", "estimator_pf_auv1"}) {
+    expect_restarted(j, e, 0);
+    for (const auto& p : j["processes"])
+      if (p["name"] == e) {
+        EXPECT_GT(p["republished"].get<long long>(), 0) << p.dump();
+        EXPECT_GT(p["inputs_repeated"].get<long long>(), 0) << p.dump();
+      }
+  }
+  // Accounting: what an estimator received beyond what the simulators published (the last
+  // instance's plus the samples it replayed silently) is exactly what it dropped as repeats.
+  for (const std::string w : {"ekf", "pf"}) {
+    long long extra = 0;
+    for (const std::string t : {"dvl", "attitude", "depth", "range"}) {
+      const auto& m = j["messages"]["rt/sbnav/" + w + "/auv1/" + t];
+      extra += m["received"].get<long long>() - m["published"].get<long long>();
+    }
+    for (const auto& p : j["processes"])
+      if (p["name"] == "estimator_" + w + "_auv1") {
+        EXPECT_EQ(p["inputs_repeated"].get<long long>(), extra) << w;
+      }
+    EXPECT_TRUE(j["messages"]["rt/sbnav/" + w + "/auv1/nav"].contains("received_by_earlier_simulators"));
+  }
+  EXPECT_TRUE(j["gaps"].empty()) << j["gaps"].dump();
+  EXPECT_EQ(j["messages_lost"], 0);
+  // Every message recorded (the repeats of the resumed simulators twice).
+  for (const auto& [topic, m] : j["messages"].items()) EXPECT_GE(m["recorded"], m["published"]) << topic;
+  EXPECT_EQ(j["bag"]["unrecorded"], 0);
+  for (const auto& f : shm_files()) EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
+// kill -9 of the recorder: the launcher restarts it and it continues in mission.1.mcap; the
+// cut mission.mcap is recovered (the original kept as mission.cut.mcap), the mission's
+// numbers are unchanged and what the recorder missed while dead is reported, not hidden.
+TEST(RunOverDds, kill_the_recorder_with_sigkill_and_the_bag_is_recovered_and_continued) {
+  const fs::path dir = temp_dir("kill_rec");
+  const auto shm_before = shm_files();
+  int status = -1;
+  std::string output;
+  const auto killed = run_killing(dir / "run", {{"recorder", 9.0}}, &status, &output);
+  ASSERT_EQ(killed.size(), 1u);
+  ASSERT_EQ(status, 0) << output;
+  std::string out;
+  ASSERT_EQ(run("sim " SBNAV_SOURCE_DIR "/missions/novik_bay_2014.yaml -q --out " + (dir / "sim").string(), &out), 0) << out;
+  EXPECT_TRUE(slurp(dir / "run" / "estimates.csv") == slurp(dir / "sim" / "estimates.csv"));
+  const auto j = nlohmann::json::parse(slurp(dir / "run" / "summary.json"));
+  expect_restarted(j, "recorder", 1);
+  EXPECT_EQ(j["bag"]["recorder_restarts"], 1);
+  const auto& files = j["bag"]["files"];
+  ASSERT_EQ(files.size(), 2u) << files.dump();
+  EXPECT_EQ(files[0]["recovered"], true) << files[0].dump();
+  EXPECT_TRUE(fs::exists(dir / "run" / "mission.cut.mcap"));
+  EXPECT_EQ(files[1]["recovered"], false) << "the second recorder closed its file";
+  for (const auto& f : files) EXPECT_GT(f["messages"].get<long long>(), 1000) << f.dump();
+  // Lost with the dead recorder: at most the last second of mission time before the kill and
+  // what was published until the new one matched (a few seconds at 40x), all of it reported.
+  const long long gap = j["bag"]["recording_gap_messages"].get<long long>();
+  EXPECT_GT(gap, 0);
+  long long published = 0;
+  for (const auto& [topic, m] : j["messages"].items()) published += m["published"].get<long long>();
+  EXPECT_LT(gap, published / 4) << "the gap is " << gap << " of " << published;
+  EXPECT_EQ(j["messages_lost"], 0) << "the estimators and the simulator lost nothing";
+  for (const auto& f : shm_files()) EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
 }  // namespace
