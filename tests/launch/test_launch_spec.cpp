@@ -15,6 +15,7 @@ namespace fs = std::filesystem;
 
 const std::string kGood = R"(launch: demo
 grace_s: 2.5
+unique_participant_ids: true
 env: {FASTRTPS_DEFAULT_PROFILES_FILE: /path/x.xml}
 processes:
   - name: sim
@@ -51,6 +52,7 @@ TEST(LaunchParse, good_file_gives_every_field) {
   EXPECT_EQ(l.name, "demo");
   EXPECT_EQ(l.source, "good.yaml");
   EXPECT_DOUBLE_EQ(l.grace_s, 2.5);
+  EXPECT_TRUE(l.unique_participant_ids);
   EXPECT_EQ(l.env.at("FASTRTPS_DEFAULT_PROFILES_FILE"), "/path/x.xml");
   ASSERT_EQ(l.processes.size(), 3u);
   const ProcessSpec& sim = l.processes[0];
@@ -76,6 +78,7 @@ TEST(LaunchParse, good_file_gives_every_field) {
 TEST(LaunchParse, defaults_are_documented_values) {
   const LaunchSpec l = parse_launch(kHead, "t.yaml");
   EXPECT_DOUBLE_EQ(l.grace_s, 5.0);
+  EXPECT_FALSE(l.unique_participant_ids);
   EXPECT_TRUE(l.env.empty());
   const ProcessSpec& p = l.processes.at(0);
   EXPECT_EQ(p.role, Role::kService);
@@ -114,6 +117,9 @@ TEST(LaunchParse, wrong_types_are_errors_naming_key_and_line) {
   EXPECT_NE(role.find("'processes[0].role': 'boss' is not one of: main, service"),
             std::string::npos)
       << role;
+  const std::string ids = error_of("unique_participant_ids: maybe\n" + kHead);
+  EXPECT_NE(ids.find("t.yaml:1:"), std::string::npos) << ids;
+  EXPECT_NE(ids.find("'unique_participant_ids'"), std::string::npos) << ids;
   const std::string list = error_of("launch: t\nprocesses: {a: 1}\n");
   EXPECT_NE(list.find("'processes': must be a list"), std::string::npos) << list;
 }

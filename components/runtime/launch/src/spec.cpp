@@ -159,6 +159,7 @@ LaunchSpec read(const YAML::Node& root, const std::string& source) {
   if (!valid_name(l.name)) top.fail_key("launch", "must be 1-64 letters, digits or '_'");
   l.grace_s = top.number("grace_s", l.grace_s, 0.0, 3600.0);
   l.env = env_map(top, "env");
+  l.unique_participant_ids = top.boolean("unique_participant_ids", l.unique_participant_ids);
   std::set<std::string> names;
   for (auto& s : top.sections("processes", true)) {
     l.processes.push_back(read_process(s, l.env));

@@ -62,8 +62,9 @@ struct LaunchSpec {
   /// 0, 1, 2, ... per start, which sets its ports). A restarted process then never takes the
   /// ports of its dead predecessor, which its peers keep for a lease duration (10 s): with
   /// the same locators, a restarted simulator's traffic stalled for about 40 s when the
-  /// predecessor's lease ran out (Fast DDS 2.9.1). For a launch alone on its domain
-  /// (sbnav run); from a launch file, not yet.
+  /// predecessor's lease ran out (Fast DDS 2.9.1). Ports already taken by others are skipped
+  /// by Fast DDS as with automatic ids. On in sbnav run; launch files: `unique_participant_ids:
+  /// true` (default false).
   bool unique_participant_ids = false;
 };
 
