@@ -5,6 +5,7 @@
 
 #include "sbnav/common/units.hpp"
 #include "sbnav/sim/mission_loader.hpp"
+#include "sbnav/sim/models.hpp"
 
 namespace {
 using namespace sbnav::sim;
@@ -93,6 +94,133 @@ TEST(MissionLoader, missing_required_keys_and_bad_structure_are_reported) {
   EXPECT_NE(error_of(replace(kMinimal, "name: b1", "name: a1")).find("duplicate"), std::string::npos);
   EXPECT_NE(error_of(replace(kMinimal, "    adaptive:", "    serves: [nobody]\n    adaptive:")).find("no AUV named 'nobody'"),
             std::string::npos);
+}
+
+// Found by the mission fuzzer (sim/core/fuzz, regression_* seeds): values in range whose
+// consequences were not. Every position and time the loader computes must be finite and fit.
+TEST(MissionLoader, coordinates_and_lengths_are_bounded_so_every_position_is_finite) {
+  struct Case {
+    std::string from, to, key;
+  };
+  const std::vector<Case> cases = {
+      {"straight: {heading_deg: 90}", "straight: {heading_deg: 90, length_m: 1e308}",
+       "auvs[0].path.straight.length_m"},
+      {"    speed_mps: 1.5\n", "    speed_mps: 1.5\n    start: {x_m: 1e308}\n",
+       "auvs[0].start.x_m"},
+      {"straight: {heading_deg: 90}", "lawnmower: {leg_length_m: 1e308, spacing_m: 1}",
+       "auvs[0].path.lawnmower.leg_length_m"},
+      {"straight: {heading_deg: 90}", "lawnmower: {leg_length_m: 1, spacing_m: 1.5e8}",
+       "auvs[0].path.lawnmower.spacing_m"},
+      {"straight: {heading_deg: 90}", "waypoints: [{x_m: 0, y_m: -2e8}]",
+       "auvs[0].path.waypoints[0].y_m"},
+      {"adaptive: {radius_m: 50}", "rigid: {orbit: {x_m: 1e308, radius_m: 1e308, period_s: 1e308}}",
+       "beacons[0].rigid.orbit.x_m"},
+      {"adaptive: {radius_m: 50}", "rigid: {orbit: {radius_m: 1e300, period_s: 1e300}}",
+       "beacons[0].rigid.orbit.radius_m"},
+      {"adaptive: {radius_m: 50}", "rigid: {points: [{t_s: 0, x_m: 1e9, y_m: 0}]}",
+       "beacons[0].rigid.points[0].x_m"},
+      {"adaptive: {radius_m: 50}", "adaptive: {radius_m: 1e9}", "beacons[0].adaptive.radius_m"},
+      {"start: {x_m: 0, y_m: 100}", "start: {x_m: 0, y_m: -1e300}", "beacons[0].start.y_m"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = error_of(replace(kMinimal, c.from, c.to));
+    EXPECT_NE(e.find("'" + c.key + "': value "), std::string::npos) << c.to << " -> " << e;
+    EXPECT_NE(e.find("out of range"), std::string::npos) << c.to << " -> " << e;
+  }
+  // The bounds themselves are fine, and so are the longest paths they allow.
+  const Mission m = parse_mission(
+      replace(
+          replace(kMinimal, "straight: {heading_deg: 90}",
+                  "lawnmower: {heading_deg: 45, leg_length_m: 1e8, spacing_m: 1e8, legs: 10000}"),
+          "    speed_mps: 1.5\n", "    speed_mps: 1.5\n    start: {x_m: -1e8, y_m: 1e8}\n"),
+      "m.yaml");
+  ASSERT_EQ(m.auvs[0].waypoints.size(), 19999u);
+  for (const Waypoint& w : m.auvs[0].waypoints) ASSERT_TRUE(w.xy_m.allFinite());
+  EXPECT_GT(m.auvs[0].waypoints.back().xy_m.norm(), 1e11);
+}
+
+TEST(MissionLoader, times_in_nanoseconds_cannot_overflow) {
+  // slot_s 1e300 gave slot_ns INT64_MIN (a multiple of a 2^20 ns DR period), a blackout of
+  // [1e300, 1e301) s became [INT64_MIN, INT64_MIN) ns: both loaded without an error.
+  const std::string grid = replace(
+      replace(kMinimal, "duration_s: 100", "duration_s: 1.048576\ndr_period_s: 0.001048576"),
+      "cycle_s: 10", "cycle_s: 1.048576");
+  EXPECT_NO_THROW(parse_mission(grid, "m.yaml"));
+  struct Case {
+    std::string to, key, what;
+  };
+  const std::vector<Case> cases = {
+      {"cycle_s: 1.048576\n  slot_s: 1e300", "acoustic.slot_s", "out of range"},
+      {"cycle_s: 1.048576\n  slot_s: 9.3e9", "acoustic.slot_s", "out of range"},
+      {"cycle_s: 1.048576\n  blackouts: [{start_s: 1e300, end_s: 1e301}]",
+       "acoustic.blackouts[0].start_s", "out of range"},
+      {"cycle_s: 1.048576\n  blackouts: [{start_s: 1, end_s: 2592001}]",
+       "acoustic.blackouts[0].end_s", "out of range"},
+      // after start_s in seconds, but the same nanosecond
+      {"cycle_s: 1.048576\n  blackouts: [{start_s: 1, end_s: 1.0000000000001}]",
+       "acoustic.blackouts[0].end_s", "must be after start_s"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = error_of(replace(grid, "cycle_s: 1.048576", c.to));
+    EXPECT_NE(e.find("'" + c.key + "'"), std::string::npos) << c.to << " -> " << e;
+    EXPECT_NE(e.find(c.what), std::string::npos) << c.to << " -> " << e;
+  }
+  const Mission m = parse_mission(
+      replace(kMinimal, "cycle_s: 10",
+              "cycle_s: 10\n  slot_s: 3600\n  blackouts: [{start_s: 0, end_s: 2592000}]"),
+      "m.yaml");
+  EXPECT_EQ(m.acoustic.slot_ns, 3600 * sbnav::kNsPerS);
+  ASSERT_EQ(m.acoustic.blackouts_ns.size(), 1u);
+  EXPECT_EQ(m.acoustic.blackouts_ns[0].second, 2592000 * sbnav::kNsPerS);
+}
+
+TEST(MissionLoader, an_orbit_is_not_a_time_table_of_the_whole_mission) {
+  // A 30-day orbit was a table of 2.6 million points (62 MB, seconds to build under the
+  // sanitizers), copied into each world's BeaconMotion; the fuzzer spent most of its time there.
+  // The orbit is now kept as a circle and sampled on demand, and a too fast one is rejected.
+  const std::string month = replace(kMinimal, "duration_s: 100", "duration_s: 2592000");
+  std::string e = error_of(
+      replace(month, "adaptive: {radius_m: 50}", "rigid: {orbit: {radius_m: 1000, period_s: 10}}"));
+  EXPECT_NE(e.find("'beacons[0].rigid.orbit': orbit is faster"), std::string::npos) << e;
+  const Mission m = parse_mission(
+      replace(month, "adaptive: {radius_m: 50}",
+              "rigid: {orbit: {x_m: 5, y_m: -7, radius_m: 100, period_s: 600, phase_deg: 30}}"),
+      "m.yaml");
+  const BeaconSpec& b = m.beacons.at(0);
+  ASSERT_TRUE(b.orbit.has_value());
+  EXPECT_TRUE(b.rigid.empty());
+  EXPECT_EQ(b.orbit->last_t_s, 2592001.0);
+  EXPECT_DOUBLE_EQ(b.orbit->radius_m, 100.0);
+  EXPECT_NEAR(b.start_m.x(), 5.0 + 100.0 * std::cos(sbnav::deg_to_rad(30.0)), 1e-9);
+  EXPECT_NEAR(b.start_m.y(), -7.0 + 100.0 * std::sin(sbnav::deg_to_rad(30.0)), 1e-9);
+}
+
+TEST(MissionLoader, an_orbit_moves_the_beacon_exactly_as_its_old_time_table_did) {
+  const Mission m = parse_mission(
+      replace(kMinimal, "adaptive: {radius_m: 50}",
+              "rigid: {orbit: {x_m: 75, y_m: 0, radius_m: 60, period_s: 120, phase_deg: -45}}"),
+      "m.yaml");
+  const BeaconSpec& spec = m.beacons.at(0);
+  ASSERT_TRUE(spec.orbit.has_value());
+  // The table the loader used to build: one point a second up to the first after the end.
+  BeaconSpec table = spec;
+  table.orbit.reset();
+  const double phase = sbnav::deg_to_rad(-45.0);
+  const Eigen::Vector2d c(75.0, 0.0);
+  for (double t = 0.0; t <= 100.0 + 1.0; t += 1.0) {
+    const double a = phase + 2.0 * sbnav::kPi * t / 120.0;
+    table.rigid.push_back({t, c + 60.0 * Eigen::Vector2d(std::cos(a), std::sin(a))});
+  }
+  ASSERT_EQ(table.rigid.size(), 102u);
+  BeaconMotion lazy(spec), old(table);
+  EXPECT_EQ(lazy.xy_m(), old.xy_m());
+  EXPECT_EQ(spec.start_m, table.rigid.front().xy_m);
+  for (std::int64_t t_ns = -1'000'000'000; t_ns <= 110'000'000'000; t_ns += 37'000'000) {
+    lazy.step(t_ns, 0.037);
+    old.step(t_ns, 0.037);
+    ASSERT_EQ(lazy.xy_m(), old.xy_m()) << t_ns;  // bit for bit
+  }
+  EXPECT_EQ(lazy.xy_m(), table.rigid.back().xy_m);
 }
 
 TEST(MissionLoader, a_missing_file_is_a_clear_error) {

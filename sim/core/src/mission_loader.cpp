@@ -22,11 +22,20 @@ using yaml::Limits;
 using yaml::Section;
 using yaml::valid_name;
 
+// Coordinates and lengths in the local frame: at most 1e8 m (2.5 times round the Earth), so
+// every position computed from them (paths of up to 10000 legs, orbits) stays finite.
+constexpr double kMaxCoord_m = 1e8;
+constexpr Limits kCoord{-kMaxCoord_m, kMaxCoord_m, false};
+constexpr Limits kLength{0.0, kMaxCoord_m, true};
+constexpr double kMaxDuration_s = 30.0 * 86400.0;
+// Every time converted to nanoseconds has a declared upper bound, far inside int64.
+constexpr Limits kTime{0.0, kMaxDuration_s, false};
+
 std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 
 Eigen::Vector2d read_xy(Section& parent, const std::string& key, Eigen::Vector2d def) {
   Section s = parent.section(key);
-  Eigen::Vector2d v(s.number("x_m", def.x(), {}), s.number("y_m", def.y(), {}));
+  Eigen::Vector2d v(s.number("x_m", def.x(), kCoord), s.number("y_m", def.y(), kCoord));
   s.done();
   return v;
 }
@@ -38,13 +47,13 @@ void read_path(Section& auv_sec, AuvSpec& a, double depth, double speed) {
   if (p.has("straight")) {
     Section s = p.section("straight");
     const double h = deg_to_rad(s.number("heading_deg", rad_to_deg(a.start_heading_rad), {-360, 360}));
-    const double len = s.number("length_m", 1e7, kPositive);
+    const double len = s.number("length_m", 1e7, kLength);
     s.done();
     a.waypoints.push_back({a.start_m + len * Eigen::Vector2d(std::cos(h), std::sin(h)), depth, speed});
   } else if (p.has("waypoints")) {
     for (auto& w : p.sections("waypoints", true)) {
       Waypoint wp;
-      wp.xy_m = {w.required("x_m", {}), w.required("y_m", {})};
+      wp.xy_m = {w.required("x_m", kCoord), w.required("y_m", kCoord)};
       wp.depth_m = w.number("depth_m", depth, {0.0, 11000.0});
       wp.speed_mps = w.number("speed_mps", speed, {0.0, 20.0, true});
       w.done();
@@ -54,8 +63,8 @@ void read_path(Section& auv_sec, AuvSpec& a, double depth, double speed) {
   } else {
     Section l = p.section("lawnmower");
     const double h = deg_to_rad(l.number("heading_deg", rad_to_deg(a.start_heading_rad), {-360, 360}));
-    const double leg = l.required("leg_length_m", kPositive);
-    const double spacing = l.required("spacing_m", kPositive);
+    const double leg = l.required("leg_length_m", kLength);
+    const double spacing = l.required("spacing_m", kLength);
     const auto legs = l.integer("legs", 4, 1, 10000);
     const std::string side = l.choice("side", "right", {"right", "left"});
     l.done();
@@ -82,7 +91,7 @@ AuvSpec read_auv(Section& s) {
   if (!valid_name(a.name)) s.fail_key("name", "must be 1-64 letters, digits or '_'");
   {
     Section st = s.section("start");
-    a.start_m = {st.number("x_m", 0.0, {}), st.number("y_m", 0.0, {})};
+    a.start_m = {st.number("x_m", 0.0, kCoord), st.number("y_m", 0.0, kCoord)};
     a.start_heading_rad = deg_to_rad(st.number("heading_deg", 0.0, {-360, 360}));
     st.done();
   }
@@ -134,9 +143,9 @@ BeaconSpec read_beacon(Section& s, std::int64_t duration_ns) {
     Section a = s.section("adaptive");
     const std::string pat = a.choice("pattern", "circle", {"circle", "zigzag"});
     b.planner.pattern = pat == "circle" ? planner::Pattern::kCircle : planner::Pattern::kZigzag;
-    b.planner.radius_m = a.number("radius_m", 500.0, kPositive);
+    b.planner.radius_m = a.number("radius_m", 500.0, kLength);
     b.planner.step_rad = deg_to_rad(a.number("step_deg", 20.0, {0.0, 180.0, true}));
-    b.planner.lead_m = a.number("lead_m", 0.0, {});
+    b.planner.lead_m = a.number("lead_m", 0.0, kCoord);
     a.done();
   } else {
     Section r = s.section("rigid");
@@ -148,29 +157,26 @@ BeaconSpec read_beacon(Section& s, std::int64_t duration_ns) {
         rp.t_s = p.required("t_s", kNonNegative);
         if (!(rp.t_s > last_t)) p.fail_key("t_s", "times must increase");
         last_t = rp.t_s;
-        rp.xy_m = {p.required("x_m", {}), p.required("y_m", {})};
+        rp.xy_m = {p.required("x_m", kCoord), p.required("y_m", kCoord)};
         p.done();
         b.rigid.push_back(rp);
       }
       if (b.rigid.empty()) r.fail_key("points", "needs at least one point");
     } else {
       Section o = r.section("orbit");
-      const Eigen::Vector2d c(o.number("x_m", 0.0, {}), o.number("y_m", 0.0, {}));
-      const double radius = o.required("radius_m", kPositive);
+      const Eigen::Vector2d c(o.number("x_m", 0.0, kCoord), o.number("y_m", 0.0, kCoord));
+      const double radius = o.required("radius_m", kLength);
       const double period = o.required("period_s", kPositive);
       const double phase = deg_to_rad(o.number("phase_deg", 0.0, {-360, 360}));
       o.done();
-      const double step_s = 1.0;
-      const double dur_s = ns_to_s(duration_ns);
-      for (double t = 0.0; t <= dur_s + step_s; t += step_s) {
-        const double a = phase + 2.0 * kPi * t / period;
-        b.rigid.push_back({t, c + radius * Eigen::Vector2d(std::cos(a), std::sin(a))});
-      }
       if (2.0 * kPi * radius / period > b.max_speed_mps)
         o.fail(o.node(), "orbit is faster than the beacon's max_speed_mps");
+      // Samples 1 s apart up to the first after the end: computed by BeaconMotion, not
+      // stored (a table of 30 days was 62 MB, built in seconds, for a line of YAML).
+      b.orbit = RigidOrbit{c, radius, period, phase, std::floor(ns_to_s(duration_ns) + 1.0)};
     }
     r.done();
-    b.start_m = b.rigid.front().xy_m;
+    b.start_m = b.orbit ? b.orbit->sample(0.0) : b.rigid.front().xy_m;
   }
   s.done();
   return b;
@@ -239,7 +245,7 @@ Mission read(const YAML::Node& root, const std::string& source) {
   m.name = top.string("mission", "", true);
   if (!valid_name(m.name)) top.fail_key("mission", "must be 1-64 letters, digits or '_'");
   m.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
-  m.duration_ns = seconds_to_ns(top.required("duration_s", {0.0, 30.0 * 86400.0, true}));
+  m.duration_ns = seconds_to_ns(top.required("duration_s", {0.0, kMaxDuration_s, true}));
   m.dr_period_ns = seconds_to_ns(top.number("dr_period_s", 0.1, {0.001, 10.0}));
   if (m.duration_ns % m.dr_period_ns != 0)
     top.fail_key("duration_s", "must be a whole number of dr_period_s");
@@ -252,7 +258,7 @@ Mission read(const YAML::Node& root, const std::string& source) {
     auto& ac = m.acoustic;
     ac.cycle_ns = seconds_to_ns(a.required("cycle_s", {0.0, 3600.0, true}));
     if (ac.cycle_ns % m.dr_period_ns != 0) a.fail_key("cycle_s", "must be a whole number of dr_period_s");
-    ac.slot_ns = seconds_to_ns(a.number("slot_s", 0.0, kNonNegative));
+    ac.slot_ns = seconds_to_ns(a.number("slot_s", 0.0, {0.0, 3600.0}));
     if (ac.slot_ns % m.dr_period_ns != 0) a.fail_key("slot_s", "must be a whole number of dr_period_s");
     ac.sound_speed_true_mps = a.number("sound_speed_true_mps", 1500.0, {1300.0, 1800.0});
     ac.sound_speed_assumed_mps = a.number("sound_speed_assumed_mps", 1500.0, {1300.0, 1800.0});
@@ -274,11 +280,11 @@ Mission read(const YAML::Node& root, const std::string& source) {
     }
     ac.max_range_m = a.number("max_range_m", 5000.0, kPositive);
     for (auto& b : a.sections("blackouts", false)) {
-      const double t0 = b.required("start_s", kNonNegative);
-      const double t1 = b.required("end_s", kNonNegative);
-      if (!(t1 > t0)) b.fail_key("end_s", "must be after start_s");
+      const std::int64_t t0_ns = seconds_to_ns(b.required("start_s", kTime));
+      const std::int64_t t1_ns = seconds_to_ns(b.required("end_s", kTime));
+      if (t1_ns <= t0_ns) b.fail_key("end_s", "must be after start_s");
       b.done();
-      ac.blackouts_ns.emplace_back(seconds_to_ns(t0), seconds_to_ns(t1));
+      ac.blackouts_ns.emplace_back(t0_ns, t1_ns);
     }
     a.done();
   }

@@ -80,6 +80,15 @@ void BeaconMotion::set_target(const Eigen::Vector2d& target_m, std::int64_t arri
 }
 
 Eigen::Vector2d BeaconMotion::rigid_at(double t_s) const {
+  if (spec_.orbit) {  // the same interpolation as below, between samples 1 s apart
+    const RigidOrbit& o = *spec_.orbit;
+    if (t_s <= 0.0) return o.sample(0.0);
+    if (t_s >= o.last_t_s) return o.sample(o.last_t_s);
+    const double k = std::floor(t_s);
+    const Eigen::Vector2d a = o.sample(k), b = o.sample(k + 1.0);
+    const double f = (t_s - k) / ((k + 1.0) - k);
+    return a + f * (b - a);
+  }
   const auto& pts = spec_.rigid;
   if (t_s <= pts.front().t_s) return pts.front().xy_m;
   if (t_s >= pts.back().t_s) return pts.back().xy_m;

@@ -4,7 +4,9 @@
 /// Loaded from YAML by mission_loader.hpp; SI units and radians here, degrees only in YAML.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,22 @@ struct RigidPoint {
   Eigen::Vector2d xy_m = Eigen::Vector2d::Zero();
 };
 
+/// A rigid orbit: the circle sampled once a second from t = 0 to `last_t_s`, linear in
+/// between, like a time table of RigidPoints; the samples are computed when asked for (the
+/// table of a 30-day mission would hold 2.6 million points).
+struct RigidOrbit {
+  Eigen::Vector2d center_m = Eigen::Vector2d::Zero();
+  double radius_m = 0.0;
+  double period_s = 1.0;
+  double phase_rad = 0.0;
+  double last_t_s = 0.0;  ///< time of the last sample, a whole number of seconds
+  /// The sample at `t_s` (a whole number of seconds).
+  Eigen::Vector2d sample(double t_s) const {
+    const double a = phase_rad + 2.0 * 3.14159265358979323846 * t_s / period_s;
+    return center_m + radius_m * Eigen::Vector2d(std::cos(a), std::sin(a));
+  }
+};
+
 struct BeaconSpec {
   std::string name;
   double depth_m = 1.0;
@@ -57,7 +75,8 @@ struct BeaconSpec {
   double gnss_sigma_m = 0.0;
   bool adaptive = true;
   planner::PlannerConfig planner;
-  std::vector<RigidPoint> rigid;  ///< positions versus time (rigid mode), linear in between
+  std::vector<RigidPoint> rigid;    ///< positions versus time (rigid mode), linear in between
+  std::optional<RigidOrbit> orbit;  ///< rigid mode: an orbit instead of `rigid`
   std::vector<std::string> serves;  ///< AUVs this beacon ranges to; empty = all
 };
 

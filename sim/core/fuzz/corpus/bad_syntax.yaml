@@ -1,0 +1,5 @@
+mission: x
+	- [
+%YAML 1.3
+--- !<tag> &a *a
+"\xff\u12
