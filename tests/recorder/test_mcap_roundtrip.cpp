@@ -285,6 +285,37 @@ TEST(McapReader, read_stops_when_the_callback_returns_false) {
   EXPECT_EQ(n, 3);
 }
 
+// Found by the mcap_reader fuzzer (corpus regression_message_at_max_log_time.mcap): the read
+// loop used log time 2^64 - 1 as its "no message waiting" mark, so such messages, in a chunk
+// or loose (as recover writes them), ended the read and were silently dropped.
+TEST(McapReader, messages_logged_at_the_largest_time_are_read) {
+  for (const Compression c : {Compression::none, Compression::zstd}) {
+    std::vector<uint8_t> bytes;
+    WriterOptions options;
+    options.compression = c;
+    {
+      auto w = open_mcap_memory_writer(bytes, options);
+      const ChannelId a = w->add_channel(make_channel("a"));
+      const uint8_t x[3] = {7, 8, 9};
+      w->write({a, 0, UINT64_MAX, 0, x, sizeof x});
+      w->write({a, 1, 5, 0, x, sizeof x});
+      w->write({a, 2, UINT64_MAX - 1, 0, x, sizeof x});
+      w->write({a, 3, UINT64_MAX, 0, x, sizeof x});
+      w->close();
+    }
+    auto r = McapReader::open_memory(bytes.data(), bytes.size());
+    const auto got = read_all(*r);
+    ASSERT_EQ(got.size(), 4u) << to_string(c);
+    EXPECT_EQ(got[0].log_time_ns, 5u);
+    EXPECT_EQ(got[1].log_time_ns, UINT64_MAX - 1);
+    EXPECT_EQ(got[2].log_time_ns, UINT64_MAX);
+    EXPECT_EQ(got[2].sequence, 0u);
+    EXPECT_EQ(got[3].log_time_ns, UINT64_MAX);
+    EXPECT_EQ(got[3].sequence, 3u);
+    r->verify();
+  }
+}
+
 TEST(McapWriter, a_bag_without_messages_is_valid) {
   std::vector<uint8_t> bytes;
   {

@@ -812,16 +812,22 @@ struct McapReader::Impl {
     std::size_t next_chunk = 0;
     std::size_t li = 0;
     std::vector<uint8_t> loose_buf;
-    constexpr uint64_t kNone = std::numeric_limits<uint64_t>::max();
 
     for (;;) {
-      uint64_t t_min = kNone;
+      // The earliest message waiting; no sentinel time: a message may be logged at 2^64 - 1
+      // (with UINT64_MAX for "none", such a message ended the read and was silently lost).
+      bool waiting = false;
+      uint64_t t_min = 0;
       if (!heap.empty()) {
         const Slot& s = *slots[heap.top()];
         t_min = s.entries[s.next].log_time;
+        waiting = true;
       }
-      if (li < loose_sorted.size()) t_min = std::min(t_min, loose_sorted[li].log_time);
-      if (next_chunk < order.size() && (t_min == kNone || order[next_chunk]->start_time <= t_min)) {
+      if (li < loose_sorted.size()) {
+        t_min = waiting ? std::min(t_min, loose_sorted[li].log_time) : loose_sorted[li].log_time;
+        waiting = true;
+      }
+      if (next_chunk < order.size() && (!waiting || order[next_chunk]->start_time <= t_min)) {
         std::size_t id;
         if (!free_slots.empty()) {
           id = free_slots.back();
@@ -838,7 +844,7 @@ struct McapReader::Impl {
         }
         continue;
       }
-      if (t_min == kNone) break;
+      if (!waiting) break;
       bool take_loose = false;
       if (li < loose_sorted.size()) {
         if (heap.empty()) {
