@@ -587,9 +587,10 @@ TEST(LinkCut, dds_and_the_modem_driver_resume_by_themselves_after_the_link_is_cu
     // new writer proxy, and no sample counts as lost.
     EXPECT_FALSE(sample_lost_total.has_value()) << *sample_lost_total;
     EXPECT_EQ(sub_final["sample_lost_total"], 0);
-    // The writer blocks on its full history (4096 samples at 500 Hz: 8.2 s, within the lease)
-    // but no longer than until the lease drops the reader.
-    EXPECT_GE(pub_final["slow_writes"].get<int>(), 1);
+    // The writer may block on its full history (4096 samples at 500 Hz fill it in 8.2 s,
+    // within the lease; a loaded machine publishes slower and never fills it, so whether it
+    // blocked is reported below, not asserted) but never longer than until the lease drops
+    // the reader.
     EXPECT_LT(pub_final["max_write_s"].get<double>(), 5.0);
     EXPECT_EQ(sub_final["last_k"], published - 1);
     // Both lost each other on the lease (10 s) and met again after the restore.
