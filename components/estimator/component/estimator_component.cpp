@@ -241,6 +241,19 @@ class EstimatorComponent : public rt::Component {
     // for up to match_timeout, then publish whether or not anybody listens.
     const auto give_up_waiting = Clock::now() + match_timeout_;
     std::unique_lock<std::mutex> lock(mutex_);
+    // Writes with `lock` released; a failure ends the loop (reported through failure()).
+    auto write = [&](const msg::NavEstimate& m) {
+      lock.unlock();
+      try {
+        nav_->write(m, &stop_flag_);
+      } catch (const std::exception& e) {
+        lock.lock();
+        failure_ = e.what();
+        return false;
+      }
+      lock.lock();
+      return true;
+    };
     for (;;) {
       // A source of our inputs that started after our first estimates (a restarted simulator
       // resuming from its journal) waits for the estimates of the instant it stopped at, which
@@ -252,18 +265,9 @@ class EstimatorComponent : public rt::Component {
       const std::vector<rt::ParticipantId> fresh = new_sources();
       lock.lock();
       if (!fresh.empty()) {
-        const std::map<std::string, msg::NavEstimate> last = last_written_;
-        if (!last.empty()) {
-          lock.unlock();
-          try {
-            for (const auto& [name, m] : last) nav_->write(m, &stop_flag_);
-          } catch (const std::exception& e) {
-            lock.lock();
-            failure_ = e.what();
-            return;
-          }
-          lock.lock();
-          republished_ += last.size();
+        for (const auto& [name, m] : last_written_) {
+          if (!write(m)) return;
+          ++republished_;
         }
       }
       const bool can_write = nav_->matched() > 0 || Clock::now() >= give_up_waiting;
@@ -273,20 +277,13 @@ class EstimatorComponent : public rt::Component {
       while (!outbox_.empty() && (nav_->matched() > 0 || Clock::now() >= give_up_waiting)) {
         msg::NavEstimate m = std::move(outbox_.front());
         outbox_.pop_front();
-        lock.unlock();
         // The sources of the first estimates are the original ones: nothing to re-send them.
-        if (!first_written_) {
+        if (last_written_.empty()) {
+          lock.unlock();
           new_sources();
-          first_written_ = true;
-        }
-        try {
-          nav_->write(m, &stop_flag_);
-        } catch (const std::exception& e) {
           lock.lock();
-          failure_ = e.what();
-          return;
         }
-        lock.lock();
+        if (!write(m)) return;
         // An instant is complete once the next message is of a later one (or none is left).
         if (!last_written_.empty() && last_written_.begin()->second.stamp_ns() != m.stamp_ns()) last_written_.clear();
         last_written_[m.estimator().to_string()] = m;
@@ -445,9 +442,9 @@ class EstimatorComponent : public rt::Component {
   std::uint64_t unsent_ = 0;
   std::string checkpoint_file_, resume_, checkpoint_error_;
   double gap_speed_sigma_mps_ = 0.3;
-  std::map<std::string, msg::NavEstimate> last_written_;  // the last instant published, by estimator
+  // The last instant published, by estimator (publish thread only: read there unlocked).
+  std::map<std::string, msg::NavEstimate> last_written_;
   std::set<rt::ParticipantId> served_sources_;  // publish thread only
-  bool first_written_ = false;                  // publish thread only
   std::uint64_t checkpoints_ = 0, checkpoint_failures_ = 0, republished_ = 0;
   std::int64_t resumed_from_ns_ = INT64_MIN;
 };
