@@ -96,6 +96,17 @@ TEST(MissionLoader, missing_required_keys_and_bad_structure_are_reported) {
             std::string::npos);
 }
 
+// A required key of a section that is not there at all is reported where the section should
+// have been (the map that lacks it, or the bare `key:`), not at yaml-cpp's null mark 0:0.
+TEST(MissionLoader, a_required_key_of_a_missing_section_names_a_real_line) {
+  const std::string e = error_of(replace(kMinimal, "acoustic:\n  cycle_s: 10\n", ""));
+  EXPECT_NE(e.find("'acoustic.cycle_s': required key is missing"), std::string::npos) << e;
+  EXPECT_NE(e.find("m.yaml:1:1: "), std::string::npos) << e;  // the top map that lacks it
+  const std::string bare = error_of(replace(kMinimal, "  cycle_s: 10\n", ""));
+  EXPECT_NE(bare.find("'acoustic.cycle_s': required key is missing"), std::string::npos) << bare;
+  EXPECT_NE(bare.find("m.yaml:3:1: "), std::string::npos) << bare;  // the bare `acoustic:`
+}
+
 // Found by the mission fuzzer (sim/core/fuzz, regression_* seeds): values in range whose
 // consequences were not. Every position and time the loader computes must be finite and fit.
 TEST(MissionLoader, coordinates_and_lengths_are_bounded_so_every_position_is_finite) {

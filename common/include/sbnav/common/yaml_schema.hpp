@@ -98,10 +98,17 @@ class Section {
   const std::string* source() const { return source_; }
 
  private:
+  /// Where errors about this map's keys point: the map's own mark, or for a section that is
+  /// absent from the document (an empty map stands in for it) the mark of the map that
+  /// should have held it, so that a required key of a missing section is reported at a real
+  /// line instead of yaml-cpp's null mark (printed as 0:0).
+  YAML::Mark mark() const;
+
   YAML::Node node_;
   std::string path_;
   const std::string* source_;
   std::set<std::string> used_;
+  YAML::Mark absent_at_ = YAML::Mark::null_mark();
 };
 
 /// Names of vehicles, processes and missions: 1-64 letters, digits or '_'.
