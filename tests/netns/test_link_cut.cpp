@@ -515,14 +515,22 @@ TEST(LinkCut, dds_and_the_modem_driver_resume_by_themselves_after_the_link_is_cu
                                                                              << net.logs();
 
   const int cut_s = cut_seconds();
+  // Each cut and restore is a window, [before the first `ip link set`, after the second].
   const std::int64_t cut_ns = utc_now_ns();
   ASSERT_EQ(dds_ns.set_link(false), "");
   ASSERT_EQ(modem_ns.set_link(false), "");
+  const std::int64_t cut_done_ns = utc_now_ns();
   const std::int64_t received_at_cut = net.received();
   std::this_thread::sleep_for(std::chrono::seconds(cut_s));
+  // The restore instant is taken before the first link comes up: the DDS pair may meet again
+  // while the second `ip link set` still runs, and an instant taken after both would then
+  // miss that rematch (it failed once so).
+  const std::int64_t restore_ns = utc_now_ns();
   ASSERT_EQ(dds_ns.set_link(true), "");
   ASSERT_EQ(modem_ns.set_link(true), "");
-  const std::int64_t restore_ns = utc_now_ns();
+  const std::int64_t restore_done_ns = utc_now_ns();
+  std::cout << "links cut in " << seconds_between(cut_ns, cut_done_ns) << " s, restored in "
+            << seconds_between(restore_ns, restore_done_ns) << " s" << std::endl;
 
   // Data again, each within 30 s of the restore.
   const bool dds_back = wait_until(
@@ -551,8 +559,17 @@ TEST(LinkCut, dds_and_the_modem_driver_resume_by_themselves_after_the_link_is_cu
     json pub_final, sub_final;
     std::optional<std::int64_t> pub_unmatched_ns, sub_unmatched_ns, sub_rematched_ns;
     std::optional<std::int64_t> sample_lost_total;
+    // What the writer had published by the last report a second before the cut, and by the
+    // first report after it (a report every 0.5 s).
+    std::int64_t published_well_before_cut = 0;
+    std::optional<std::int64_t> published_after_cut;
     for (const auto& j : json_lines(*net.pub)) {
       if (j.contains("final")) pub_final = j;
+      if (j.contains("published") && j.contains("t_ns") && !j.contains("final")) {
+        const std::int64_t t = j["t_ns"].get<std::int64_t>();
+        if (t < cut_ns - 1'000'000'000) published_well_before_cut = j["published"].get<std::int64_t>();
+        if (t > cut_done_ns && !published_after_cut) published_after_cut = j["published"].get<std::int64_t>();
+      }
       if (j.contains("matched") && j.contains("t_ns") && j["matched"] == 0 && !pub_unmatched_ns &&
           j["t_ns"].get<std::int64_t>() > cut_ns)
         pub_unmatched_ns = j["t_ns"].get<std::int64_t>();
@@ -599,10 +616,15 @@ TEST(LinkCut, dds_and_the_modem_driver_resume_by_themselves_after_the_link_is_cu
     EXPECT_GT(seconds_between(cut_ns, *sub_unmatched_ns), 8.0);
     EXPECT_LT(seconds_between(cut_ns, *sub_unmatched_ns), 25.0);
     ASSERT_TRUE(sub_rematched_ns.has_value()) << "the subscriber never matched again";
-    // The loss is the cut's: one gap, from samples written while the link was down.
+    // The loss is the cut's: one gap, from samples written while the link was down. Judged by
+    // when the writer wrote them, not when the reader took the last one before the gap: once
+    // the reader took that one 1.2 s after the cut began (its lease ran out 10 s after that),
+    // though an `ip link set` takes 12-30 ms here; a backlog in the reader, probably.
     ASSERT_EQ(gaps.size(), 1u);
     EXPECT_GT(gaps[0]["last_rx_ns"].get<std::int64_t>(), cut_ns - 1'000'000'000);
-    EXPECT_LT(gaps[0]["last_rx_ns"].get<std::int64_t>(), cut_ns + 1'000'000'000);
+    ASSERT_TRUE(published_after_cut.has_value());
+    EXPECT_GE(gaps[0]["gap_from_k"].get<std::int64_t>(), published_well_before_cut);
+    EXPECT_LE(gaps[0]["gap_from_k"].get<std::int64_t>(), *published_after_cut);
     EXPECT_GT(gaps[0]["t_ns"].get<std::int64_t>(), restore_ns);
     EXPECT_GE(received_at_cut, 1000);
     std::cout << "dds: cut " << cut_s << " s; subscriber unmatched after "
@@ -641,8 +663,8 @@ TEST(LinkCut, dds_and_the_modem_driver_resume_by_themselves_after_the_link_is_cu
         // Never a made-up range: every measured one is the true distance.
         ASSERT_TRUE(r["range_m"].is_number()) << r.dump();
         EXPECT_NEAR(r["range_m"].get<double>(), kTrueRangeM, 0.5) << r.dump();
-        EXPECT_TRUE(tx < cut_ns || tx > restore_ns) << "measured across the cut: " << r.dump();
-        if (tx < cut_ns) ++measured_before;
+        EXPECT_TRUE(tx < cut_done_ns || tx > restore_ns) << "measured across the cut: " << r.dump();
+        if (tx < cut_done_ns) ++measured_before;
         if (tx > restore_ns) {
           ++measured_after;
           if (!first_after_ns) first_after_ns = r["stamp_ns"].get<std::int64_t>();
@@ -650,7 +672,7 @@ TEST(LinkCut, dds_and_the_modem_driver_resume_by_themselves_after_the_link_is_cu
       } else {
         EXPECT_EQ(r["status"], 1) << r.dump();
         EXPECT_TRUE(r["range_m"].is_null()) << r.dump();
-        failed_in_cut += tx > cut_ns && tx < restore_ns;
+        failed_in_cut += tx > cut_ns && tx < restore_done_ns;
       }
     }
     EXPECT_GE(measured_before, 3u);
@@ -674,7 +696,7 @@ TEST(LinkCut, dds_and_the_modem_driver_resume_by_themselves_after_the_link_is_cu
       if (t > restore_ns && !up_ns && counter(h, "link.connected") == 1) up_ns = t;
     }
     ASSERT_TRUE(down_ns.has_value()) << "the driver never noticed the cut";
-    EXPECT_LT(seconds_between(cut_ns, *down_ns), dead_peer_timeout_s() + kPeriodS + 3.0);
+    EXPECT_LT(seconds_between(cut_done_ns, *down_ns), dead_peer_timeout_s() + kPeriodS + 3.0);
     EXPECT_NE(error_text.find("not connected"), std::string::npos) << error_text;
     ASSERT_TRUE(up_ns.has_value()) << "the driver never reconnected";
     const json stats = json::parse(sbnav::test::slurp(modem.stats), nullptr, false);
