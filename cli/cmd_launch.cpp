@@ -50,9 +50,11 @@ int dry_run(const launch::LaunchSpec& spec, const launch::SupervisorOptions& opt
     const std::string out = p.output == launch::Output::kInherit   ? "inherit"
                             : p.output == launch::Output::kDiscard ? "discard"
                                                                    : "append to " + p.output_path;
-    std::printf("  %-16s restart <= %d (back-off %g s doubling to %g s), output %s%s%s\n", "",
-                p.restart.max_restarts, p.restart.backoff_s, p.restart.backoff_max_s, out.c_str(),
-                vars.empty() ? "" : ", env", vars.c_str());
+    char delay[48] = "";
+    if (p.start_delay_s > 0.0) std::snprintf(delay, sizeof delay, "starts after %g s, ", p.start_delay_s);
+    std::printf("  %-16s %srestart <= %d (back-off %g s doubling to %g s), output %s%s%s\n", "",
+                delay, p.restart.max_restarts, p.restart.backoff_s, p.restart.backoff_max_s,
+                out.c_str(), vars.empty() ? "" : ", env", vars.c_str());
   }
   return status;
 }

@@ -33,6 +33,7 @@ processes:
     stop_stage: 2
   - name: plain
     command: [/bin/true]
+    start_delay_s: 1.5
 )";
 
 /// The LaunchError message of parsing `text` ("" when it parses).
@@ -72,6 +73,8 @@ TEST(LaunchParse, good_file_gives_every_field) {
   EXPECT_EQ(l.processes[1].output, Output::kDiscard);
   EXPECT_EQ(l.processes[1].role, Role::kService);
   EXPECT_EQ(l.processes[2].output, Output::kInherit);
+  EXPECT_DOUBLE_EQ(l.processes[2].start_delay_s, 1.5);
+  EXPECT_DOUBLE_EQ(sim.start_delay_s, 0.0);
   EXPECT_NO_THROW(validate(l));
 }
 
@@ -138,6 +141,9 @@ TEST(LaunchParse, negative_and_nan_numbers_are_errors) {
   const std::string stage = error_of(kHead + "    stop_stage: 10\n");
   EXPECT_NE(stage.find("'processes[0].stop_stage': value 10 out of range"), std::string::npos)
       << stage;
+  const std::string delay = error_of(kHead + "    start_delay_s: -0.5\n");
+  EXPECT_NE(delay.find("'processes[0].start_delay_s': value -0.5 out of range"), std::string::npos)
+      << delay;
   const std::string inf = error_of(kHead + "    restart: {backoff_max_s: .inf}\n");
   EXPECT_NE(inf.find("must be finite"), std::string::npos) << inf;
   const std::string order = error_of(kHead + "    restart: {backoff_s: 4, backoff_max_s: 1}\n");

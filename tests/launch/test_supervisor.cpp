@@ -306,6 +306,31 @@ TEST(LaunchSupervisor, unique_participant_ids_gives_every_start_its_own_id) {
   EXPECT_EQ(test::slurp(d / "plain.log"), "SBNAV_PARTICIPANT_ID unset\n");
 }
 
+// A process with a start delay, listed first, starts after one listed later without a delay
+// has run (it sees that one's pid file), as a first start: SBNAV_LAUNCH_RESTART=0, no restart.
+TEST(LaunchSupervisor, a_start_delay_starts_a_process_after_the_undelayed_ones) {
+  TempDir d;
+  ProcessSpec late;
+  late.name = "late";
+  late.command = {"/bin/sh", "-c",
+                  "if test -e " + (d / "early.0.pid") + "; then w=after; else w=before; fi; "
+                  "echo \"$w $SBNAV_LAUNCH_RESTART\" > " + (d / "late.txt")};
+  late.start_delay_s = 0.3;
+  auto early = child("early", {"--pidfile", d.str(), "--wait-for", d / "late.txt", "--exit", "0"},
+                     Role::kMain);
+  Running run(launch_of({late, early}));
+  const LaunchReport& r = run.join();
+  EXPECT_EQ(r.outcome, Outcome::kCompleted) << r.table();
+  EXPECT_EQ(test::slurp(d / "late.txt"), "after 0\n");
+  const ProcessReport& l = *r.find("late");
+  EXPECT_EQ(l.starts, 1);
+  EXPECT_EQ(l.restarts, 0);
+  EXPECT_EQ(l.state, ProcessState::kExited);
+  // Validated like the rest when built in memory.
+  late.start_delay_s = -1.0;
+  EXPECT_THROW(Supervisor(launch_of({late})), LaunchError);
+}
+
 TEST(LaunchSupervisor, sbnav_as_first_word_runs_the_configured_executable) {
   TempDir d;
   ProcessSpec p;

@@ -4,7 +4,9 @@
      SBNAV_QOS_FILE=components/runtime/dds/qos/sbnav_qos_unicast.xml after putting the other
      hosts' addresses in initialPeersList (this file lists loopback, for one host and the test
      dds.discovery_with_initial_peers). Participants are found by unicast announcements to the
-     peers (the domain's well-known ports of participant ids 0-4 at each address), so discovery
+     peers (the domain's well-known ports of participant ids 0-3 at each address, Fast DDS's
+     default maxInitialPeersRange of 4: raise it in the UDPv4 descriptor when restarted
+     processes take higher ids, as with the launchers' unique_participant_ids), so discovery
      works where multicast is filtered. To ban multicast entirely, also give each host a
      metatrafficUnicastLocatorList with its own address and a fixed port, and list those
      address:port pairs as the other hosts' initial peers (Fast DDS then opens no multicast

@@ -130,6 +130,7 @@ ProcessSpec read_process(Section& s, const std::map<std::string, std::string>& l
     r.done();
   }
   p.stop_stage = static_cast<int>(s.integer("stop_stage", 0, 0, kMaxStopStage));
+  p.start_delay_s = s.number("start_delay_s", 0.0, 0.0, kMaxSeconds);
   std::string out = s.string("output", "inherit");
   {
     std::string why;
@@ -217,6 +218,8 @@ void validate(const LaunchSpec& spec) {
       fail("'" + key + ".restart.backoff_s': must be in [0, 86400]");
     if (!(r.backoff_max_s >= r.backoff_s && r.backoff_max_s <= kMaxSeconds))
       fail("'" + key + ".restart.backoff_max_s': must be in [backoff_s, 86400]");
+    if (!(p.start_delay_s >= 0.0 && p.start_delay_s <= kMaxSeconds))
+      fail("'" + key + ".start_delay_s': must be in [0, 86400]");
     if (p.output == Output::kFile && p.output_path.empty())
       fail("'" + key + ".output': empty file path");
   }

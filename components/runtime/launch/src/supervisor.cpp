@@ -537,7 +537,17 @@ struct Supervisor::Impl {
     shm.snapshot();
     std::string failure;
     try {
-      for (std::size_t i = 0; i < rt.size(); ++i) start(i, 0);
+      const auto begin = Clock::now();
+      for (std::size_t i = 0; i < rt.size(); ++i) {
+        if (spec.processes[i].start_delay_s > 0.0) {
+          rt[i].next_start = begin + from_seconds(spec.processes[i].start_delay_s);
+          char delay[32];
+          std::snprintf(delay, sizeof delay, "%.3g", spec.processes[i].start_delay_s);
+          log(spec.processes[i].name + ": starts in " + delay + " s");
+        } else {
+          start(i, 0);
+        }
+      }
     } catch (const LaunchError& e) {
       failure = e.what();
     }
@@ -575,7 +585,7 @@ struct Supervisor::Impl {
           ProcessReport& r = report.processes[i];
           if (r.state != ProcessState::kPending) continue;
           if (rt[i].next_start <= now) {
-            start(i, r.restarts + 1);
+            start(i, r.starts == 0 ? 0 : r.restarts + 1);  // a delayed first start, or a restart
           } else {
             timeout = std::min(timeout, seconds(rt[i].next_start - now));
           }

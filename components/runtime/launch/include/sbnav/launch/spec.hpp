@@ -50,6 +50,11 @@ struct ProcessSpec {
   /// k has exited (each stage has the full grace period). A recorder at a later stage than the
   /// components it records sees their last messages.
   int stop_stage = 0;
+  /// The first start waits this long after the launch begins (restarts only wait their
+  /// back-off). Lets a recorder listed without a delay be running, and matched, before the
+  /// components it records publish: what a volatile topic publishes before the recorder
+  /// matched is not in the bag (counted as the writer's leading loss).
+  double start_delay_s = 0.0;
 };
 
 struct LaunchSpec {
@@ -63,8 +68,9 @@ struct LaunchSpec {
   /// ports of its dead predecessor, which its peers keep for a lease duration (10 s): with
   /// the same locators, a restarted simulator's traffic stalled for about 40 s when the
   /// predecessor's lease ran out (Fast DDS 2.9.1). Ports already taken by others are skipped
-  /// by Fast DDS as with automatic ids. On in sbnav run; launch files: `unique_participant_ids:
-  /// true` (default false).
+  /// by Fast DDS as with automatic ids. On in sbnav run and the launch files in launch/;
+  /// key `unique_participant_ids: true` (default false). With unicast initial peers, Fast DDS
+  /// reaches only ids 0-3 of a peer address unless its maxInitialPeersRange is raised.
   bool unique_participant_ids = false;
 };
 
