@@ -5,18 +5,20 @@ grace_s: 5
 # Every start gets its own DDS participant id, so a restarted process never takes the ports
 # its dead predecessor's peers still hold for the 10 s lease (see launch/README.md).
 unique_participant_ids: true
+# The recorder starts at once, the others 2 s later (start_delay_s), so that it records from
+# their first message.
 processes:
   - name: dvl
     command: [sbnav, component, dvl, --params, launch/params/auv_dvl.yaml]
-    start_delay_s: 2  # once the recorder has started, so it records from the first message
+    start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
   - name: modem
     command: [sbnav, component, modem, --params, launch/params/auv_modem.yaml]
-    start_delay_s: 2  # once the recorder has started, so it records from the first message
+    start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
   - name: estimator
     command: [sbnav, component, estimator, --params, launch/params/auv_estimator.yaml]
-    start_delay_s: 2  # once the recorder has started, so it records from the first message
+    start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
   - name: recorder
     command: [sbnav, component, recorder, --params, launch/params/auv_recorder.yaml]

@@ -105,6 +105,10 @@ TEST(MissionLoader, a_required_key_of_a_missing_section_names_a_real_line) {
   const std::string bare = error_of(replace(kMinimal, "  cycle_s: 10\n", ""));
   EXPECT_NE(bare.find("'acoustic.cycle_s': required key is missing"), std::string::npos) << bare;
   EXPECT_NE(bare.find("m.yaml:3:1: "), std::string::npos) << bare;  // the bare `acoustic:`
+  // A required scalar written without a value is reported at its key, not the next line.
+  const std::string empty = error_of(replace(kMinimal, "duration_s: 100\n", "duration_s:\n"));
+  EXPECT_NE(empty.find("m.yaml:2:1: 'duration_s': required key is missing"), std::string::npos)
+      << empty;
 }
 
 // Found by the mission fuzzer (sim/core/fuzz, regression_* seeds): values in range whose

@@ -52,12 +52,18 @@ void Section::fail(const YAML::Node& at, const std::string& msg) const {
 
 void Section::fail_key(const std::string& key, const std::string& msg) const {
   const YAML::Node n = node_[key];
-  fail_at(n.IsDefined() ? n.Mark() : mark(), join(key), msg);
+  fail_at(n.IsDefined() && !n.IsNull() ? n.Mark() : key_mark(key), join(key), msg);
 }
 
 YAML::Mark Section::mark() const {
   const YAML::Mark m = node_.Mark();
   return m.is_null() ? absent_at_ : m;
+}
+
+YAML::Mark Section::key_mark(const std::string& key) const {
+  for (const auto& kv : node_)
+    if (kv.first.IsScalar() && kv.first.Scalar() == key) return kv.first.Mark();
+  return mark();
 }
 
 void Section::fail_at(const YAML::Mark& m, const std::string& key, const std::string& msg) const {
@@ -159,12 +165,7 @@ Section Section::section(const std::string& key) {
     // An absent (or null) section reads as an empty map; its errors point at the key when it
     // is written as `key:` or `key: ~`, else at the map that should have held it.
     Section empty(YAML::Node(YAML::NodeType::Map), join(key), source_);
-    empty.absent_at_ = mark();
-    for (const auto& kv : node_)  // `key:` with no value: point at the key (yaml-cpp marks a
-      if (kv.first.IsScalar() && kv.first.Scalar() == key) {  // null value at the next token)
-        empty.absent_at_ = kv.first.Mark();
-        break;
-      }
+    empty.absent_at_ = key_mark(key);
     return empty;
   }
   if (!n.IsMap()) fail_key(key, "must be a map");

@@ -6,19 +6,21 @@ grace_s: 5
 # Every start gets its own DDS participant id, so a restarted process never takes the ports
 # its dead predecessor's peers still hold for the 10 s lease (see launch/README.md).
 unique_participant_ids: true
+# The recorder starts at once, the others 2 s later (start_delay_s), so that it records from
+# their first message.
 processes:
   - name: gnss
     command: [sbnav, component, gnss, --params, launch/params/asv_gnss.yaml,
               --set, "host=${HIL_DEVICES}", --set, "reconnect_max_s=1",
               --set, "stats_file=${HIL_OUT}/stats-gnss.json"]
-    start_delay_s: 2  # once the recorder has started, so it records from the first message
+    start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
     output: "${HIL_OUT}/gnss.log"
   - name: modem
     command: [sbnav, component, modem, --params, launch/params/asv_modem.yaml,
               --set, "host=${HIL_DEVICES}", --set, "port=9201", --set, "backoff_max_s=1",
               --set, "stats_file=${HIL_OUT}/stats-modem.json"]
-    start_delay_s: 2  # once the recorder has started, so it records from the first message
+    start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
     output: "${HIL_OUT}/modem.log"
   - name: recorder

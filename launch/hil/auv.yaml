@@ -6,12 +6,14 @@ grace_s: 5
 # Every start gets its own DDS participant id, so a restarted process never takes the ports
 # its dead predecessor's peers still hold for the 10 s lease (see launch/README.md).
 unique_participant_ids: true
+# The recorder starts at once, the others 2 s later (start_delay_s), so that it records from
+# their first message.
 processes:
   - name: dvl
     command: [sbnav, component, dvl, --params, launch/params/auv_dvl.yaml,
               --set, "host=${HIL_DEVICES}", --set, "port=9002", --set, "backoff_max_s=1",
               --set, "stats_file=${HIL_OUT}/stats-dvl.json"]
-    start_delay_s: 2  # once the recorder has started, so it records from the first message
+    start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
     output: "${HIL_OUT}/dvl.log"
   - name: modem
@@ -19,14 +21,14 @@ processes:
               --set, "host=${HIL_DEVICES}", --set, "port=9200", --set, "backoff_max_s=1",
               --set, "period_s=5", --set, "sound_speed_mps=1490.5",
               --set, "stats_file=${HIL_OUT}/stats-modem.json"]
-    start_delay_s: 2  # once the recorder has started, so it records from the first message
+    start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
     output: "${HIL_OUT}/modem.log"
   - name: estimator
     command: [sbnav, component, estimator, --params, launch/params/auv_estimator.yaml,
               --set, "mission=${HIL_MISSION}", --set, "max_range_wait_s=20",
               --set, "stats_file=${HIL_OUT}/stats-estimator.json"]
-    start_delay_s: 2  # once the recorder has started, so it records from the first message
+    start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
     output: "${HIL_OUT}/estimator.log"
   - name: recorder

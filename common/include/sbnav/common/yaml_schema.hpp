@@ -103,6 +103,9 @@ class Section {
   /// should have held it, so that a required key of a missing section is reported at a real
   /// line instead of yaml-cpp's null mark (printed as 0:0).
   YAML::Mark mark() const;
+  /// The mark of `key` itself when this map has it (a `key:` without a value has a null
+  /// value that yaml-cpp marks at the next token, often the next line), else mark().
+  YAML::Mark key_mark(const std::string& key) const;
 
   YAML::Node node_;
   std::string path_;
