@@ -41,6 +41,23 @@ Outcome sbnav_cmd(const std::string& args) { return test::run_command(std::strin
 
 fs::path temp_dir(const std::string& name) { return test::fresh_temp_dir("sbnav_bag", name); }
 
+/// Waits (at most `limit`) until this process maps no Fast DDS file in /dev/shm. A deleted
+/// participant's views of other processes' segments are released by Fast DDS's watchdog
+/// thread, up to about a second after the deletion returns. Until then this process itself
+/// "uses" a killed peer's segment, so a ShmCleaner keeps it, and nobody removes it later.
+void wait_until_no_fastdds_file_is_mapped_here(std::chrono::milliseconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  for (;;) {
+    std::ifstream maps("/proc/self/maps");
+    bool mapped = false;
+    for (std::string line; !mapped && std::getline(maps, line);) {
+      mapped = line.find("/dev/shm/fastrtps_") != std::string::npos;
+    }
+    if (!mapped || std::chrono::steady_clock::now() >= deadline) return;
+    std::this_thread::sleep_for(50ms);
+  }
+}
+
 const fs::path kConformance = fs::path(SBNAV_SOURCE_DIR) / ".." / "shared" / "data" / "mcap_conformance";
 
 TEST(BagCli, recorder_killed_with_sigkill_loses_at_most_the_last_second_of_mission_time) {
@@ -108,6 +125,7 @@ TEST(BagCli, recorder_killed_with_sigkill_loses_at_most_the_last_second_of_missi
   EXPECT_GE(stamps.back(), last_acked_ns - 1'000'000'000) << "kept " << stamps.size() << " of 3000";
   const Outcome info = sbnav_cmd("bag info " + fixed.string() + " --json");
   ASSERT_EQ(info.status, 0) << info.output;
+  wait_until_no_fastdds_file_is_mapped_here(5s);
   shm.clean();
   fs::remove_all(d);
 }

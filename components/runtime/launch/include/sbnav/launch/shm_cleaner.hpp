@@ -7,6 +7,14 @@
 /// open or mapped (read from /proc/<pid>/fd and /proc/<pid>/maps: another participant may be
 /// reading a dead writer's segment). Processes whose /proc entries cannot be read (other users)
 /// are not seen.
+///
+/// What a skipped file becomes (Fast DDS 2.9, read in its SharedMemManager): a live reader's
+/// watchdog checks about every 5 s whether each segment it maps still has its owner (the flock on
+/// `<segment>_el`) and removes the segment of a dead one itself; the launcher's last clean(),
+/// after every child has stopped, removes what is left. A participant's views of other
+/// segments are released by that watchdog thread up to about a second after the participant
+/// is deleted, so a process that hosted participants itself (a test) must wait for its own
+/// mappings to go before clean(), or it keeps a dead peer's segment for good.
 
 #include <set>
 #include <string>
