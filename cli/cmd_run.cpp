@@ -73,6 +73,12 @@ int cmd_run(int argc, char** argv) {
     std::cerr << "sbnav run: --rate must be >= 0 and --timeout > 0\n";
     return 2;
   }
+  try {
+    rt::dds_log_level();  // every process would fail on it: say so once, before any starts
+  } catch (const rt::DdsError& e) {
+    std::cerr << "sbnav run: " << e.what() << "\n";
+    return 2;
+  }
   const bool record = !p.vm["no-record"].as<bool>();
   fs::create_directories(out / "params");
   fs::create_directories(out / "logs");
@@ -308,6 +314,7 @@ int cmd_run(int argc, char** argv) {
   nlohmann::json procs = nlohmann::json::array();
   for (const auto& pr : rep.processes) {
     nlohmann::json e = {{"name", pr.name}, {"pids", pr.pids}, {"restarts", pr.restarts}, {"exit", pr.last.describe()}};
+    if (!pr.shm_ports_held.empty()) e["shm_ports_held"] = pr.shm_ports_held;
     if (const auto it = input_repeats.find(pr.name); it != input_repeats.end()) e.update(it->second);
     procs.push_back(e);
   }

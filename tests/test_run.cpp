@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <regex>
+#include <set>
 #include <thread>
 
 #include <cstdio>
@@ -115,6 +116,18 @@ TEST(RunOverDds, invalid_mission_is_refused_before_any_process_starts) {
   fs::remove_all(d);
 }
 
+// A bad Fast DDS log level would make every process fail at its first participant (and be
+// restarted in vain): sbnav run says so once and starts nothing.
+TEST(RunOverDds, bad_dds_log_level_is_refused_before_any_process_starts) {
+  const fs::path d = temp_dir("badlog");
+  const auto r = sbnav::test::run_command("SBNAV_DDS_LOG=verbose " + std::string(SBNAV_BINARY) + " run " SBNAV_SOURCE_DIR
+                                          "/missions/novik_bay_2014.yaml --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("SBNAV_DDS_LOG must be error, warning or info, not 'verbose'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out" / "logs"));
+  fs::remove_all(d);
+}
+
 // The pid the launch log gives for the latest start of `process` (0 if none yet).
 long latest_pid(const fs::path& launch_log, const std::string& process) {
   const std::string text = slurp(launch_log);
@@ -122,6 +135,19 @@ long latest_pid(const fs::path& launch_log, const std::string& process) {
   long pid = 0;
   for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it) pid = std::stol((*it)[1]);
   return pid;
+}
+
+// Each killed instance's SHM ports (a metatraffic and a user port per participant) were held by
+// the launcher, so no later instance took one over: no port is held twice.
+void expect_ports_held(const nlohmann::json& p, std::size_t kills) {
+  if (kills == 0) {
+    EXPECT_FALSE(p.contains("shm_ports_held")) << p.dump();
+    return;
+  }
+  ASSERT_TRUE(p.contains("shm_ports_held")) << p.dump();
+  const auto ports = p["shm_ports_held"].get<std::vector<unsigned>>();
+  EXPECT_GE(ports.size(), 2 * kills) << p.dump();
+  EXPECT_EQ(std::set<unsigned>(ports.begin(), ports.end()).size(), ports.size()) << "a port reused: " << p.dump();
 }
 
 // kill -9 of each estimator in turn during a run: the launcher restarts it, it resumes from
@@ -159,6 +185,7 @@ TEST(RunOverDds, kill_each_estimator_with_sigkill_restarts_it_and_the_mission_co
       ASSERT_EQ(p["pids"].size(), 2u) << name;
       EXPECT_EQ(p["pids"][0].get<long>(), pid);
       EXPECT_EQ(p["exit"], "exit 0") << name << ": the restarted one ends cleanly";
+      expect_ports_held(p, 1);
     }
     EXPECT_TRUE(seen) << name;
   }
@@ -216,6 +243,7 @@ void expect_restarted(const nlohmann::json& summary, const std::string& name, st
     EXPECT_EQ(p["restarts"], kills) << name;
     EXPECT_EQ(p["pids"].size(), kills + 1) << name;
     EXPECT_EQ(p["exit"], "exit 0") << name << ": the last instance ends cleanly";
+    expect_ports_held(p, kills);
     return;
   }
   ADD_FAILURE() << "no process " << name << " in " << summary["processes"].dump();

@@ -2,6 +2,10 @@
 //   --pidfile DIR        write DIR/$SBNAV_PROCESS_NAME.$SBNAV_LAUNCH_RESTART.pid (its pid)
 //   --touch PATH         create PATH ("%p" becomes the pid) and close it
 //   --hold PATH          create PATH and keep it open
+//   --port-lock SHM FIRST DIR
+//                        take a port as Fast DDS 2.9's SHM transport does: flock SHM/fastrtps_port<N>_el
+//                        (created if missing) for N = FIRST, FIRST+2, ... until one is free; keep
+//                        it and write N in DIR/$SBNAV_PROCESS_NAME.$SBNAV_LAUNCH_RESTART.port
 //   --ignore-term        ignore SIGTERM
 //   --grandchild DIR     fork a child in the same process group that sleeps 30 s even when
 //                        orphaned, and writes its pid in DIR/$SBNAV_PROCESS_NAME.grandchild.pid
@@ -17,6 +21,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -82,6 +87,21 @@ int main(int argc, char** argv) {
       if (fd < 0) return 5;
       if (a == "--touch") ::close(fd);
       ++i;
+    } else if (a == "--port-lock") {
+      if (i + 3 >= argc) return 2;
+      const std::string dir = argv[i + 3];
+      int port = std::atoi(argv[i + 2]);
+      for (;; port += 2) {
+        if (port > 65535) return 5;
+        const std::string lock = arg + "/fastrtps_port" + std::to_string(port) + "_el";
+        const int fd = ::open(lock.c_str(), O_RDONLY | O_CREAT, 0666);
+        if (fd < 0) return 5;
+        if (::flock(fd, LOCK_EX | LOCK_NB) == 0) break;  // kept open and locked until exit
+        ::close(fd);
+      }
+      write_atomically(dir + "/" + env("SBNAV_PROCESS_NAME") + "." + env("SBNAV_LAUNCH_RESTART") + ".port",
+                       std::to_string(port) + "\n");
+      i += 3;
     } else if (a == "--ignore-term") {
       ::signal(SIGTERM, SIG_IGN);
     } else if (a == "--grandchild") {

@@ -1,8 +1,12 @@
 // The supervisor: starts, restarts, completion, giving up, stopping, shared-memory hygiene.
 
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -386,6 +390,114 @@ TEST(LaunchShm, files_of_a_child_killed_by_sigkill_are_removed_and_older_ones_ke
   EXPECT_EQ(r.find("writer")->shm_removed, 2);
   EXPECT_NE(r.table().find("removed 5 leftover shared-memory files"), std::string::npos)
       << r.table();
+}
+
+// The port a process took (--port-lock: as Fast DDS's SHM transport takes one) stays taken by
+// the launcher after the process is killed: its restart shifts past it, as past a live peer's.
+// Without it the restart takes the dead port over, and peers still writing into the dead
+// process's segment lose it silently (ShmHygiene::hold_dead_ports).
+TEST(LaunchShm, a_killed_process_s_port_is_held_so_its_restarts_take_other_ports) {
+  for (const bool hold : {true, false}) {
+    SCOPED_TRACE(hold ? "holding dead ports" : "not holding");
+    TempDir d;
+    const std::string shm = d / "shm";
+    fs::create_directories(shm);
+    auto sim = child("sim", {"--port-lock", shm, "7411", d.str(), "--pidfile", d.str(), "--sleep", "30"});
+    auto peer = child("peer", {"--port-lock", shm, "7413", d.str(), "--pidfile", d.str(), "--sleep", "30"});
+    SupervisorOptions o = test_options();
+    o.shm.enabled = true;
+    o.shm.dir = shm;
+    o.shm.hold_dead_ports = hold;
+    Running run(launch_of({sim, peer}), o);
+    ASSERT_TRUE(d.pid("peer.0.pid"));
+    EXPECT_EQ(d.pid("peer.0.port"), 7413);
+    std::vector<int> ports;
+    for (int start = 0; start < 3; ++start) {
+      const auto pid = d.pid("sim." + std::to_string(start) + ".pid");
+      ASSERT_TRUE(pid) << start;
+      ports.push_back(*d.pid("sim." + std::to_string(start) + ".port"));
+      if (start < 2) {
+        ASSERT_EQ(::kill(*pid, SIGKILL), 0);
+      }
+    }
+    const LaunchReport r = run.stop();
+    if (hold) {
+      EXPECT_EQ(ports, (std::vector<int>{7411, 7415, 7417})) << "past the held ports and the live peer's";
+      EXPECT_EQ(r.find("sim")->shm_ports_held, (std::vector<unsigned>{7411, 7415}));
+    } else {
+      EXPECT_EQ(ports, (std::vector<int>{7411, 7411, 7411})) << "the dead process's port taken over";
+      EXPECT_TRUE(r.find("sim")->shm_ports_held.empty());
+    }
+    EXPECT_TRUE(r.find("peer")->shm_ports_held.empty());
+    std::vector<std::string> left;
+    for (const auto& f : fs::directory_iterator(shm)) left.push_back(f.path().filename().string());
+    EXPECT_TRUE(left.empty()) << "the final stop releases and removes the held ports: " << left.size() << " left";
+  }
+}
+
+// The cleaner holds only `fastrtps_port<N>_el` files nobody has open (a dead owner's), with a
+// flock another opener cannot take, until release(); other names are removed as before.
+TEST(LaunchShm, cleaner_holds_the_locks_of_dead_ports_until_release) {
+  TempDir d;
+  ShmHygiene cfg;
+  cfg.dir = d.str();
+  ShmCleaner c(cfg);
+  c.snapshot();
+  for (const std::string f : {"fastrtps_port7411_el", "fastrtps_port7411", "fastrtps_port7413_el", "fastrtps_portx_el",
+                              "fastrtps_port99999_el", "fastrtps_port_el", "fastrtps_1f2e_el"})
+    std::ofstream(d / f).put('x');
+  auto removed = c.clean();
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_1f2e_el", "fastrtps_port7411", "fastrtps_port99999_el",
+                                               "fastrtps_port_el", "fastrtps_portx_el"}));
+  EXPECT_EQ(c.last_held(), (std::vector<unsigned>{7411, 7413}));
+  const auto try_lock = [&](const std::string& f) {
+    const int fd = ::open((d / f).c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return false;
+    const bool ok = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+    ::close(fd);
+    return ok;
+  };
+  EXPECT_FALSE(try_lock("fastrtps_port7411_el")) << "held: a participant probing 7411 moves on";
+  EXPECT_TRUE(c.clean().empty());
+  EXPECT_TRUE(c.last_held().empty()) << "held once, not again";
+  EXPECT_EQ(c.held(), (std::vector<unsigned>{7411, 7413}));
+  // The held file removed and made anew (as Fast DDS's zombie test does): the new one is held.
+  fs::remove(d / "fastrtps_port7411_el");
+  std::ofstream(d / "fastrtps_port7411_el").put('x');
+  EXPECT_TRUE(try_lock("fastrtps_port7411_el")) << "a new file, not held yet";
+  EXPECT_TRUE(c.clean().empty());
+  EXPECT_EQ(c.last_held(), (std::vector<unsigned>{7411}));
+  EXPECT_FALSE(try_lock("fastrtps_port7411_el"));
+  c.release();
+  EXPECT_TRUE(c.held().empty());
+  removed = c.clean();
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_port7411_el", "fastrtps_port7413_el"}));
+  EXPECT_TRUE(c.last_held().empty()) << "nothing is held after release()";
+}
+
+// With the launch's domains given, a dead port of another domain (a concurrent launch's) is
+// neither held nor removed while holding; the final clean treats it as any other file.
+TEST(LaunchShm, cleaner_holds_only_ports_of_the_launch_s_domains) {
+  TempDir d;
+  ShmHygiene cfg;
+  cfg.dir = d.str();
+  ShmCleaner c(cfg);
+  c.hold_only_domains({0, 2});
+  c.snapshot();
+  // 7411: domain 0; 7661: domain 1; 7911: domain 2; 7399: below every domain.
+  for (const std::string f : {"fastrtps_port7411_el", "fastrtps_port7661_el", "fastrtps_port7911_el", "fastrtps_port7399_el"})
+    std::ofstream(d / f).put('x');
+  EXPECT_TRUE(c.clean().empty());
+  EXPECT_EQ(c.last_held(), (std::vector<unsigned>{7411, 7911}));
+  EXPECT_TRUE(fs::exists(d / "fastrtps_port7661_el"));
+  EXPECT_TRUE(fs::exists(d / "fastrtps_port7399_el"));
+  c.release();
+  auto removed = c.clean();
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_port7399_el", "fastrtps_port7411_el", "fastrtps_port7661_el",
+                                               "fastrtps_port7911_el"}));
 }
 
 TEST(LaunchShm, cleaner_keeps_the_snapshot_and_does_nothing_when_disabled) {

@@ -64,8 +64,11 @@ TEST(BagCli, recorder_killed_with_sigkill_loses_at_most_the_last_second_of_missi
   (void)kDomain;
   const fs::path d = temp_dir("kill");
   // The recorder killed below leaves its shared memory behind, as any process killed by -9:
-  // removed at the end like the launcher does (only files nobody has open or mapped).
-  launch::ShmCleaner shm(launch::ShmHygiene{});
+  // removed at the end like the launcher does (only files nobody has open or mapped). Nothing
+  // is restarted here, so its ports are removed too, not held.
+  launch::ShmHygiene hygiene;
+  hygiene.hold_dead_ports = false;
+  launch::ShmCleaner shm(hygiene);
   shm.snapshot();
   const std::string topic = "rt/sbnav/killtest" + std::to_string(::getpid()) + "/auv1/nav";
   const pid_t rec = ::fork();

@@ -4,6 +4,8 @@
 #include <sbnav/msg/NavEstimatePubSubTypes.h>
 
 #include <condition_variable>
+#include <cstdlib>
+#include <string>
 #include <mutex>
 #include <vector>
 
@@ -30,6 +32,32 @@ TEST(DdsRuntime, shipped_profiles_give_lossless_writers_and_readers) {
   EXPECT_EQ(r.reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(r.history().kind, eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS);
   EXPECT_EQ(r.data_sharing().kind(), eprosima::fastdds::dds::OFF);
+}
+
+// $SBNAV_DDS_LOG: error unless set; warning and info accepted; anything else a clear error.
+TEST(DdsRuntime, dds_log_level_comes_from_the_environment_and_refuses_other_values) {
+  const char* saved = std::getenv("SBNAV_DDS_LOG");
+  const std::string keep = saved ? saved : "";
+  ::unsetenv("SBNAV_DDS_LOG");
+  EXPECT_EQ(rt::dds_log_level(), "error");
+  for (const std::string level : {"error", "warning", "info"}) {
+    ::setenv("SBNAV_DDS_LOG", level.c_str(), 1);
+    EXPECT_EQ(rt::dds_log_level(), level);
+  }
+  for (const std::string bad : {"WARNING", "debug", "2"}) {
+    ::setenv("SBNAV_DDS_LOG", bad.c_str(), 1);
+    try {
+      rt::dds_log_level();
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const rt::DdsError& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + bad + "'"), std::string::npos) << e.what();
+    }
+  }
+  if (saved) {
+    ::setenv("SBNAV_DDS_LOG", keep.c_str(), 1);
+  } else {
+    ::unsetenv("SBNAV_DDS_LOG");
+  }
 }
 
 TEST(DdsRuntime, topic_names_follow_ros2_conventions) {

@@ -1,6 +1,7 @@
 #include "sbnav/runtime/dds.hpp"
 
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/log/Log.hpp>
 
 #include <cstdlib>
 #include <fstream>
@@ -14,10 +15,21 @@ namespace sbnav::rt {
 using eprosima::fastdds::dds::DomainParticipantFactory;
 using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
+std::string dds_log_level() {
+  const char* env = std::getenv("SBNAV_DDS_LOG");
+  const std::string level = env && *env ? env : "error";
+  if (level != "error" && level != "warning" && level != "info")
+    throw DdsError("SBNAV_DDS_LOG must be error, warning or info, not '" + level + "'");
+  return level;
+}
+
 std::string load_profiles() {
   static std::once_flag once;
   static std::string path;
   std::call_once(once, [] {
+    using eprosima::fastdds::dds::Log;
+    const std::string level = dds_log_level();
+    Log::SetVerbosity(level == "info" ? Log::Kind::Info : level == "warning" ? Log::Kind::Warning : Log::Kind::Error);
     const char* env = std::getenv("SBNAV_QOS_FILE");
     path = env && *env ? env : SBNAV_QOS_FILE_DEFAULT;
     if (!std::ifstream(path)) throw DdsError("QoS profiles file not found: " + path);

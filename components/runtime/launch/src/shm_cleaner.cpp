@@ -1,8 +1,13 @@
 #include "sbnav/launch/shm_cleaner.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <system_error>
 
 #include "procfs.hpp"
@@ -12,6 +17,41 @@ namespace sbnav::launch {
 namespace fs = std::filesystem;
 
 ShmCleaner::ShmCleaner(ShmHygiene cfg) : cfg_(std::move(cfg)) {}
+
+ShmCleaner::~ShmCleaner() { release(); }
+
+namespace {
+
+/// N of "fastrtps_port<N>_el", or nothing.
+std::optional<unsigned> port_lock_number(const std::string& name) {
+  static const std::string head = "fastrtps_port", tail = "_el";
+  if (name.size() <= head.size() + tail.size() || name.rfind(head, 0) != 0 ||
+      name.compare(name.size() - tail.size(), tail.size(), tail) != 0)
+    return std::nullopt;
+  const std::string digits = name.substr(head.size(), name.size() - head.size() - tail.size());
+  if (digits.size() > 5 || digits.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  const unsigned long n = std::stoul(digits);
+  if (n > 65535) return std::nullopt;
+  return static_cast<unsigned>(n);
+}
+
+}  // namespace
+
+std::vector<unsigned> ShmCleaner::held() const {
+  std::vector<unsigned> ports;
+  for (const auto& [port, fd] : held_) ports.push_back(port);
+  return ports;
+}
+
+void ShmCleaner::release() {
+  for (const auto& [port, fd] : held_) {
+    ::flock(fd, LOCK_UN);
+    ::close(fd);
+  }
+  held_.clear();
+  last_held_.clear();
+  holding_ = false;
+}
 
 bool ShmCleaner::matches(const std::string& name) const {
   for (const auto& p : cfg_.prefixes) {
@@ -31,6 +71,7 @@ std::vector<std::string> ShmCleaner::list() const {
 }
 
 void ShmCleaner::snapshot() {
+  release();
   before_.clear();
   armed_ = false;
   if (!cfg_.enabled) return;
@@ -40,10 +81,12 @@ void ShmCleaner::snapshot() {
   while (dir_.size() > 1 && dir_.back() == '/') dir_.pop_back();
   for (auto& n : list()) before_.insert(std::move(n));
   armed_ = true;
+  holding_ = cfg_.hold_dead_ports;
 }
 
 std::vector<std::string> ShmCleaner::clean() {
   std::vector<std::string> removed;
+  last_held_.clear();
   if (!armed_) return removed;
   std::vector<std::string> fresh;
   for (auto& n : list()) {
@@ -55,9 +98,38 @@ std::vector<std::string> ShmCleaner::clean() {
   for (const auto& n : fresh) {
     const std::string path = dir_ + "/" + n;
     if (used.count(path)) continue;
+    const auto port = port_lock_number(n);
+    const bool in_our_domains = port && (cfg_.port_domains.empty() ||
+                                         (*port >= 7400 && cfg_.port_domains.count(static_cast<int>((*port - 7400) / 250))));
+    if (port && holding_ && !in_our_domains) continue;  // a concurrent launch's: neither held nor removed
+    if (port && holding_) {
+      // Nobody has it open, so nobody holds it: its owner died. Hold it in the owner's place.
+      // A participant that took the port since the listing holds the lock, and keeps it.
+      const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd < 0) continue;
+      if (const auto it = held_.find(*port); it != held_.end()) {
+        // Held already, unless the file we hold was removed and this is a new one (Fast DDS's
+        // zombie test creates and removes `_el` files of ports nobody owns).
+        struct stat now{}, held{};
+        if (::fstat(fd, &now) != 0 || ::fstat(it->second, &held) != 0 || now.st_ino == held.st_ino) {
+          ::close(fd);
+          continue;
+        }
+        ::close(it->second);
+        held_.erase(it);
+      }
+      if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        ::close(fd);
+        continue;
+      }
+      held_[*port] = fd;
+      last_held_.push_back(*port);
+      continue;
+    }
     std::error_code ec;
     if (fs::remove(path, ec) && !ec) removed.push_back(n);
   }
+  std::sort(last_held_.begin(), last_held_.end());
   return removed;
 }
 

@@ -14,6 +14,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -280,6 +281,7 @@ struct Supervisor::Impl {
 
   void prepare() {
     const auto base = current_environment();
+    std::set<int> domains;
     bool uses_sbnav = false;
     for (const auto& p : spec.processes) uses_sbnav = uses_sbnav || p.command.front() == "sbnav";
     const std::string exe =
@@ -296,7 +298,14 @@ struct Supervisor::Impl {
         throw;
       }
       for (const auto& [k, v] : env) rt[i].env.push_back(k + "=" + v);
+      // The DDS domain this child's participants join (sbnav's components: $SBNAV_DOMAIN, else
+      // 0): only those domains' dead ports are held.
+      const auto dom = env.find("SBNAV_DOMAIN");
+      char* end = nullptr;
+      const long d = dom == env.end() || dom->second.empty() ? 0 : std::strtol(dom->second.c_str(), &end, 10);
+      if (dom == env.end() || dom->second.empty() || (*end == '\0' && d >= 0 && d <= 232)) domains.insert(static_cast<int>(d));
     }
+    shm.hold_only_domains(domains);
   }
 
   int open_output(const ProcessSpec& p) const {
@@ -372,6 +381,13 @@ struct Supervisor::Impl {
 
   void clean_shm(ProcessReport* after) {
     const auto removed = shm.clean();
+    if (const auto& held = shm.last_held(); !held.empty()) {
+      std::string ports;
+      for (const unsigned port : held) ports += (ports.empty() ? "" : ", ") + std::to_string(port);
+      if (after != nullptr) after->shm_ports_held.insert(after->shm_ports_held.end(), held.begin(), held.end());
+      log("holding the shared-memory port(s) " + ports + " of " + (after ? after->name : std::string("a dead process")) +
+          " until the end: no later participant takes them over");
+    }
     if (removed.empty()) return;
     if (after != nullptr) after->shm_removed += static_cast<int>(removed.size());
     report.shm_removed.insert(report.shm_removed.end(), removed.begin(), removed.end());
@@ -598,6 +614,7 @@ struct Supervisor::Impl {
     }
     log(why);
     stop_all(lk);
+    shm.release();  // every child has stopped: the held ports go with the rest
     clean_shm(nullptr);
     finish(outcome, sig, why);
   }

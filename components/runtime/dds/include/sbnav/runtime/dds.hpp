@@ -33,7 +33,15 @@ namespace sbnav::rt {
 
 /// Loads sbnav's QoS profiles once per process: $SBNAV_QOS_FILE, else the file shipped with the
 /// sources. Returns the path loaded. Fast DDS also honours FASTRTPS_DEFAULT_PROFILES_FILE.
+/// Also sets Fast DDS's own log level from $SBNAV_DDS_LOG (see dds_log_level()).
 std::string load_profiles();
+
+/// Fast DDS's log level for this process: $SBNAV_DDS_LOG = error (the default), warning or info
+/// (info only where the library was built with it; Debian's Release build keeps warnings and
+/// errors). Its messages go to the process's stderr, so to the component's log under `sbnav run`.
+/// Warnings are where Fast DDS reports shared-memory ports it found dead and regenerated.
+/// Throws DdsError on another value.
+std::string dds_log_level();
 
 /// DDS domain of sbnav processes: $SBNAV_DOMAIN, else 0.
 int domain_id();

@@ -56,6 +56,9 @@ struct ProcessReport {
   int restarts = 0;
   ExitStatus last;
   int shm_removed = 0;  ///< shared-memory files removed after this process died by a signal
+  /// Fast DDS SHM ports this process held when it died by a signal; the launcher holds them
+  /// until it ends, so no later participant takes them over (ShmHygiene::hold_dead_ports).
+  std::vector<unsigned> shm_ports_held;
 };
 
 enum class Outcome {
