@@ -381,11 +381,12 @@ struct Supervisor::Impl {
 
   void clean_shm(ProcessReport* after) {
     const auto removed = shm.clean();
-    if (const auto& held = shm.last_held(); !held.empty()) {
+    // Ports are held only after a death (the final clean comes after release()).
+    if (const auto& held = shm.last_held(); after != nullptr && !held.empty()) {
       std::string ports;
       for (const unsigned port : held) ports += (ports.empty() ? "" : ", ") + std::to_string(port);
-      if (after != nullptr) after->shm_ports_held.insert(after->shm_ports_held.end(), held.begin(), held.end());
-      log("holding the shared-memory port(s) " + ports + " of " + (after ? after->name : std::string("a dead process")) +
+      after->shm_ports_held.insert(after->shm_ports_held.end(), held.begin(), held.end());
+      log("holding the shared-memory port(s) " + ports + " of " + after->name +
           " until the end: no later participant takes them over");
     }
     if (removed.empty()) return;
