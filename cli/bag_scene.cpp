@@ -10,62 +10,32 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
-#include <fastdds/rtps/common/SerializedPayload.h>
 #include <map>
 #include <set>
+
+#include "sbnav/runtime/cdr.hpp"
+#include "sbnav/runtime/topics.hpp"
 
 namespace sbnav::cli {
 namespace {
 
 enum class Stream { kNav, kTruth, kGnss, kRange, kOther };
 
-struct TopicParts {
-  std::string world, vehicle, stream;
-};
-
-std::optional<TopicParts> split_topic(const std::string& topic) {
-  const std::string prefix = "rt/sbnav/";
-  if (topic.rfind(prefix, 0) != 0) return std::nullopt;
-  std::vector<std::string> parts;
-  std::size_t start = prefix.size();
-  for (;;) {
-    const auto k = topic.find('/', start);
-    parts.push_back(topic.substr(start, k == std::string::npos ? std::string::npos : k - start));
-    if (k == std::string::npos) break;
-    start = k + 1;
-  }
-  if (parts.size() < 2 || parts.size() > 3) return std::nullopt;
-  TopicParts t;
-  t.stream = parts.back();
-  t.vehicle = parts[parts.size() - 2];
-  if (parts.size() == 3) t.world = parts[0];
-  return t;
-}
-
-/// Decodes with the generated type, reusing one payload buffer.
+/// Decodes a bag message with the generated type of its stream.
 class Decoder {
  public:
   template <class T, class PST>
   bool decode(const bag::MessageView& m, T& out) {
-    if (m.size > payload_.max_size) payload_.reserve(static_cast<uint32_t>(m.size));
-    std::memcpy(payload_.data, m.data, m.size);
-    payload_.length = static_cast<uint32_t>(m.size);
-    payload_.pos = 0;
-    static PST pst;
-    try {
-      return pst.deserialize(&payload_, &out);
-    } catch (const std::exception&) {
-      return false;
-    }
+    return cdr_.decode<T, PST>(m.data, m.size, out);
   }
 
  private:
-  eprosima::fastrtps::rtps::SerializedPayload_t payload_{4096};
+  rt::CdrDecoder cdr_;
 };
 
 struct Route {
   Stream stream = Stream::kOther;
-  TopicParts parts;
+  rt::TopicName parts;
 };
 
 struct WorldVehicle {
@@ -96,7 +66,7 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
   std::map<std::pair<std::string, std::string>, WorldVehicle> wv;  // (world, vehicle)
   std::set<std::string> worlds;
   for (const auto& c : reader.channels()) {
-    const auto parts = split_topic(c.channel.topic);
+    const auto parts = rt::parse_topic_name(c.channel.topic);
     if (!parts) continue;
     Route r;
     r.parts = *parts;
@@ -105,8 +75,8 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
     else if (parts->stream == "truth" && type == "sbnav::msg::GroundTruth") r.stream = Stream::kTruth;
     else if (parts->stream == "gnss" && type == "sbnav::msg::GnssFix") r.stream = Stream::kGnss;
     else if (parts->stream == "range" && type == "sbnav::msg::AcousticRange") r.stream = Stream::kRange;
-    auto& v = wv[{parts->world, parts->vehicle}];
-    worlds.insert(parts->world);
+    auto& v = wv[{parts->ns, parts->vehicle}];
+    worlds.insert(parts->ns);
     if (parts->stream == "nav" || parts->stream == "dvl" || parts->stream == "range") v.auv = true;
     if (c.message_count == 0 && r.stream != Stream::kOther)
       scene.warnings.push_back("topic " + c.channel.topic + " is empty");
@@ -117,7 +87,7 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
     auto it = routes.find(m.channel);
     if (it == routes.end()) return true;
     const Route& r = it->second;
-    auto& v = wv[{r.parts.world, r.parts.vehicle}];
+    auto& v = wv[{r.parts.ns, r.parts.vehicle}];
     switch (r.stream) {
       case Stream::kNav: {
         msg::NavEstimate e;

@@ -1,10 +1,5 @@
 // sbnav bench record: recording throughput against the bare pub/sub ceiling, in one run.
 
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,13 +16,11 @@
 #include "commands.hpp"
 #include "options.hpp"
 #include "sbnav/bag/mcap.hpp"
-#include "sbnav/recorder/raw_type.hpp"
 #include "sbnav/recorder/recorder.hpp"
 #include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/raw.hpp"
 
 namespace sbnav::cli {
-namespace dds = eprosima::fastdds::dds;
-using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
 namespace {
 
@@ -67,37 +60,20 @@ struct Result {
       r.bag_bytes = static_cast<long>(std::filesystem::file_size(bag));
     } else {
       rt::Participant part("bench_bare_reader");
-      dds::TypeSupport ts(new recorder::RawPubSubType("sbnav::bench::Blob"));
-      ts.register_type(part.get());
-      auto* t = part.get()->create_topic(topic, "sbnav::bench::Blob", dds::TOPIC_QOS_DEFAULT);
-      struct L : dds::DataReaderListener {
-        void on_data_available(dds::DataReader* rd) override {
-          dds::SampleInfo info;
-          while (rd->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-            if (!info.valid_data) continue;
-            std::lock_guard<std::mutex> lock(*m);
-            ++*got;
-            cv->notify_all();
-          }
-        }
-        recorder::RawSample sample;
-        std::mutex* m;
-        std::condition_variable* cv;
-        long* got;
-      } l;
       long got = 0;
-      l.m = &m;
-      l.cv = &cv;
-      l.got = &got;
-      dds::DataReaderQos q;
-      part.subscriber()->get_datareader_qos_from_profile("sbnav_reliable_reader", q);
-      q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
-      auto* rd = part.subscriber()->create_datareader(t, q, &l);
+      std::vector<std::uint8_t> bytes;
+      rt::RawSampleInfo info;
+      rt::RawReader rd(part, topic, "sbnav::bench::Blob", rt::RawQos{}, [&](rt::RawReader& reader) {
+        while (reader.take(bytes, info)) {
+          std::lock_guard<std::mutex> lock(m);
+          ++got;
+          cv.notify_all();
+        }
+      });
       std::unique_lock<std::mutex> lock(m);
       cv.wait_for(lock, std::chrono::seconds(600), [&] { return got >= n; });
       lock.unlock();
-      rd->set_listener(nullptr);
-      part.subscriber()->delete_datareader(rd);
+      rd.stop_listening();
       r.received = got;
     }
   }
@@ -112,29 +88,13 @@ struct Result {
   bool ok = false;
   {
     rt::Participant part("bench_blob_writer");
-    dds::TypeSupport ts(new recorder::RawPubSubType("sbnav::bench::Blob", static_cast<uint32_t>(size_bytes + 64)));
-    ts.register_type(part.get());
-    auto* t = part.get()->create_topic(topic, "sbnav::bench::Blob", dds::TOPIC_QOS_DEFAULT);
-    struct L : dds::DataWriterListener {
-      void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
-        matched = s.current_count;
-      }
-      std::atomic<int> matched{0};
-    } l;
-    dds::DataWriterQos q;
-    part.publisher()->get_datawriter_qos_from_profile("sbnav_reliable_writer", q);
-    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
-    if (size_bytes > 65536) {
-      // Large samples: a shorter history keeps the writer's memory bounded.
-      q.resource_limits().max_samples = 64;
-      q.resource_limits().max_samples_per_instance = 64;
-      q.resource_limits().allocated_samples = 16;
-    }
-    auto* w = part.publisher()->create_datawriter(t, q, &l);
-    const auto wait_end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (w && l.matched == 0 && std::chrono::steady_clock::now() < wait_end)
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    if (w && l.matched > 0) {
+    rt::RawQos q;
+    q.max_sample_bytes = static_cast<std::uint32_t>(size_bytes + 64);
+    // Large samples: a shorter history keeps the writer's memory bounded.
+    if (size_bytes > 65536) q.history_samples = 64;
+    rt::RawWriter w(part, topic, "sbnav::bench::Blob", q);
+    w.wait_for_readers(1, std::chrono::seconds(30));
+    if (w.matched() > 0) {
       // Incompressible and different every time: each sample is a window of a 64 MiB random
       // pool (larger than zstd's window), so the recorder's compression gets no help.
       std::vector<uint8_t> pool((64u << 20) + size_bytes);
@@ -145,21 +105,20 @@ struct Result {
         x ^= x << 17;
         b = static_cast<uint8_t>(x >> 24);
       }
-      recorder::RawSample s;
-      s.bytes.resize(size_bytes);
+      std::vector<std::uint8_t>& bytes = w.buffer();
+      bytes.resize(size_bytes);
       const std::size_t span = pool.size() - size_bytes;
       const auto t0 = std::chrono::steady_clock::now();
       for (long i = 0; i < n; ++i) {
-        std::memcpy(s.bytes.data(), pool.data() + (static_cast<std::size_t>(i) * size_bytes) % span, size_bytes);
-        s.bytes[0] = 0;
-        s.bytes[1] = 1;  // CDR_LE encapsulation header
-        s.bytes[2] = s.bytes[3] = 0;
-        while (!w->write(&s)) {
+        std::memcpy(bytes.data(), pool.data() + (static_cast<std::size_t>(i) * size_bytes) % span, size_bytes);
+        bytes[0] = 0;
+        bytes[1] = 1;  // CDR_LE encapsulation header
+        bytes[2] = bytes[3] = 0;
+        while (!w.write()) {
         }
       }
       ok = read(from_receiver, &r, sizeof r) == sizeof r;
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      part.publisher()->delete_datawriter(w);
     }
   }
   const ssize_t wr = ok ? write(to_parent, &r, sizeof r) : 0;

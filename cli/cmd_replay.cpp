@@ -7,14 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fastdds/rtps/common/SerializedPayload.h>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <thread>
 
 #include "commands.hpp"
@@ -23,6 +21,7 @@
 #include "sbnav/bag/mcap.hpp"
 #include "sbnav/recorder/player.hpp"
 #include "sbnav/recorder/recorder.hpp"
+#include "sbnav/runtime/cdr.hpp"
 #include "sbnav/runtime/dds.hpp"
 #include "sbnav/sim/world.hpp"
 
@@ -36,13 +35,10 @@ struct Estimate {
   double x_m, y_m;
 };
 
-std::optional<msg::NavEstimate> decode_nav(const uint8_t* data, std::size_t size) {
-  msg::NavEstimatePubSubType pst;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(size));
-  std::memcpy(payload.data, data, size);
-  payload.length = static_cast<uint32_t>(size);
+std::optional<msg::NavEstimate> decode_nav(rt::CdrDecoder& dec, const uint8_t* data,
+                                           std::size_t size) {
   msg::NavEstimate e;
-  if (!pst.deserialize(&payload, &e)) return std::nullopt;
+  if (!dec.decode<msg::NavEstimate, msg::NavEstimatePubSubType>(data, size, e)) return std::nullopt;
   return e;
 }
 
@@ -99,17 +95,20 @@ int cmd_replay(int argc, char** argv) {
   // Recorded estimates, by nav topic.
   std::map<std::string, std::map<Key, Estimate>> recorded;
   std::set<std::string> sensor_topics, nav_topics;
-  const std::regex sensor_re("/(dvl|attitude|depth|range)$"), nav_re("/nav$");
+  const std::set<std::string> sensor_streams = {"dvl", "attitude", "depth", "range"};
   std::map<bag::ChannelId, std::string> nav_channels;
   for (const auto& c : reader->channels()) {
-    if (std::regex_search(c.channel.topic, sensor_re)) sensor_topics.insert(c.channel.topic);
-    if (std::regex_search(c.channel.topic, nav_re) && c.channel.schema.name == "sbnav::msg::NavEstimate")
+    const auto name = rt::parse_topic_name(c.channel.topic);
+    if (!name) continue;
+    if (sensor_streams.count(name->stream)) sensor_topics.insert(c.channel.topic);
+    if (name->stream == "nav" && c.channel.schema.name == "sbnav::msg::NavEstimate")
       nav_channels[c.id] = c.channel.topic;
   }
+  rt::CdrDecoder dec;
   reader->read([&](const bag::MessageView& v) {
     auto it = nav_channels.find(v.channel);
     if (it == nav_channels.end()) return true;
-    if (auto e = decode_nav(v.data, v.size)) recorded[it->second][Key{e->estimator().to_string(), e->stamp_ns()}] = Estimate{e->x_m(), e->y_m()};
+    if (auto e = decode_nav(dec, v.data, v.size)) recorded[it->second][Key{e->estimator().to_string(), e->stamp_ns()}] = Estimate{e->x_m(), e->y_m()};
     return true;
   });
 

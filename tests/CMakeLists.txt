@@ -40,6 +40,7 @@ gtest_discover_tests(sbnav_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 add_test(NAME repo.readme_test_command_is_what_ci_runs
   COMMAND bash -c "sed 's/^ *//' README.md | grep -qxF \"$(tail -n 1 .ci/run)\""
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_subdirectory(repo)
 add_subdirectory(runtime)
 add_subdirectory(launch)
 add_subdirectory(security)

@@ -3,13 +3,17 @@
 #include <sbnav/msg/DepthPubSubTypes.h>
 #include <sbnav/msg/NavEstimatePubSubTypes.h>
 
+#include <array>
 #include <condition_variable>
 #include <cstdlib>
 #include <string>
 #include <mutex>
 #include <vector>
 
+#include "sbnav/runtime/cdr.hpp"
 #include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/raw.hpp"
+#include "sbnav/runtime/topics.hpp"
 
 namespace {
 using namespace sbnav;
@@ -63,6 +67,104 @@ TEST(DdsRuntime, dds_log_level_comes_from_the_environment_and_refuses_other_valu
 TEST(DdsRuntime, topic_names_follow_ros2_conventions) {
   EXPECT_EQ(rt::topic_name("", "auv1", "dvl"), "rt/sbnav/auv1/dvl");
   EXPECT_EQ(rt::topic_name("ekf", "auv1", "nav"), "rt/sbnav/ekf/auv1/nav");
+}
+
+TEST(DdsRuntime, topic_names_parse_back_into_their_parts) {
+  for (const auto& [ns, vehicle, stream] :
+       std::vector<std::array<std::string, 3>>{{"", "auv1", "dvl"}, {"ekf", "auv1", "nav"}}) {
+    const auto t = rt::parse_topic_name(rt::topic_name(ns, vehicle, stream));
+    ASSERT_TRUE(t);
+    EXPECT_EQ(t->ns, ns);
+    EXPECT_EQ(t->vehicle, vehicle);
+    EXPECT_EQ(t->stream, stream);
+  }
+  // Not sbnav's form: health, other prefixes, too few or too many parts.
+  for (const std::string& bad : {std::string(rt::kHealthTopic), std::string("rt/other/auv1/dvl"),
+                                std::string("rt/sbnav/a/b/c/d"), std::string("sbnav/auv1/dvl"),
+                                std::string("")})
+    EXPECT_FALSE(rt::parse_topic_name(bad)) << bad;
+}
+
+// The raw endpoints the recorder and player use meet typed ones: bytes out equal bytes in,
+// discovery reports the writer with its QoS, and the bytes decode into the type again.
+TEST(DdsRuntime, raw_reader_and_writer_meet_typed_endpoints_bit_for_bit) {
+  const std::string topic = rt::topic_name("test" + std::to_string(::getpid()), "auv1", "depth");
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<rt::WriterDiscovery> found;
+  rt::Participant a("typed_side"), b("raw_side", [&](const rt::WriterDiscovery& d) {
+    std::lock_guard<std::mutex> lock(m);
+    if (d.topic == topic) found.push_back(d);
+    cv.notify_all();
+  });
+  // typed writer -> raw reader
+  std::vector<std::vector<std::uint8_t>> raw_got;
+  std::vector<rt::RawSampleInfo> infos;
+  rt::RawReader raw_reader(b, topic, "sbnav::msg::Depth", rt::RawQos{}, [&](rt::RawReader& r) {
+    std::vector<std::uint8_t> bytes;
+    rt::RawSampleInfo info;
+    while (r.take(bytes, info)) {
+      std::lock_guard<std::mutex> lock(m);
+      raw_got.push_back(bytes);
+      infos.push_back(info);
+      cv.notify_all();
+    }
+  });
+  rt::Writer<msg::Depth, msg::DepthPubSubType> typed_writer(a, topic);
+  ASSERT_TRUE(typed_writer.wait_for_readers(1, 10s));
+  for (int i = 1; i <= 3; ++i) {
+    msg::Depth d;
+    d.stamp_ns(i);
+    d.depth_m(10.0 * i);
+    typed_writer.write(d);
+  }
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 10s, [&] { return raw_got.size() == 3 && !found.empty(); }));
+    EXPECT_EQ(found[0].type, "sbnav::msg::Depth");
+    EXPECT_EQ(found[0].reliability, rt::Reliability::kReliable);
+    EXPECT_EQ(found[0].durability, rt::Durability::kVolatile);
+    EXPECT_FALSE(found[0].keyed);
+    EXPECT_FALSE(found[0].removed);
+    EXPECT_EQ(infos[0].writer, found[0].guid);
+    EXPECT_FALSE(rt::guid_string(found[0].guid).empty());
+  }
+  rt::CdrDecoder dec;
+  for (int i = 1; i <= 3; ++i) {
+    msg::Depth d;
+    ASSERT_TRUE((dec.decode<msg::Depth, msg::DepthPubSubType>(raw_got[i - 1].data(),
+                                                                raw_got[i - 1].size(), d)));
+    EXPECT_EQ(d.stamp_ns(), i);
+    EXPECT_EQ(d.depth_m(), 10.0 * i);
+    EXPECT_EQ(infos[i - 1].sequence, i);
+  }
+  const std::uint8_t garbage[3] = {0, 1, 0};
+  msg::Depth d;
+  EXPECT_FALSE((dec.decode<msg::Depth, msg::DepthPubSubType>(garbage, sizeof garbage, d)));
+
+  // raw writer -> typed reader: the recorded bytes republished
+  const std::string topic2 = rt::topic_name("test" + std::to_string(::getpid()), "auv2", "depth");
+  std::vector<double> typed_got;
+  rt::Reader<msg::Depth, msg::DepthPubSubType> typed_reader(a, topic2, [&](const msg::Depth& x) {
+    std::lock_guard<std::mutex> lock(m);
+    typed_got.push_back(x.depth_m());
+    cv.notify_all();
+  });
+  rt::RawWriter raw_writer(b, topic2, "sbnav::msg::Depth", rt::RawQos{});
+  ASSERT_TRUE(raw_writer.wait_for_readers(1, 10s));
+  EXPECT_EQ(raw_writer.matched(), 1);
+  for (const auto& bytes : raw_got) ASSERT_TRUE(raw_writer.write(bytes.data(), bytes.size()));
+  EXPECT_TRUE(raw_writer.wait_for_acknowledgments(10s));
+  std::unique_lock<std::mutex> lock(m);
+  ASSERT_TRUE(cv.wait_for(lock, 10s, [&] { return typed_got.size() == 3; }));
+  EXPECT_EQ(typed_got, (std::vector<double>{10.0, 20.0, 30.0}));
+}
+
+TEST(DdsRuntime, a_raw_topic_refuses_a_second_type_under_the_same_name) {
+  rt::Participant p("raw_types");
+  const std::string topic = rt::topic_name("test" + std::to_string(::getpid()), "x", "blob");
+  rt::RawWriter w(p, topic, "sbnav::test::A", rt::RawQos{});
+  EXPECT_THROW(rt::RawWriter(p, topic, "sbnav::test::B", rt::RawQos{}), rt::DdsError);
 }
 
 // Two participants in one process: every sample arrives, in order, bit for bit.

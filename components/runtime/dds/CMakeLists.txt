@@ -1,4 +1,4 @@
-add_library(sbnav_runtime src/dds.cpp src/component.cpp)
+add_library(sbnav_runtime src/dds.cpp src/raw.cpp src/raw_type.cpp src/topics.cpp src/component.cpp)
 target_include_directories(sbnav_runtime PUBLIC include)
 target_link_libraries(sbnav_runtime PUBLIC sbnav_msgs fastrtps fastcdr yaml-cpp Threads::Threads
                       PRIVATE sbnav_warnings)

@@ -1,13 +1,5 @@
 #include "sbnav/recorder/player.hpp"
 
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/DataWriterListener.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
-
 #include <algorithm>
 #include <condition_variable>
 #include <limits>
@@ -18,12 +10,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "sbnav/recorder/raw_type.hpp"
 #include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/raw.hpp"
 
 namespace sbnav::recorder {
-namespace dds = eprosima::fastdds::dds;
-using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 using Clock = std::chrono::steady_clock;
 
 std::map<std::string, std::string> parse_remaps(const std::vector<std::string>& args) {
@@ -42,19 +32,8 @@ std::map<std::string, std::string> parse_remaps(const std::vector<std::string>& 
 namespace {
 
 struct Output {
-  struct Listener : dds::DataWriterListener {
-    void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
-      std::lock_guard<std::mutex> lock(m);
-      matched = s.current_count;
-      cv.notify_all();
-    }
-    std::mutex m;
-    std::condition_variable cv;
-    int matched = 0;
-  };
   std::string topic;
-  dds::DataWriter* writer = nullptr;
-  Listener listener;
+  std::unique_ptr<rt::RawWriter> writer;
   std::uint64_t published = 0;
   bool reliable = true;
 };
@@ -69,11 +48,9 @@ PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool
   const std::set<std::string> wanted(o.topics.begin(), o.topics.end());
 
   rt::Participant participant(o.participant_name);
-  auto* dp = participant.get();
   const auto channels = reader.channels();
   std::vector<std::unique_ptr<Output>> owned;
   std::map<bag::ChannelId, Output*> route;
-  std::set<std::string> registered;
   std::map<std::string, Output*> by_topic;
   uint64_t first_log_ns = std::numeric_limits<uint64_t>::max();
   std::set<std::string> found;
@@ -100,26 +77,18 @@ PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool
     out->topic = out_topic;
     by_topic[out_topic] = out;
     route[c.id] = out;
-    if (!registered.count(type)) {
-      dds::TypeSupport ts(new RawPubSubType(type, 64u << 20));
-      if (ts.register_type(dp) != ReturnCode_t::RETCODE_OK)
-        throw std::runtime_error("cannot register type " + type);
-      registered.insert(type);
-    }
-    auto* t = dp->create_topic(out_topic, type, dds::TOPIC_QOS_DEFAULT);
-    if (!t) throw std::runtime_error("cannot create topic " + out_topic + " (" + type + ")");
-    dds::DataWriterQos q;
-    if (participant.publisher()->get_datawriter_qos_from_profile("sbnav_reliable_writer", q) !=
-        ReturnCode_t::RETCODE_OK)
-      q = dds::DATAWRITER_QOS_DEFAULT;
     out->reliable = !(md.count("reliability") && md.at("reliability") == "best_effort");
-    q.reliability().kind = out->reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
-    q.durability().kind = md.count("durability") && md.at("durability") == "transient_local"
-                              ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
-                              : dds::VOLATILE_DURABILITY_QOS;
-    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
-    out->writer = participant.publisher()->create_datawriter(t, q, &out->listener);
-    if (!out->writer) throw std::runtime_error("cannot create a writer on " + out_topic);
+    rt::RawQos q;
+    q.reliability = out->reliable ? rt::Reliability::kReliable : rt::Reliability::kBestEffort;
+    q.durability = md.count("durability") && md.at("durability") == "transient_local"
+                       ? rt::Durability::kTransientLocal
+                       : rt::Durability::kVolatile;
+    q.max_sample_bytes = 64u << 20;
+    try {
+      out->writer = std::make_unique<rt::RawWriter>(participant, out_topic, type, q);
+    } catch (const rt::DdsError& e) {
+      throw std::runtime_error(std::string(e.what()) + " (" + type + ")");
+    }
   }
   for (const auto& t : wanted)
     if (!found.count(t)) throw std::runtime_error("topic " + t + " is not in the bag");
@@ -129,9 +98,7 @@ PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool
   PlayStats stats;
   if (o.wait_for_readers > 0) {
     for (auto& [topic, out] : by_topic) {
-      std::unique_lock<std::mutex> lock(out->listener.m);
-      if (!out->listener.cv.wait_for(lock, o.wait_timeout,
-                                     [&] { return out->listener.matched >= o.wait_for_readers; }))
+      if (!out->writer->wait_for_readers(o.wait_for_readers, o.wait_timeout))
         throw std::runtime_error("play: no reader on " + topic + " within the timeout");
     }
   }
@@ -139,7 +106,6 @@ PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool
   const uint64_t skip_before = first_log_ns == std::numeric_limits<uint64_t>::max()
                                    ? 0
                                    : first_log_ns + static_cast<uint64_t>(o.start_s * 1e9);
-  RawSample sample;
   bool stopped = false;
   for (;;) {
     const auto loop_wall0 = Clock::now();
@@ -167,10 +133,10 @@ PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool
         }
       }
       Output* out = it->second;
-      sample.bytes.assign(m.data, m.data + m.size);
+      out->writer->buffer().assign(m.data, m.data + m.size);
       // A reliable writer blocks while a reader's history is full (max_blocking_time, then
       // false): retry, so nothing is dropped, until stopped.
-      while (!out->writer->write(&sample)) {
+      while (!out->writer->write()) {
         if (!out->reliable) break;  // best effort: a refused sample is gone, as on the wire
         if (stop && stop->load()) {
           stopped = true;
@@ -186,11 +152,11 @@ PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool
   }
   if (o.wait_for_acks) {
     for (auto& out : owned) {
-      if (out->reliable) out->writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
+      if (out->reliable) out->writer->wait_for_acknowledgments(std::chrono::seconds(10));
     }
   }
   for (auto& out : owned) stats.per_topic[out->topic] = out->published;
-  for (auto& out : owned) participant.publisher()->delete_datawriter(out->writer);
+  for (auto& out : owned) out->writer.reset();
   stats.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return stats;
 }

@@ -1,16 +1,5 @@
 #include "sbnav/recorder/recorder.hpp"
 
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/DataReaderListener.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
-
 #include <algorithm>
 #include <condition_variable>
 #include <cstring>
@@ -22,46 +11,20 @@
 #include <sstream>
 #include <thread>
 
-#include "sbnav/recorder/raw_type.hpp"
 #include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/raw.hpp"
 
 namespace sbnav::recorder {
-namespace dds = eprosima::fastdds::dds;
-namespace rtps = eprosima::fastrtps::rtps;
-using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 using Clock = std::chrono::steady_clock;
+using rt::Durability;
+using rt::Reliability;
 
 namespace {
-
-std::string guid_string(const rtps::GUID_t& g) {
-  std::ostringstream s;
-  s << g;
-  return s.str();
-}
 
 std::uint64_t wall_ns() {
   return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                         std::chrono::system_clock::now().time_since_epoch())
                                         .count());
-}
-
-std::uint64_t time_ns(const eprosima::fastrtps::rtps::Time_t& t) {
-  if (t.seconds() < 0) return 0;
-  return static_cast<std::uint64_t>(t.seconds()) * 1'000'000'000ull + t.nanosec();
-}
-
-const char* reliability_name(dds::ReliabilityQosPolicyKind k) {
-  return k == dds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort";
-}
-
-const char* durability_name(dds::DurabilityQosPolicyKind k) {
-  switch (k) {
-    case dds::VOLATILE_DURABILITY_QOS: return "volatile";
-    case dds::TRANSIENT_LOCAL_DURABILITY_QOS: return "transient_local";
-    case dds::TRANSIENT_DURABILITY_QOS: return "transient";
-    case dds::PERSISTENT_DURABILITY_QOS: return "persistent";
-  }
-  return "unknown";
 }
 
 }  // namespace
@@ -104,63 +67,41 @@ bool mission_stamped(const std::string& type_name) {
          builtin_schema(type_name).has_value();
 }
 
-struct Recorder::Impl : dds::DomainParticipantListener {
+struct Recorder::Impl {
   struct Writer {
     WriterCount count;
     bool seen = false;
-  };
-  struct Topic;
-  struct Listener : dds::DataReaderListener {
-    Impl* impl = nullptr;
-    Topic* topic = nullptr;
-    void on_data_available(dds::DataReader* r) override { impl->take(*topic, r); }
-    void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
-      std::lock_guard<std::mutex> lock(impl->mutex);
-      topic->matched = s.current_count;
-      impl->cv.notify_all();
-    }
   };
   struct Topic {
     std::string name, type;
     bag::ChannelId channel = 0;
     bool stamped = false;
-    dds::ReliabilityQosPolicyKind reliability = dds::RELIABLE_RELIABILITY_QOS;
-    dds::DurabilityQosPolicyKind durability = dds::VOLATILE_DURABILITY_QOS;
-    dds::Topic* dds_topic = nullptr;
-    dds::DataReader* reader = nullptr;
-    Listener listener;
+    Reliability reliability = Reliability::kReliable;
+    Durability durability = Durability::kVolatile;
+    std::unique_ptr<rt::RawReader> reader;
     int matched = 0;
     std::uint64_t received = 0, bytes = 0;
-    std::map<rtps::GUID_t, Writer> writers;
-    RawSample sample;  // reused buffer
-  };
-  struct Discovered {
-    std::string topic, type;
-    rtps::GUID_t guid;
-    dds::ReliabilityQosPolicyKind reliability;
-    dds::DurabilityQosPolicyKind durability;
-    bool keyed;
+    std::map<rt::Guid, Writer> writers;
+    std::vector<std::uint8_t> sample;  // reused buffer
   };
 
   Impl(RecorderOptions o, bag::Writer& s) : opts(std::move(o)), storage(s) {
     if (!opts.schema_for) opts.schema_for = builtin_schema;
     if (!opts.exclude.empty()) exclude = std::regex(opts.exclude, std::regex::ECMAScript);
     wanted.insert(opts.topics.begin(), opts.topics.end());
-    participant = std::make_unique<rt::Participant>(opts.participant_name, this);
+    participant = std::make_unique<rt::Participant>(
+        opts.participant_name, [this](const rt::WriterDiscovery& d) { on_writer(d); });
     worker = std::thread([this] { subscribe_loop(); });
   }
 
-  ~Impl() override { stop(); }
+  ~Impl() { stop(); }
 
   // Discovery runs on Fast DDS's threads; creating entities there can deadlock, so the
   // subscriptions are made on the worker thread.
-  void on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
-    if (info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER) return;
-    Discovered d{info.info.topicName().to_string(), info.info.typeName().to_string(), info.info.guid(),
-                 info.info.m_qos.m_reliability.kind, info.info.m_qos.m_durability.kind,
-                 info.info.topicKind() == rtps::WITH_KEY};
+  void on_writer(const rt::WriterDiscovery& d) {
+    if (d.removed) return;
     std::lock_guard<std::mutex> lock(mutex);
-    pending.push_back(std::move(d));
+    pending.push_back(d);
     cv.notify_all();
   }
 
@@ -169,7 +110,7 @@ struct Recorder::Impl : dds::DomainParticipantListener {
     for (;;) {
       cv.wait(lock, [&] { return stopping || !pending.empty(); });
       if (stopping) return;
-      Discovered d = std::move(pending.front());
+      rt::WriterDiscovery d = std::move(pending.front());
       pending.pop_front();
       lock.unlock();
       try {
@@ -182,18 +123,18 @@ struct Recorder::Impl : dds::DomainParticipantListener {
     }
   }
 
-  void subscribe(const Discovered& d) {
+  void subscribe(const rt::WriterDiscovery& d) {
     {
       std::lock_guard<std::mutex> lock(mutex);
       if (stopping) return;
       auto it = topics.find(d.topic);
       if (it != topics.end()) {
         if (it->second->type != d.type)
-          refused[d.topic + " (writer " + guid_string(d.guid) + ")"] =
+          refused[d.topic + " (writer " + rt::guid_string(d.guid) + ")"] =
               "type " + d.type + " differs from the recorded " + it->second->type;
-        else if (it->second->reliability == dds::RELIABLE_RELIABILITY_QOS &&
-                 d.reliability != dds::RELIABLE_RELIABILITY_QOS)
-          refused[d.topic + " (writer " + guid_string(d.guid) + ")"] =
+        else if (it->second->reliability == Reliability::kReliable &&
+                 d.reliability != Reliability::kReliable)
+          refused[d.topic + " (writer " + rt::guid_string(d.guid) + ")"] =
               "best-effort writer on a topic recorded reliably: not matched";
         return;
       }
@@ -212,8 +153,8 @@ struct Recorder::Impl : dds::DomainParticipantListener {
     t->name = d.topic;
     t->type = d.type;
     t->reliability = d.reliability;
-    t->durability = d.durability == dds::VOLATILE_DURABILITY_QOS ? dds::VOLATILE_DURABILITY_QOS
-                                                                 : dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    t->durability = d.durability == Durability::kVolatile ? Durability::kVolatile
+                                                          : Durability::kTransientLocal;
     t->stamped = opts.chunk_mission_ns > 0 && mission_stamped(d.type);
     bag::Channel ch;
     ch.topic = d.topic;
@@ -224,57 +165,46 @@ struct Recorder::Impl : dds::DomainParticipantListener {
       ch.schema.name = d.type;  // schemaless: the type name is kept, the IDL is unknown
     }
     ch.metadata["dds_type"] = d.type;
-    ch.metadata["reliability"] = reliability_name(t->reliability);
-    ch.metadata["durability"] = durability_name(t->durability);
+    ch.metadata["reliability"] = rt::to_string(t->reliability);
+    ch.metadata["durability"] = rt::to_string(t->durability);
     {
       std::lock_guard<std::mutex> lock(storage_mutex);
       t->channel = storage.add_channel(ch);
     }
-    auto* dp = participant->get();
-    if (!registered.count(d.type)) {
-      dds::TypeSupport ts(new RawPubSubType(d.type));
-      if (ts.register_type(dp) != ReturnCode_t::RETCODE_OK)
-        throw std::runtime_error("cannot register type " + d.type);
-      registered.insert(d.type);
-    }
-    t->dds_topic = dp->create_topic(d.topic, d.type, dds::TOPIC_QOS_DEFAULT);
-    if (!t->dds_topic) throw std::runtime_error("cannot create topic " + d.topic);
-    dds::DataReaderQos q;
-    if (participant->subscriber()->get_datareader_qos_from_profile("sbnav_reliable_reader", q) !=
-        ReturnCode_t::RETCODE_OK)
-      q = dds::DATAREADER_QOS_DEFAULT;
-    q.reliability().kind = t->reliability;
-    q.durability().kind = t->durability;
-    // Payloads of any size: grow the history's buffers on demand.
-    q.endpoint().history_memory_policy = rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
-    t->listener.impl = this;
-    t->listener.topic = t.get();
+    rt::RawQos q;
+    q.reliability = t->reliability;
+    q.durability = t->durability;
+    Topic* raw = t.get();
     {
       std::lock_guard<std::mutex> lock(mutex);
-      Topic* raw = t.get();
       topics[d.topic] = std::move(t);
       order.push_back(raw);
     }
-    Topic* raw = order.back();
-    raw->reader = participant->subscriber()->create_datareader(raw->dds_topic, q, &raw->listener);
-    if (!raw->reader) throw std::runtime_error("cannot create a reader on " + d.topic);
+    auto reader = std::make_unique<rt::RawReader>(
+        *participant, d.topic, d.type, q, [this, raw](rt::RawReader& r) { take(*raw, r); },
+        [this, raw](int matched) {
+          std::lock_guard<std::mutex> lock(mutex);
+          raw->matched = matched;
+          cv.notify_all();
+        });
+    std::lock_guard<std::mutex> lock(storage_mutex);  // take() may already run on it
+    raw->reader = std::move(reader);
   }
 
-  void take(Topic& t, dds::DataReader* r) {
+  void take(Topic& t, rt::RawReader& r) {
     std::lock_guard<std::mutex> lock(storage_mutex);
-    dds::SampleInfo info;
-    while (r->take_next_sample(&t.sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      const auto& bytes = t.sample.bytes;
-      const auto guid = info.sample_identity.writer_guid();
-      const std::int64_t seq = info.sample_identity.sequence_number().to64long();
+    rt::RawSampleInfo info;
+    while (r.take(t.sample, info)) {
+      const auto& bytes = t.sample;
+      const auto& guid = info.writer;
+      const std::int64_t seq = info.sequence;
       std::uint64_t lost_now = 0;
       {
         std::lock_guard<std::mutex> l2(mutex);
         Writer& w = t.writers[guid];
         if (!w.seen) {
           w.seen = true;
-          w.count.guid = guid_string(guid);
+          w.count.guid = rt::guid_string(guid);
           w.count.first_sequence = seq;
           // A volatile reader that matched late misses the writer's earlier samples by design;
           // sbnav's writers wait for their readers, so the first sequence is 1 when nothing
@@ -295,7 +225,7 @@ struct Recorder::Impl : dds::DomainParticipantListener {
       m.channel = t.channel;
       m.sequence = static_cast<uint32_t>(seq);
       m.log_time_ns = wall_ns();
-      m.publish_time_ns = time_ns(info.source_timestamp);
+      m.publish_time_ns = info.source_time_ns;
       m.data = bytes.data();
       m.size = bytes.size();
       try {
@@ -332,13 +262,10 @@ struct Recorder::Impl : dds::DomainParticipantListener {
     if (worker.joinable()) worker.join();
     for (Topic* t : order) {
       if (!t->reader) continue;
-      t->reader->set_listener(nullptr);
-      take(*t, t->reader);  // what arrived after the last callback
+      t->reader->stop_listening();
+      take(*t, *t->reader);  // what arrived after the last callback
     }
-    for (Topic* t : order) {
-      if (t->reader) participant->subscriber()->delete_datareader(t->reader);
-      t->reader = nullptr;
-    }
+    for (Topic* t : order) t->reader.reset();
     participant.reset();
   }
 
@@ -347,12 +274,11 @@ struct Recorder::Impl : dds::DomainParticipantListener {
   std::optional<std::regex> exclude;
   std::set<std::string> wanted;
   std::unique_ptr<rt::Participant> participant;
-  std::set<std::string> registered;
 
   mutable std::mutex mutex;  // topics, counters, pending, refused
   mutable std::condition_variable cv;
   std::mutex storage_mutex;  // storage writes and chunk clock
-  std::deque<Discovered> pending;
+  std::deque<rt::WriterDiscovery> pending;
   std::map<std::string, std::unique_ptr<Topic>> topics;
   std::vector<Topic*> order;
   std::map<std::string, std::string> refused;
@@ -377,8 +303,8 @@ RecorderStats Recorder::stats() const {
     TopicCount c;
     c.topic = t->name;
     c.type = t->type;
-    c.reliability = reliability_name(t->reliability);
-    c.durability = durability_name(t->durability);
+    c.reliability = rt::to_string(t->reliability);
+    c.durability = rt::to_string(t->durability);
     c.received = t->received;
     c.bytes = t->bytes;
     for (const auto& [g, w] : t->writers) {

@@ -1,13 +1,16 @@
 #include "sbnav/runtime/dds.hpp"
 
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/log/Log.hpp>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <optional>
 
+#include "raw_type.hpp"
 #include "sbnav/runtime/security.hpp"
 
 namespace sbnav::rt {
@@ -49,14 +52,31 @@ int domain_id() {
   return static_cast<int>(d);
 }
 
-std::string topic_name(const std::string& ns, const std::string& vehicle,
-                       const std::string& stream) {
-  return "rt/sbnav/" + (ns.empty() ? "" : ns + "/") + vehicle + "/" + stream;
-}
+/// Turns Fast DDS's writer discovery into sbnav's WriterDiscovery.
+struct Participant::DiscoveryListener : eprosima::fastdds::dds::DomainParticipantListener {
+  explicit DiscoveryListener(WriterDiscoveryCallback f) : on_writer(std::move(f)) {}
+  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    namespace rtps = eprosima::fastrtps::rtps;
+    namespace dds = eprosima::fastdds::dds;
+    WriterDiscovery d;
+    d.removed = info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER;
+    d.topic = info.info.topicName().to_string();
+    d.type = info.info.typeName().to_string();
+    d.guid = to_guid(info.info.guid());
+    d.reliability = info.info.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS
+                        ? Reliability::kReliable
+                        : Reliability::kBestEffort;
+    d.durability = from_dds(info.info.m_qos.m_durability.kind);
+    d.keyed = info.info.topicKind() == rtps::WITH_KEY;
+    on_writer(d);
+  }
+  WriterDiscoveryCallback on_writer;
+};
 
-Participant::Participant(const std::string& name,
-                         eprosima::fastdds::dds::DomainParticipantListener* listener)
+Participant::Participant(const std::string& name, WriterDiscoveryCallback on_writer)
     : name_(name) {
+  if (on_writer) listener_ = std::make_unique<DiscoveryListener>(std::move(on_writer));
   load_profiles();
   auto* f = DomainParticipantFactory::get_instance();
   eprosima::fastdds::dds::DomainParticipantQos qos;
@@ -82,7 +102,7 @@ Participant::Participant(const std::string& name,
     throw DdsError("participant " + name + ": " + e.what());
   }
   if (identity) security_identity_ = identity->name;
-  participant_ = f->create_participant(domain_id(), qos, listener,
+  participant_ = f->create_participant(domain_id(), qos, listener_.get(),
                                        eprosima::fastdds::dds::StatusMask::none());
   if (!participant_ && identity)
     throw DdsError(security::creation_error(name, *identity, domain_id()));
@@ -105,6 +125,29 @@ std::string permission_hint(const Participant& p, const std::string& topic, bool
   } catch (const std::exception&) {
   }
   return "; DDS-Security identity '" + p.security_identity() + "' (see the Fast DDS log)";
+}
+
+eprosima::fastdds::dds::Topic* Participant::raw_topic(const std::string& name,
+                                                      const std::string& type_name,
+                                                      std::uint32_t max_sample_bytes) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = topics_.find(name);
+  if (it != topics_.end()) {
+    if (it->second->get_type_name() != type_name)
+      throw DdsError("topic " + name + " exists with type " + it->second->get_type_name() +
+                     ", not " + type_name);
+    return it->second;
+  }
+  if (!registered_.count(type_name)) {
+    eprosima::fastdds::dds::TypeSupport ts(new RawPubSubType(type_name, max_sample_bytes));
+    if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("cannot register type " + type_name);
+    registered_.insert({type_name, true});
+  }
+  auto* t = participant_->create_topic(name, type_name, eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+  if (!t) throw DdsError("cannot create topic " + name + " (" + type_name + ")");
+  topics_[name] = t;
+  return t;
 }
 
 Participant::~Participant() {

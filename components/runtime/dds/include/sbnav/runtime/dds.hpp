@@ -29,6 +29,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "sbnav/runtime/raw.hpp"
+#include "sbnav/runtime/topics.hpp"
+
 namespace sbnav::rt {
 
 /// Loads sbnav's QoS profiles once per process: $SBNAV_QOS_FILE, else the file shipped with the
@@ -46,10 +49,6 @@ std::string dds_log_level();
 /// DDS domain of sbnav processes: $SBNAV_DOMAIN, else 0.
 int domain_id();
 
-/// "rt/sbnav/[<ns>/]<vehicle>/<stream>" (ROS 2 naming; `ns` may be empty).
-std::string topic_name(const std::string& ns, const std::string& vehicle,
-                       const std::string& stream);
-
 class DdsError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -58,10 +57,9 @@ class DdsError : public std::runtime_error {
 /// A domain participant with one publisher and one subscriber. Deletes everything it created.
 class Participant {
  public:
-  /// `listener` (optional, not owned, must outlive the participant) gets discovery callbacks
-  /// from the start, so no remote endpoint is missed.
-  explicit Participant(const std::string& name,
-                       eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
+  /// `on_writer` (optional) gets the discovery of every remote writer from the start, so
+  /// none is missed.
+  explicit Participant(const std::string& name, WriterDiscoveryCallback on_writer = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -85,6 +83,11 @@ class Participant {
     return t;
   }
 
+  /// The topic of `name` for a raw (bytes) type of `type_name`, registered once with room
+  /// for `max_sample_bytes` (the first registration's size holds).
+  eprosima::fastdds::dds::Topic* raw_topic(const std::string& name, const std::string& type_name,
+                                           std::uint32_t max_sample_bytes);
+
   eprosima::fastdds::dds::DomainParticipant* get() { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
@@ -94,8 +97,10 @@ class Participant {
 
  private:
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+  struct DiscoveryListener;
   std::string name_;
   std::string security_identity_;
+  std::unique_ptr<DiscoveryListener> listener_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

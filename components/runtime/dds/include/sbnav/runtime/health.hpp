@@ -17,7 +17,7 @@ enum class HealthState : unsigned char { kBoot = 0, kNormal = 1, kDegraded = 2, 
 class HealthPublisher {
  public:
   HealthPublisher(Participant& p, std::string component)
-      : component_(std::move(component)), writer_(p, "rt/sbnav/health") {}
+      : component_(std::move(component)), writer_(p, kHealthTopic) {}
 
   void publish(HealthState state, const std::map<std::string, std::uint64_t>& counters,
                const std::string& last_error) {

@@ -1,12 +1,12 @@
-#include "sbnav/recorder/raw_type.hpp"
+#include "raw_type.hpp"
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <cstring>
 
-namespace sbnav::recorder {
+namespace sbnav::rt {
 
-RawPubSubType::RawPubSubType(const std::string& type_name, uint32_t max_size_bytes) {
+RawPubSubType::RawPubSubType(const std::string& type_name, std::uint32_t max_size_bytes) {
   setName(type_name.c_str());
   m_typeSize = max_size_bytes;
   m_isGetKeyDefined = false;
@@ -43,4 +43,4 @@ bool RawPubSubType::getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, b
   return false;
 }
 
-}  // namespace sbnav::recorder
+}  // namespace sbnav::rt
