@@ -1,11 +1,13 @@
 // sbnav component: one component, or several in one process (a container).
 
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <iostream>
 
 #include "commands.hpp"
 #include "registry.hpp"
+#include "sbnav/common/log.hpp"
 
 namespace sbnav::cli {
 namespace {
@@ -67,6 +69,12 @@ int cmd_component(int argc, char** argv) {
   } catch (const rt::ParamError& e) {
     std::fprintf(stderr, "sbnav component: %s\n", e.what());
     return 2;
+  }
+  // Without a name from the launcher, the log names the components this process runs.
+  if (const char* proc = std::getenv("SBNAV_PROCESS_NAME"); !proc || !*proc) {
+    std::string names;
+    for (const auto& [c, p] : comps) names += (names.empty() ? "" : "+") + c->name();
+    log::init(names);
   }
   // Configuration errors are input errors (exit 2); anything later is a failure (exit 1).
   for (auto& [c, p] : comps) {

@@ -1,6 +1,7 @@
 // sbnav: the one executable. The only code that knows every subsystem.
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <functional>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "sbnav/common/log.hpp"
 
 namespace {
 
@@ -60,6 +62,17 @@ int main(int argc, char** argv) {
   if (it == commands().end()) {
     std::fprintf(stderr, "sbnav: unknown command '%s'\n\n", name.c_str());
     usage(stderr);
+    return 2;
+  }
+  try {
+    // Components log what they did at info (to their log files under sbnav run and launch);
+    // the other commands talk to a terminal and log warnings only. $SBNAV_LOG overrides both.
+    // The launcher names each process it starts ($SBNAV_PROCESS_NAME).
+    const char* proc = std::getenv("SBNAV_PROCESS_NAME");
+    sbnav::log::init(proc && *proc ? std::string(proc) : "sbnav_" + name,
+                     name == "component" ? spdlog::level::info : spdlog::level::warn);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "sbnav: %s\n", e.what());
     return 2;
   }
   try {

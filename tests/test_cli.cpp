@@ -160,4 +160,20 @@ TEST(Cli, component_set_overrides_a_parameter_and_bad_overrides_are_usage_errors
   }
 }
 
+// $SBNAV_LOG sets the level of every command; a value that is not a level is a usage error
+// before anything runs, naming the value.
+TEST(Cli, sbnav_log_selects_the_level_and_refuses_other_values) {
+  const std::string dvl = std::string("cd ") + SBNAV_SOURCE_DIR + " && ";
+  const std::string cmd = std::string(SBNAV_BINARY) + " component dvl --params launch/params/auv_dvl.yaml --check";
+  const Outcome bad = sbnav::test::run_command(dvl + "SBNAV_LOG=verbose " + cmd);
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("SBNAV_LOG"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("'verbose'"), std::string::npos) << bad.output;
+  for (const std::string level : {"debug", "info", "warning", "error"}) {
+    const Outcome r = sbnav::test::run_command(dvl + "SBNAV_LOG=" + level + " " + cmd);
+    EXPECT_EQ(r.status, 0) << level << ": " << r.output;
+  }
+  EXPECT_EQ(sbnav::test::run_command("SBNAV_LOG=loud " + std::string(SBNAV_BINARY) + " sim --help").status, 2);
+}
+
 }  // namespace

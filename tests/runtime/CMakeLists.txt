@@ -48,6 +48,11 @@ add_test(NAME replay.paper_bag_replays_with_zero_divergence
 set_tests_properties(replay.paper_bag_replays_with_zero_divergence PROPERTIES
   FIXTURES_REQUIRED mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
 
+add_test(NAME mission_bag.every_process_log_says_what_it_did
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/repo/process_logs_say_what_they_did.sh ${mission_bag_dir})
+set_tests_properties(mission_bag.every_process_log_says_what_it_did PROPERTIES
+  FIXTURES_REQUIRED mission_bag LABELS dds)
+
 # Discovery without multicast: the initial-peers profile (UDPv4 only, peers listed) between
 # two processes on loopback, nothing lost.
 add_test(NAME dds.discovery_with_initial_peers_unicast_profile

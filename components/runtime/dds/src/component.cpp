@@ -6,15 +6,35 @@
 #include <sstream>
 #include <thread>
 
+#include "sbnav/common/log.hpp"
+#include "sbnav/common/yaml_schema.hpp"
+
 namespace sbnav::rt {
 
+namespace {
+
+/// The message of a schema error about `key` without its "<where>: 'key': " head, for
+/// errors that must name a --set override instead of a file position.
+std::string reason(const yaml::SchemaError& e, const std::string& key) {
+  const std::string what = e.what();
+  const std::string head = "'" + key + "': ";
+  const auto k = what.find(head);
+  return k == std::string::npos ? what : what.substr(k + head.size());
+}
+
+}  // namespace
+
+// The declared-parameter reader is the schema reader of missions and launch files
+// (common/yaml_schema): one implementation of types, ranges, NaN and unknown keys, and
+// errors with file, line and column. Params adds what a component's flat parameter map needs
+// on top: the declarations with unit and description (`--help`), and --set overrides.
 Params Params::from_text(const std::string& text, const std::string& source) {
   Params p;
   p.source_ = source;
   try {
-    p.root_ = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw ParamError(source + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    p.root_ = yaml::parse(text, source);
+  } catch (const yaml::SchemaError& e) {
+    throw ParamError(e.what());
   }
   if (p.root_.IsNull()) p.root_ = YAML::Node(YAML::NodeType::Map);
   if (!p.root_.IsMap()) throw ParamError(source + ": parameters must be a YAML map");
@@ -45,16 +65,16 @@ void Params::set(const std::string& key, const std::string& value_text) {
   overridden_.insert(key);
 }
 
-void Params::fail(const std::string& key, const std::string& msg) const {
-  if (overridden_.count(key)) throw ParamError("--set '" + key + "': " + msg);
-  const YAML::Node n = root_[key];
-  const int line = n.IsDefined() ? n.Mark().line + 1 : root_.Mark().line + 1;
-  throw ParamError(source_ + ":" + std::to_string(line) + ": '" + key + "': " + msg);
-}
-
-YAML::Node Params::node(const std::string& key) {
+template <class Read>
+auto Params::read(const std::string& key, Read&& r) {
   used_.insert(key);
-  return root_[key];
+  yaml::Section section(root_, "", &source_, "parameter file");
+  try {
+    return r(section);
+  } catch (const yaml::SchemaError& e) {
+    if (overridden_.count(key)) throw ParamError("--set '" + key + "': " + reason(e, key));
+    throw ParamError(e.what());
+  }
 }
 
 double Params::number(const std::string& key, double def, const std::string& unit, double lo,
@@ -62,60 +82,51 @@ double Params::number(const std::string& key, double def, const std::string& uni
   std::ostringstream d;
   d << key << " [" << unit << "] default " << def << ", in [" << lo << ", " << hi << "]: " << description;
   declared_.push_back(d.str());
-  const YAML::Node n = node(key);
-  if (!n.IsDefined() || n.IsNull()) return def;
-  double v = 0.0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    fail(key, "must be a number");
-  }
-  if (!std::isfinite(v) || v < lo || v > hi) fail(key, "out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  const double v =
+      read(key, [&](yaml::Section& s) { return s.number(key, def, yaml::Limits{lo, hi, false}); });
+  std::ostringstream text;
+  text << key << "=" << v;
+  values_.push_back(text.str());
   return v;
 }
 
 std::int64_t Params::integer(const std::string& key, std::int64_t def, std::int64_t lo,
                              std::int64_t hi, const std::string& description) {
   declared_.push_back(key + " default " + std::to_string(def) + ": " + description);
-  const YAML::Node n = node(key);
-  if (!n.IsDefined() || n.IsNull()) return def;
-  long long v = 0;
-  try {
-    v = n.as<long long>();
-  } catch (const YAML::Exception&) {
-    fail(key, "must be an integer");
-  }
-  if (v < lo || v > hi) fail(key, "out of range");
+  const std::int64_t v = read(key, [&](yaml::Section& s) { return s.integer(key, def, lo, hi); });
+  values_.push_back(key + "=" + std::to_string(v));
   return v;
 }
 
 std::string Params::string(const std::string& key, const std::string& def,
                            const std::string& description, bool required) {
   declared_.push_back(key + (required ? " (required)" : " default '" + def + "'") + ": " + description);
-  const YAML::Node n = node(key);
-  if (!n.IsDefined() || n.IsNull()) {
-    if (required) fail(key, "required parameter is missing");
-    return def;
-  }
-  if (!n.IsScalar()) fail(key, "must be a string");
-  return n.Scalar();
+  std::string v = read(key, [&](yaml::Section& s) { return s.string(key, def, required); });
+  // Keys and passwords never reach a log.
+  const bool secret = key.find("psk") != std::string::npos || key.find("secret") != std::string::npos ||
+                      key.find("password") != std::string::npos || key.find("key") != std::string::npos;
+  values_.push_back(key + "=" + (secret && !v.empty() ? "<hidden>" : "'" + v + "'"));
+  return v;
 }
 
 bool Params::boolean(const std::string& key, bool def, const std::string& description) {
   declared_.push_back(key + " default " + (def ? "true" : "false") + ": " + description);
-  const YAML::Node n = node(key);
-  if (!n.IsDefined() || n.IsNull()) return def;
-  try {
-    return n.as<bool>();
-  } catch (const YAML::Exception&) {
-    fail(key, "must be true or false");
-  }
+  const bool v = read(key, [&](yaml::Section& s) { return s.boolean(key, def); });
+  values_.push_back(key + "=" + (v ? "true" : "false"));
+  return v;
 }
 
 void Params::finish() const {
   for (const auto& kv : root_) {
     const std::string k = kv.first.as<std::string>();
-    if (!used_.count(k)) fail(k, "unknown parameter");
+    if (!used_.count(k) && overridden_.count(k)) throw ParamError("--set '" + k + "': unknown parameter");
+  }
+  yaml::Section section(root_, "", &source_, "parameter file");
+  for (const auto& k : used_) section.take(k);
+  try {
+    section.done();
+  } catch (const yaml::SchemaError& e) {
+    throw ParamError(e.what());
   }
 }
 
@@ -164,10 +175,18 @@ std::vector<std::pair<std::string, std::string>> Registry::list() const {
 std::string run_container(std::vector<std::pair<std::unique_ptr<Component>, Params>>& components,
                           const std::atomic<bool>& stop) {
   std::string failure;
+  bool finished = false;
   try {
-    for (auto& [c, p] : components)
+    for (auto& [c, p] : components) {
       if (c->state() == State::kUnconfigured) c->configure(p);
-    for (auto& [c, p] : components) c->activate();
+      std::string values;
+      for (const auto& v : p.values()) values += (values.empty() ? "" : ", ") + v;
+      spdlog::info("{} configured from {}: {}", c->name(), p.source(), values);
+    }
+    for (auto& [c, p] : components) {
+      c->activate();
+      spdlog::info("{} active", c->name());
+    }
     for (;;) {
       bool any_finishes = false, all_done = true;
       for (auto& [c, p] : components) {
@@ -177,16 +196,26 @@ std::string run_container(std::vector<std::pair<std::unique_ptr<Component>, Para
           all_done = all_done && c->done();
         }
       }
-      if (!failure.empty() || stop.load() || (any_finishes && all_done)) break;
+      finished = any_finishes && all_done;
+      if (!failure.empty() || stop.load() || finished) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   } catch (const std::exception& e) {
     failure = e.what();
   }
+  if (!failure.empty()) {
+    spdlog::error("failed: {}", failure);
+  } else if (finished) {
+    spdlog::info("finished: every component that finishes is done");
+  } else {
+    spdlog::info("stopping: asked to (signal)");
+  }
   for (auto it = components.rbegin(); it != components.rend(); ++it) {
     try {
       it->first->release();
+      spdlog::info("{} released", it->first->name());
     } catch (const std::exception& e) {
+      spdlog::error("{}: release: {}", it->first->name(), e.what());
       if (failure.empty()) failure = it->first->name() + ": release: " + e.what();
     }
   }

@@ -14,6 +14,8 @@
 #include <mutex>
 #include <sstream>
 
+#include <spdlog/spdlog.h>
+
 #include "raw_type.hpp"
 #include "sbnav/runtime/dds.hpp"
 
@@ -70,6 +72,7 @@ struct RawReader::Impl : dds::DataReaderListener {
     if (on_data) on_data(*self);
   }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    spdlog::info("{}: {} writer{} matched (raw)", topic, s.current_count, s.current_count == 1 ? "" : "s");
     if (on_matched) on_matched(s.current_count);
   }
   RawReader* self = nullptr;
@@ -130,6 +133,7 @@ const std::string& RawReader::topic() const { return impl_->topic; }
 
 struct RawWriter::Impl : dds::DataWriterListener {
   void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+    spdlog::info("{}: {} reader{} matched (raw)", topic, s.current_count, s.current_count == 1 ? "" : "s");
     std::lock_guard<std::mutex> lock(m);
     matched = s.current_count;
     cv.notify_all();

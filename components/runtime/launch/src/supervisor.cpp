@@ -329,6 +329,7 @@ struct Supervisor::Impl {
     plan.argv_s = rt[i].argv;
     plan.envp_s = rt[i].env;
     plan.envp_s.push_back("SBNAV_LAUNCH_RESTART=" + std::to_string(restart));
+    plan.envp_s.push_back("SBNAV_PROCESS_NAME=" + p.name);  // the name its log lines show
     // Ids 0..119 keep the ports inside the domain's range (participant id gain 2, 250 ports
     // per domain); past that, Fast DDS picks (only a launch with 120 starts gets there).
     if (spec.unique_participant_ids && next_participant_id < 120)

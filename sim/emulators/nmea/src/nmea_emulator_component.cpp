@@ -3,6 +3,7 @@
 #include <sbnav/msg/GroundTruthPubSubTypes.h>
 
 #include <GeographicLib/LocalCartesian.hpp>
+#include <spdlog/spdlog.h>
 #include <atomic>
 #include <cmath>
 #include <fstream>
@@ -68,7 +69,7 @@ class NmeaEmulatorComponent : public rt::Component {
       f << emulator_->port() << "\n";
       if (!f) throw std::runtime_error("cannot write " + port_file_);
     }
-    std::cerr << "nmea_emulator: " << vehicle_ << " on TCP port " << emulator_->port() << "\n";
+    spdlog::info("nmea_emulator: {} on TCP port {}", vehicle_, emulator_->port());
     truth_ = std::make_unique<rt::Reader<msg::GroundTruth, msg::GroundTruthPubSubType>>(
         *participant_, rt::topic_name(ns_, vehicle_, "truth"),
         [this](const msg::GroundTruth& g) { on_truth(g); });
@@ -79,9 +80,8 @@ class NmeaEmulatorComponent : public rt::Component {
     emulator_->stop();
     const auto c = emulator_->counters();
     std::lock_guard<std::mutex> lock(mutex_);
-    std::cerr << "nmea_emulator: " << c.epochs << " epochs, " << c.clients_accepted << " clients, "
-              << c.clients_dropped_slow << " dropped as slow, " << rejected_
-              << " truth samples rejected\n";
+    spdlog::info("nmea_emulator: {} epochs, {} clients, {} dropped as slow, {} truth samples rejected",
+                 c.epochs, c.clients_accepted, c.clients_dropped_slow, rejected_);
   }
 
   void on_release() override {
@@ -99,7 +99,7 @@ class NmeaEmulatorComponent : public rt::Component {
       emulator_->set_position(lat, lon, h, epoch_ns_ + g.stamp_ns());
     } catch (const std::invalid_argument& e) {  // a non-finite truth sample: never sent
       std::lock_guard<std::mutex> lock(mutex_);
-      if (rejected_++ == 0) std::cerr << "nmea_emulator: " << e.what() << "\n";
+      if (rejected_++ == 0) spdlog::warn("nmea_emulator: {} (later ones are counted only)", e.what());
     }
   }
 

@@ -46,16 +46,22 @@ class Params {
   void finish() const;
   /// One line per declared parameter: key, unit, default, range, description.
   const std::vector<std::string>& declared() const { return declared_; }
+  /// "key=value" of every parameter read so far, in declaration order, defaults included:
+  /// what the component runs with (its log shows it).
+  const std::vector<std::string>& values() const { return values_; }
   const std::string& source() const { return source_; }
 
  private:
-  YAML::Node node(const std::string& key);
-  [[noreturn]] void fail(const std::string& key, const std::string& msg) const;
+  /// Marks `key` as read and runs `r` on the parameter map, turning schema errors into
+  /// ParamError (naming the --set override when the key was overridden).
+  template <class Read>
+  auto read(const std::string& key, Read&& r);
   YAML::Node root_;
   std::string source_;
   std::set<std::string> used_;
   std::set<std::string> overridden_;
   std::vector<std::string> declared_;
+  std::vector<std::string> values_;
 };
 
 enum class State { kUnconfigured, kInactive, kActive, kReleased };

@@ -29,6 +29,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <spdlog/spdlog.h>
+
 #include "sbnav/runtime/raw.hpp"
 #include "sbnav/runtime/topics.hpp"
 
@@ -171,13 +173,22 @@ class Writer {
   Writer(Participant& p, const std::string& topic_name,
          const std::string& profile = "sbnav_reliable_writer")
       : p_(p), topic_(topic_name) {
+    listener_.topic = topic_name;
     writer_ = p.publisher()->create_datawriter_with_profile(p.topic<PST>(topic_name), profile,
                                                             &listener_);
     if (!writer_)
       throw DdsError("cannot create writer on " + topic_name + " (profile " + profile + ")" +
                      permission_hint(p, topic_name, true));
   }
-  ~Writer() { p_.publisher()->delete_datawriter(writer_); }
+  ~Writer() {
+    writer_->set_listener(nullptr);
+    p_.publisher()->delete_datawriter(writer_);
+    if (blocked_ > 0)
+      spdlog::info("{}: {} published, {} waits on a full reader history", topic_, published_.load(),
+                   blocked_.load());
+    else
+      spdlog::info("{}: {} published", topic_, published_.load());
+  }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -220,8 +231,10 @@ class Writer {
     void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
                                 const eprosima::fastdds::dds::PublicationMatchedStatus& s) override {
       counter.add(s.current_count_change, s.last_subscription_handle);
+      spdlog::info("{}: {} reader{} matched", topic, s.current_count, s.current_count == 1 ? "" : "s");
     }
     MatchCounter counter;
+    std::string topic;
   };
   Participant& p_;
   std::string topic_;
@@ -239,6 +252,7 @@ class Reader {
   Reader(Participant& p, const std::string& topic_name, std::function<void(const T&)> on_sample,
          const std::string& profile = "sbnav_reliable_reader")
       : p_(p), topic_(topic_name), listener_(std::move(on_sample)) {
+    listener_.topic = topic_name;
     reader_ = p.subscriber()->create_datareader_with_profile(p.topic<PST>(topic_name), profile,
                                                              &listener_);
     if (!reader_)
@@ -248,6 +262,7 @@ class Reader {
   ~Reader() {
     reader_->set_listener(nullptr);
     p_.subscriber()->delete_datareader(reader_);
+    spdlog::info("{}: {} received", topic_, listener_.received.load());
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -289,9 +304,11 @@ class Reader {
     void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                  const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
       counter.add(s.current_count_change, s.last_publication_handle);
+      spdlog::info("{}: {} writer{} matched", topic, s.current_count, s.current_count == 1 ? "" : "s");
     }
     using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
     std::function<void(const T&)> on_sample;
+    std::string topic;
     MatchCounter counter;
     std::atomic<std::uint64_t> received{0};
     mutable std::mutex sources_mutex;
