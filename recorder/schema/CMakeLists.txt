@@ -1,7 +1,8 @@
 # IDL schemas and dynamic CDR. sbnav_cdr: the OMG IDL parser and the CDR <-> JSON codec, no
 # generated types. sbnav_idl_embed: the build tool that embeds sbnav's IDL files (run by
 # idl/CMakeLists.txt). sbnav_schemas: those embedded texts, sbnav::schema::builtin_idl().
-add_library(sbnav_cdr src/idl_parser.cpp src/registry.cpp src/cdr_decode.cpp
+add_library(sbnav_cdr src/idl_lexer.cpp src/idl_parser.cpp src/idl_types.cpp
+            src/idl_const_expr.cpp src/registry.cpp src/cdr_decode.cpp
             src/cdr_encode.cpp src/utf8.cpp)
 target_include_directories(sbnav_cdr PUBLIC include)
 target_link_libraries(sbnav_cdr PUBLIC nlohmann_json::nlohmann_json PRIVATE sbnav_warnings)
