@@ -11,6 +11,9 @@ add_library(sbnav_mcap STATIC
   src/file_writer.cpp
   src/writer.cpp
   src/reader.cpp
+  src/reader_open.cpp
+  src/reader_scan.cpp
+  src/reader_chunks.cpp
   src/info.cpp
   src/recover.cpp)
 target_include_directories(sbnav_mcap PUBLIC include)
