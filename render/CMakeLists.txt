@@ -3,8 +3,15 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_library(sbnav_render
   src/canvas.cpp
+  src/canvas_lines.cpp
+  src/canvas_axes.cpp
+  src/canvas_legend.cpp
   src/scene.cpp
   src/map_plot.cpp
+  src/map_marks.cpp
+  src/map_layout.cpp
+  src/map_legend.cpp
+  src/map_inset.cpp
   src/errors_plot.cpp
   src/render.cpp)
 target_include_directories(sbnav_render PUBLIC include)
