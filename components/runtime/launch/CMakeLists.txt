@@ -4,6 +4,8 @@ add_library(sbnav_launch
   src/shm_cleaner.cpp
   src/signals.cpp
   src/procfs.cpp
-  src/supervisor.cpp)
+  src/supervisor.cpp
+  src/spawn.cpp
+  src/report.cpp)
 target_include_directories(sbnav_launch PUBLIC include)
 target_link_libraries(sbnav_launch PRIVATE sbnav_yaml yaml-cpp sbnav_warnings)
