@@ -7,7 +7,8 @@ target_link_libraries(sbnav_device_link PUBLIC Boost::headers Threads::Threads P
 add_library(sbnav_modem_helpers INTERFACE)
 target_include_directories(sbnav_modem_helpers INTERFACE include)
 
-add_library(sbnav_modem_component component/modem_component.cpp)
+add_library(sbnav_modem_component component/modem_component.cpp component/modem_config.cpp
+            component/modem_role.cpp component/vehicle_role.cpp component/beacon_role.cpp)
 target_include_directories(sbnav_modem_component PUBLIC component)
 target_link_libraries(sbnav_modem_component PUBLIC sbnav_runtime
                       PRIVATE sbnav_device_link sbnav_modem_helpers sbnav_evologics_core
