@@ -40,6 +40,15 @@ gtest_discover_tests(sbnav_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 add_test(NAME repo.readme_test_command_is_what_ci_runs
   COMMAND bash -c "sed 's/^ *//' README.md | grep -qxF \"$(tail -n 1 .ci/run)\""
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# No source file outside tests/ over 600 lines: a longer one holds several things (issue 15).
+add_test(NAME repo.no_source_file_outside_tests_over_600_lines
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DMAX_LINES=600
+          -P ${PROJECT_SOURCE_DIR}/cmake/CheckSourceLength.cmake)
+add_test(NAME repo.source_length_check_names_the_files_over_its_limit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DMAX_LINES=1
+          -P ${PROJECT_SOURCE_DIR}/cmake/CheckSourceLength.cmake)
+set_tests_properties(repo.source_length_check_names_the_files_over_its_limit PROPERTIES
+  PASS_REGULAR_EXPRESSION "longer than 1 lines.*  [0-9]+ cli/main.cpp")
 add_subdirectory(runtime)
 add_subdirectory(launch)
 add_subdirectory(security)
