@@ -4,7 +4,7 @@ add_executable(sbnav main.cpp cmd_sim.cpp cmd_bench.cpp cmd_launch.cpp cmd_compo
 target_compile_definitions(sbnav PRIVATE SBNAV_VERSION="${PROJECT_VERSION}")
 target_link_libraries(sbnav PRIVATE sbnav_sim_core sbnav_estimator_core sbnav_launch
                       sbnav_sim_component sbnav_estimator_component sbnav_recorder_component
-                      sbnav_modem_component sbnav_dvl_component sbnav_modem_emulator_component sbnav_pd6_emulator_component
-                      sbnav_gnss_component sbnav_nmea_emulator_component
+                      sbnav_drivers_evologics_component sbnav_drivers_pd6_component sbnav_modem_emulator_component sbnav_pd6_emulator_component
+                      sbnav_drivers_gpsd_component sbnav_nmea_emulator_component
                       sbnav_recorder sbnav_mcap sbnav_cdr sbnav_render sbnav_runtime yaml-cpp
                       Boost::program_options Threads::Threads sbnav_warnings)

@@ -21,7 +21,10 @@ void usage(std::FILE* to) {
                "usage or parameters. --set: override one parameter of the file before it (the\n"
                "value is YAML: 9201, true, 10.0.0.1). --check: configure and release them\n"
                "(validates parameter files, nothing runs).\n\ncomponents:\n");
-  for (const auto& [n, s] : component_registry().list()) std::fprintf(to, "  %-10s %s\n", n.c_str(), s.c_str());
+  const rt::Registry reg = component_registry();
+  for (const auto& [n, s] : reg.list()) std::fprintf(to, "  %-10s %s\n", n.c_str(), s.c_str());
+  for (const auto& [old_name, n] : reg.aliases())
+    std::fprintf(to, "  %-10s old name of %s (still accepted, with a warning)\n", old_name.c_str(), n.c_str());
 }
 }  // namespace
 

@@ -1,12 +1,12 @@
 #pragma once
 // Every component sbnav can run, by name: the top floor is the only code that knows them all.
 
-#include "dvl_component.hpp"
 #include "estimator_component.hpp"
-#include "modem_component.hpp"
+#include "evologics_component.hpp"
+#include "gpsd_component.hpp"
 #include "modem_emulator_component.hpp"
+#include "pd6_component.hpp"
 #include "pd6_emulator_component.hpp"
-#include "gnss_component.hpp"
 #include "nmea_emulator_component.hpp"
 #include "recorder_component.hpp"
 #include "sbnav/runtime/component.hpp"
@@ -20,16 +20,21 @@ inline rt::Registry component_registry() {
         simc::make_sim_component);
   r.add("estimator", "DR, EKF and PF of one vehicle", estimator::make_estimator_component);
   r.add("recorder", "every topic (or a list) into an MCAP bag", recorder::make_recorder_component);
-  r.add("modem", "EvoLogics S2C modem driver: vehicle role ranges, beacon role answers pings",
-        modem::make_modem_component);
-  r.add("dvl", "Teledyne RDI PD6 DVL driver: DvlVelocity, Attitude, Depth",
-        dvl::make_dvl_component);
+  r.add("evologics", "EvoLogics S2C modem driver: vehicle role ranges, beacon role answers pings",
+        drivers::evologics::make_component);
+  r.add("pd6", "Teledyne RDI PD6 DVL driver: DvlVelocity, Attitude, Depth",
+        drivers::pd6::make_component);
   r.add("modem_emulator", "emulated EvoLogics modems (TCP) linked by an acoustic channel",
         emu::make_modem_emulator_component);
   r.add("pd6_emulator", "emulated PD6 DVL (TCP) fed by GroundTruth",
         emu::make_pd6_emulator_component);
-  r.add("gnss", "gpsd client (libgps): GnssFix and Health of one vehicle", drivers::make_gnss_component);
+  r.add("gpsd", "gpsd client (libgps): GnssFix and Health of one vehicle", drivers::gpsd::make_component);
   r.add("nmea_emulator", "GNSS receiver on TCP (NMEA) from a vehicle's GroundTruth, for gpsd", emulators::make_nmea_emulator_component);
+  // Names before the drivers got one folder per device (drivers/<device>/): still accepted,
+  // with a warning.
+  r.alias("modem", "evologics");
+  r.alias("dvl", "pd6");
+  r.alias("gnss", "gpsd");
   return r;
 }
 

@@ -10,11 +10,11 @@ unique_participant_ids: true
 # their first message.
 processes:
   - name: gnss
-    command: [sbnav, component, gnss, --params, launch/params/asv_gnss.yaml]
+    command: [sbnav, component, gpsd, --params, launch/params/asv_gnss.yaml]
     start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
   - name: modem
-    command: [sbnav, component, modem, --params, launch/params/asv_modem.yaml]
+    command: [sbnav, component, evologics, --params, launch/params/asv_modem.yaml]
     start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
   - name: recorder

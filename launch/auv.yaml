@@ -9,11 +9,11 @@ unique_participant_ids: true
 # their first message.
 processes:
   - name: dvl
-    command: [sbnav, component, dvl, --params, launch/params/auv_dvl.yaml]
+    command: [sbnav, component, pd6, --params, launch/params/auv_dvl.yaml]
     start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
   - name: modem
-    command: [sbnav, component, modem, --params, launch/params/auv_modem.yaml]
+    command: [sbnav, component, evologics, --params, launch/params/auv_modem.yaml]
     start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
   - name: estimator

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -137,14 +138,36 @@ TEST(Cli, vehicle_launch_files_are_valid_and_every_parameter_file_configures) {
     }
     EXPECT_GE(n, 3) << f;
   }
-  EXPECT_EQ(sbnav("component modem --params " SBNAV_SOURCE_DIR "/launch/params/auv_dvl.yaml --check").status, 2);
+  EXPECT_EQ(sbnav("component evologics --params " SBNAV_SOURCE_DIR "/launch/params/auv_dvl.yaml --check").status, 2);
+}
+
+// The drivers' names before one folder per device still start them: launch files users wrote
+// keep working, with a warning that names the new name.
+TEST(Cli, old_driver_names_start_the_renamed_components_with_a_warning) {
+  const std::pair<std::string, std::string> renamed[] = {
+      {"modem", "evologics"}, {"dvl", "pd6"}, {"gnss", "gpsd"}};
+  const std::map<std::string, std::string> params = {
+      {"modem", "launch/params/auv_modem.yaml"}, {"dvl", "launch/params/auv_dvl.yaml"},
+      {"gnss", "launch/params/asv_gnss.yaml"}};
+  for (const auto& [old_name, name] : renamed) {
+    const Outcome c = sbnav::test::run_command(std::string("cd ") + SBNAV_SOURCE_DIR + " && " + SBNAV_BINARY +
+                                               " component " + old_name + " --params " +
+                                               params.at(old_name) + " --check");
+    EXPECT_EQ(c.status, 0) << old_name << ": " << c.output;
+    EXPECT_NE(c.output.find("'" + old_name + "' is now called '" + name + "'"), std::string::npos)
+        << c.output;
+    EXPECT_NE(c.output.find(name + ": parameters ok"), std::string::npos) << c.output;
+  }
+  const Outcome list = sbnav("component --list");
+  EXPECT_EQ(list.status, 0);
+  EXPECT_NE(list.output.find("old name of evologics"), std::string::npos) << list.output;
 }
 
 // One parameter file, several deployments: --set overrides a key; a bad override is a usage
 // error that names the override, not the file.
 TEST(Cli, component_set_overrides_a_parameter_and_bad_overrides_are_usage_errors) {
   const std::string base = std::string("cd ") + SBNAV_SOURCE_DIR + " && " + SBNAV_BINARY +
-                           " component dvl --params launch/params/auv_dvl.yaml ";
+                           " component pd6 --params launch/params/auv_dvl.yaml ";
   const Outcome ok = sbnav::test::run_command(base + "--set host=10.77.2.1 --set port=9201 --check");
   EXPECT_EQ(ok.status, 0) << ok.output;
   const Outcome range = sbnav::test::run_command(base + "--set port=99999 --check");

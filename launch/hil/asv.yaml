@@ -10,14 +10,14 @@ unique_participant_ids: true
 # their first message.
 processes:
   - name: gnss
-    command: [sbnav, component, gnss, --params, launch/params/asv_gnss.yaml,
+    command: [sbnav, component, gpsd, --params, launch/params/asv_gnss.yaml,
               --set, "host=${HIL_DEVICES}", --set, "reconnect_max_s=1",
               --set, "stats_file=${HIL_OUT}/stats-gnss.json"]
     start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
     output: "${HIL_OUT}/gnss.log"
   - name: modem
-    command: [sbnav, component, modem, --params, launch/params/asv_modem.yaml,
+    command: [sbnav, component, evologics, --params, launch/params/asv_modem.yaml,
               --set, "host=${HIL_DEVICES}", --set, "port=9201", --set, "backoff_max_s=1",
               --set, "stats_file=${HIL_OUT}/stats-modem.json"]
     start_delay_s: 2

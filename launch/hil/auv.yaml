@@ -10,14 +10,14 @@ unique_participant_ids: true
 # their first message.
 processes:
   - name: dvl
-    command: [sbnav, component, dvl, --params, launch/params/auv_dvl.yaml,
+    command: [sbnav, component, pd6, --params, launch/params/auv_dvl.yaml,
               --set, "host=${HIL_DEVICES}", --set, "port=9002", --set, "backoff_max_s=1",
               --set, "stats_file=${HIL_OUT}/stats-dvl.json"]
     start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
     output: "${HIL_OUT}/dvl.log"
   - name: modem
-    command: [sbnav, component, modem, --params, launch/params/auv_modem.yaml,
+    command: [sbnav, component, evologics, --params, launch/params/auv_modem.yaml,
               --set, "host=${HIL_DEVICES}", --set, "port=9200", --set, "backoff_max_s=1",
               --set, "period_s=5", --set, "sound_speed_mps=1490.5",
               --set, "stats_file=${HIL_OUT}/stats-modem.json"]

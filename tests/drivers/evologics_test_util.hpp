@@ -9,9 +9,9 @@
 #include <string_view>
 #include <vector>
 
-#include "sbnav/evologics/decoder.hpp"
+#include "sbnav/drivers/evologics/decoder.hpp"
 
-namespace sbnav::evologics::test {
+namespace sbnav::drivers::evologics::test {
 
 /// An event with its views copied, so that it outlives the decoder's buffer.
 struct Owned {
@@ -58,4 +58,4 @@ inline DecoderConfig command_mode() {
   return c;
 }
 
-}  // namespace sbnav::evologics::test
+}  // namespace sbnav::drivers::evologics::test

@@ -8,9 +8,9 @@
 #include <string>
 
 #include "evologics_test_util.hpp"
-#include "sbnav/evologics/decoder.hpp"
+#include "sbnav/drivers/evologics/decoder.hpp"
 
-namespace sbnav::evologics {
+namespace sbnav::drivers::evologics {
 namespace {
 
 using test::command_mode;
@@ -465,4 +465,4 @@ TEST(EvologicsDecoder, a_long_command_mode_line_fed_one_byte_at_a_time_decodes_o
 }
 
 }  // namespace
-}  // namespace sbnav::evologics
+}  // namespace sbnav::drivers::evologics

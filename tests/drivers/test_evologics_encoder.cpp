@@ -7,9 +7,9 @@
 #include <string>
 
 #include "evologics_test_util.hpp"
-#include "sbnav/evologics/encoder.hpp"
+#include "sbnav/drivers/evologics/encoder.hpp"
 
-namespace sbnav::evologics {
+namespace sbnav::drivers::evologics {
 namespace {
 
 using test::decode;
@@ -208,4 +208,4 @@ TEST(EvologicsCommandDecoder, a_long_line_fed_one_byte_at_a_time_decodes_once) {
 }
 
 }  // namespace
-}  // namespace sbnav::evologics
+}  // namespace sbnav::drivers::evologics

@@ -7,10 +7,10 @@
 
 #include "evologics_test_util.hpp"
 #include "sbnav/beacon_packet/packet.hpp"
-#include "sbnav/evologics/encoder.hpp"
-#include "sbnav/evologics/ranging.hpp"
+#include "sbnav/drivers/evologics/encoder.hpp"
+#include "sbnav/drivers/evologics/ranging.hpp"
 
-namespace sbnav::evologics {
+namespace sbnav::drivers::evologics {
 namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
@@ -300,4 +300,4 @@ TEST(EvologicsRanging, configuration_errors_are_refused) {
 }
 
 }  // namespace
-}  // namespace sbnav::evologics
+}  // namespace sbnav::drivers::evologics

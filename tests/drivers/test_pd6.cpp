@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "sbnav/pd6/pd6.hpp"
+#include "sbnav/drivers/pd6/pd6.hpp"
 
-namespace sbnav::pd6 {
+namespace sbnav::drivers::pd6 {
 namespace {
 
 const std::string kDir = SBNAV_DRIVERS_DATA "/pd6/";
@@ -206,4 +206,4 @@ TEST(Pd6, parse_sentence_checks_every_field) {
 }
 
 }  // namespace
-}  // namespace sbnav::pd6
+}  // namespace sbnav::drivers::pd6

@@ -18,7 +18,7 @@
 //   fires): the loss shows only as a jump in the writer's sequence numbers, exactly the
 //   missing samples, which is what sbnav's recorder counts as lost.
 // - Driver: the modem emulator (`sbnav component modem_emulator`, bind 0.0.0.0) and the beacon
-//   modem driver in A, the vehicle modem driver (`sbnav component modem`) in B ranging over the
+//   modem driver in A, the vehicle modem driver (`sbnav component evologics`) in B ranging over the
 //   veth, its ranges and Health logged in B by this binary. Every cycle due during the cut must
 //   be published as failed (status 1), no range may be made up, the driver must notice the
 //   dead TCP peer (dead_peer_timeout_s) and range again after the restore. Found: the TCP
@@ -444,13 +444,13 @@ struct ModemScenario {
                                     dir / "truth.log", env_a);
     devices = std::make_unique<Child>(
         ns.in_a({sbnav, "component", "modem_emulator", "--params", (dir / "emulator.yaml").string(),
-                 "modem", "--params", (dir / "beacon.yaml").string()}),
+                 "evologics", "--params", (dir / "beacon.yaml").string()}),
         dir / "emulator_beacon.log", env_a);
     log =
         std::make_unique<Child>(ns.in_b({self_exe(), "--link-role", "range-log", tag, health_name}),
                                 dir / "ranges.log", env_b);
     vehicle_driver = std::make_unique<Child>(
-        ns.in_b({sbnav, "component", "modem", "--params", (dir / "vehicle.yaml").string()}),
+        ns.in_b({sbnav, "component", "evologics", "--params", (dir / "vehicle.yaml").string()}),
         dir / "vehicle.log", env_b);
   }
   std::vector<json> ranges() const {
@@ -734,14 +734,14 @@ TEST(LinkCutParams, modem_refuses_a_dead_peer_timeout_that_is_negative_or_below_
     write_file(p, "role: vehicle\nvehicle: auv1\npsk_hex: \"" + kKey +
                       "\"\ndead_peer_timeout_s: " + v + "\n");
     const auto r = sbnav::test::run_command(std::string(SBNAV_BINARY) +
-                                            " component modem --params " + p.string() + " --check");
+                                            " component evologics --params " + p.string() + " --check");
     EXPECT_EQ(r.status, 2) << v << ": " << r.output;
     EXPECT_NE(r.output.find("dead_peer_timeout_s"), std::string::npos) << r.output;
   }
   const fs::path ok = tmp.path() / "off.yaml";
   write_file(ok,
              "role: vehicle\nvehicle: auv1\npsk_hex: \"" + kKey + "\"\ndead_peer_timeout_s: 0\n");
-  const auto r = sbnav::test::run_command(std::string(SBNAV_BINARY) + " component modem --params " +
+  const auto r = sbnav::test::run_command(std::string(SBNAV_BINARY) + " component evologics --params " +
                                           ok.string() + " --check");
   EXPECT_EQ(r.status, 0) << r.output;
 }

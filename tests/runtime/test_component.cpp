@@ -452,6 +452,30 @@ TEST(ComponentRegistry, make_of_an_unknown_name_throws_naming_it) {
   EXPECT_THAT(msg, HasSubstr("'simulatr'"));
 }
 
+TEST(ComponentRegistry, an_old_name_makes_the_renamed_component_and_warns_naming_both) {
+  rt::Registry r;
+  r.add("evologics", "the modem driver",
+        [] { return std::make_unique<CountingComponent>("evologics", nullptr); });
+  r.alias("modem", "evologics");
+  testing::internal::CaptureStderr();
+  const auto c = r.make("modem");
+  const std::string warning = testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->name(), "evologics");
+  EXPECT_THAT(warning, HasSubstr("'modem' is now called 'evologics'"));
+  // The new name makes it without a word; the old one is not listed as a component.
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(r.make("evologics")->name(), "evologics");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  ASSERT_EQ(r.list().size(), 1u);
+  EXPECT_EQ(r.aliases().at("modem"), "evologics");
+}
+
+TEST(ComponentRegistry, an_alias_of_no_component_is_refused) {
+  rt::Registry r;
+  EXPECT_THROW(r.alias("modem", "evologics"), rt::ParamError);
+}
+
 TEST(ComponentRegistry, an_empty_registry_lists_nothing) {
   rt::Registry r;
   EXPECT_TRUE(r.list().empty());

@@ -10,13 +10,13 @@
 #include <string_view>
 #include <vector>
 
-#include "sbnav/evologics/decoder.hpp"
-#include "sbnav/evologics/encoder.hpp"
-#include "sbnav/evologics/ranging.hpp"
+#include "sbnav/drivers/evologics/decoder.hpp"
+#include "sbnav/drivers/evologics/encoder.hpp"
+#include "sbnav/drivers/evologics/ranging.hpp"
 
 namespace {
 
-using namespace sbnav::evologics;
+using namespace sbnav::drivers::evologics;
 
 void require(bool ok) {
   if (!ok) std::abort();

@@ -10,11 +10,11 @@
 #include <string_view>
 #include <vector>
 
-#include "sbnav/pd6/pd6.hpp"
+#include "sbnav/drivers/pd6/pd6.hpp"
 
 namespace {
 
-using namespace sbnav::pd6;
+using namespace sbnav::drivers::pd6;
 
 void require(bool ok) {
   if (!ok) std::abort();

@@ -5,7 +5,7 @@ add_library(sbnav_gnss_test_harness STATIC gpsd_harness.cpp)
 target_link_libraries(sbnav_gnss_test_harness PUBLIC sbnav_runtime sbnav_nmea PRIVATE sbnav_warnings)
 
 add_executable(sbnav_gpsfake_tests test_gpsfake.cpp)
-target_link_libraries(sbnav_gpsfake_tests PRIVATE sbnav_gnss_component sbnav_nmea_emulator
+target_link_libraries(sbnav_gpsfake_tests PRIVATE sbnav_drivers_gpsd_component sbnav_nmea_emulator
                       sbnav_gnss_test_harness GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_gpsfake_tests PRIVATE
   SBNAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
@@ -13,7 +13,7 @@ gtest_discover_tests(sbnav_gpsfake_tests TEST_PREFIX "gpsfake." DISCOVERY_TIMEOU
                      PROPERTIES LABELS "dds;gpsd" TIMEOUT 240)
 
 add_executable(sbnav_gnss_tests test_gnss.cpp)
-target_link_libraries(sbnav_gnss_tests PRIVATE sbnav_gnss_component sbnav_gnss_core
+target_link_libraries(sbnav_gnss_tests PRIVATE sbnav_drivers_gpsd_component sbnav_drivers_gpsd_core
                       sbnav_nmea_emulator sbnav_gnss_test_harness GTest::gtest_main sbnav_warnings)
 gtest_discover_tests(sbnav_gnss_tests TEST_PREFIX "gnss." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS dds)

@@ -8,10 +8,10 @@
 #include <cmath>
 #include <thread>
 
-#include "gnss_component.hpp"
+#include "gpsd_component.hpp"
 #include "gpsd_harness.hpp"
 #include "sbnav/drivers/text.hpp"
-#include "sbnav/gnss_gpsd/fix_conversion.hpp"
+#include "sbnav/drivers/gpsd/fix_conversion.hpp"
 #include "sbnav/nmea_emulator/emulator.hpp"
 #include "sbnav/nmea_emulator/epoch.hpp"
 
@@ -20,16 +20,16 @@ namespace {
 using namespace sbnav;
 using namespace std::chrono_literals;
 
-gnss::ConverterConfig datum(double lat, double lon) {
-  gnss::ConverterConfig c;
+drivers::gpsd::ConverterConfig datum(double lat, double lon) {
+  drivers::gpsd::ConverterConfig c;
   c.datum_lat_deg = lat;
   c.datum_lon_deg = lon;
   c.datum_alt_m = 0.0;
   return c;
 }
 
-gnss::TpvInput tpv(double lat, double lon) {
-  gnss::TpvInput in;
+drivers::gpsd::TpvInput tpv(double lat, double lon) {
+  drivers::gpsd::TpvInput in;
   in.mode = 3;
   in.status = 1;
   in.time_ns = 1'700'000'000'000'000'000;
@@ -40,13 +40,13 @@ gnss::TpvInput tpv(double lat, double lon) {
 }
 
 TEST(GnssConversion, local_position_is_north_and_east_of_the_datum) {
-  gnss::FixConverter conv(datum(45.0, 10.0));
-  gnss::FixOutput out;
-  ASSERT_EQ(conv.convert(tpv(45.001, 10.0), out), gnss::FixConverter::Verdict::kFix);
+  drivers::gpsd::FixConverter conv(datum(45.0, 10.0));
+  drivers::gpsd::FixOutput out;
+  ASSERT_EQ(conv.convert(tpv(45.001, 10.0), out), drivers::gpsd::FixConverter::Verdict::kFix);
   // WGS84 meridian radius at 45 deg: 6367381.8 m -> 0.001 deg = 111.132 m
   EXPECT_NEAR(out.x_m, 111.132, 0.01);
   EXPECT_NEAR(out.y_m, 0.0, 1e-6);
-  ASSERT_EQ(conv.convert(tpv(45.0, 10.001), out), gnss::FixConverter::Verdict::kFix);
+  ASSERT_EQ(conv.convert(tpv(45.0, 10.001), out), drivers::gpsd::FixConverter::Verdict::kFix);
   // prime vertical 6388838.3 m * cos 45 deg -> 78.847 m
   EXPECT_NEAR(out.x_m, 0.0, 1e-3);
   EXPECT_NEAR(out.y_m, 78.847, 0.01);
@@ -56,22 +56,22 @@ TEST(GnssConversion, local_position_is_north_and_east_of_the_datum) {
 }
 
 TEST(GnssConversion, bad_tpv_reports_are_counted_by_reason_and_never_published) {
-  gnss::FixConverter conv(datum(45.0, 10.0));
-  gnss::FixOutput out;
+  drivers::gpsd::FixConverter conv(datum(45.0, 10.0));
+  drivers::gpsd::FixOutput out;
   std::string why;
   auto in = tpv(45.0, 10.0);
   in.mode = 1;
-  EXPECT_EQ(conv.convert(in, out, &why), gnss::FixConverter::Verdict::kNoFix);
-  in = tpv(gnss::kNaN, 10.0);
-  EXPECT_EQ(conv.convert(in, out, &why), gnss::FixConverter::Verdict::kRejected);
+  EXPECT_EQ(conv.convert(in, out, &why), drivers::gpsd::FixConverter::Verdict::kNoFix);
+  in = tpv(drivers::gpsd::kNaN, 10.0);
+  EXPECT_EQ(conv.convert(in, out, &why), drivers::gpsd::FixConverter::Verdict::kRejected);
   in = tpv(45.0, INFINITY);
-  EXPECT_EQ(conv.convert(in, out, &why), gnss::FixConverter::Verdict::kRejected);
+  EXPECT_EQ(conv.convert(in, out, &why), drivers::gpsd::FixConverter::Verdict::kRejected);
   in = tpv(90.5, 10.0);
-  EXPECT_EQ(conv.convert(in, out, &why), gnss::FixConverter::Verdict::kRejected);
+  EXPECT_EQ(conv.convert(in, out, &why), drivers::gpsd::FixConverter::Verdict::kRejected);
   EXPECT_EQ(why, "latitude/longitude out of range");
   in = tpv(45.0, 10.0);
   in.time_ns = 0;
-  EXPECT_EQ(conv.convert(in, out, &why), gnss::FixConverter::Verdict::kRejected);
+  EXPECT_EQ(conv.convert(in, out, &why), drivers::gpsd::FixConverter::Verdict::kRejected);
   const auto& c = conv.counters();
   EXPECT_EQ(c.no_fix, 1u);
   EXPECT_EQ(c.rejected_non_finite, 2u);
@@ -81,31 +81,31 @@ TEST(GnssConversion, bad_tpv_reports_are_counted_by_reason_and_never_published) 
 }
 
 TEST(GnssConversion, fix_type_follows_gpsd_mode_and_status) {
-  gnss::FixConverter conv(datum(45.0, 10.0));
-  gnss::FixOutput out;
+  drivers::gpsd::FixConverter conv(datum(45.0, 10.0));
+  drivers::gpsd::FixOutput out;
   auto in = tpv(45.0, 10.0);
   const std::pair<int, int> cases[] = {{2, 1}, {3, 1}, {3, 2}, {3, 4}, {3, 3}};
   const int expected[] = {2, 3, 4, 5, 6};
   for (int i = 0; i < 5; ++i) {
     in.mode = cases[i].first;
     in.status = cases[i].second;
-    ASSERT_EQ(conv.convert(in, out), gnss::FixConverter::Verdict::kFix);
+    ASSERT_EQ(conv.convert(in, out), drivers::gpsd::FixConverter::Verdict::kFix);
     EXPECT_EQ(out.fix_type, expected[i]) << i;
   }
   EXPECT_TRUE(std::isnan(out.alt_m) == false);
   in.mode = 2;
-  ASSERT_EQ(conv.convert(in, out), gnss::FixConverter::Verdict::kFix);
+  ASSERT_EQ(conv.convert(in, out), drivers::gpsd::FixConverter::Verdict::kFix);
   EXPECT_TRUE(std::isnan(out.alt_m)) << "a 2-D fix has no altitude";
 }
 
 TEST(GnssConversion, sigma_prefers_gst_then_epx_epy_then_eph_then_hdop_times_uere) {
   auto cfg = datum(45.0, 10.0);
   cfg.uere_m = 2.0;
-  gnss::FixConverter conv(cfg);
-  gnss::FixOutput out;
+  drivers::gpsd::FixConverter conv(cfg);
+  drivers::gpsd::FixOutput out;
   auto in = tpv(45.0, 10.0);
   in.hdop = 1.5;
-  ASSERT_EQ(conv.convert(in, out), gnss::FixConverter::Verdict::kFix);
+  ASSERT_EQ(conv.convert(in, out), drivers::gpsd::FixConverter::Verdict::kFix);
   EXPECT_DOUBLE_EQ(out.sigma_h_m, 3.0);
   in.eph_m = 2.447747 * 4.0;
   conv.convert(in, out);
@@ -119,27 +119,27 @@ TEST(GnssConversion, sigma_prefers_gst_then_epx_epy_then_eph_then_hdop_times_uer
   in.gst_time_ns = in.time_ns - 500'000'000;
   conv.convert(in, out);
   EXPECT_NEAR(out.sigma_h_m, std::sqrt(0.125), 1e-12);
-  EXPECT_EQ(out.sigma_source, gnss::FixOutput::SigmaSource::kGst);
+  EXPECT_EQ(out.sigma_source, drivers::gpsd::FixOutput::SigmaSource::kGst);
   in.gst_time_ns = in.time_ns - 5'000'000'000;  // stale GST: not this fix's
   conv.convert(in, out);
-  EXPECT_EQ(out.sigma_source, gnss::FixOutput::SigmaSource::kEpxEpy);
+  EXPECT_EQ(out.sigma_source, drivers::gpsd::FixOutput::SigmaSource::kEpxEpy);
   EXPECT_DOUBLE_EQ(out.hdop, 1.5);
 }
 
 TEST(GnssConversion, datum_is_required_unless_taken_from_the_first_fix) {
-  EXPECT_THROW(gnss::FixConverter(gnss::ConverterConfig{}), std::invalid_argument);
+  EXPECT_THROW(drivers::gpsd::FixConverter(drivers::gpsd::ConverterConfig{}), std::invalid_argument);
   auto bad = datum(95.0, 0.0);
-  EXPECT_THROW(gnss::FixConverter{bad}, std::invalid_argument);
-  gnss::ConverterConfig first;
+  EXPECT_THROW(drivers::gpsd::FixConverter{bad}, std::invalid_argument);
+  drivers::gpsd::ConverterConfig first;
   first.datum_from_first_fix = true;
-  gnss::FixConverter conv(first);
+  drivers::gpsd::FixConverter conv(first);
   EXPECT_FALSE(conv.has_datum());
-  gnss::FixOutput out;
-  ASSERT_EQ(conv.convert(tpv(-33.0, 151.0), out), gnss::FixConverter::Verdict::kFix);
+  drivers::gpsd::FixOutput out;
+  ASSERT_EQ(conv.convert(tpv(-33.0, 151.0), out), drivers::gpsd::FixConverter::Verdict::kFix);
   EXPECT_TRUE(conv.has_datum());
   EXPECT_DOUBLE_EQ(out.x_m, 0.0);
   EXPECT_DOUBLE_EQ(out.y_m, 0.0);
-  ASSERT_EQ(conv.convert(tpv(-33.001, 151.0), out), gnss::FixConverter::Verdict::kFix);
+  ASSERT_EQ(conv.convert(tpv(-33.001, 151.0), out), drivers::gpsd::FixConverter::Verdict::kFix);
   EXPECT_LT(out.x_m, -110.0);  // south is negative x
 }
 
@@ -156,7 +156,7 @@ TEST(GnssEmulator, tcp_clients_receive_checked_gga_gsa_rmc_gst_of_the_position) 
   emulators::EmulatorConfig cfg;
   cfg.period_s = 0.05;
   emulators::NmeaEmulator emu(cfg);
-  EXPECT_THROW(emu.set_position(gnss::kNaN, 0.0, 0.0, 0), std::invalid_argument);
+  EXPECT_THROW(emu.set_position(drivers::gpsd::kNaN, 0.0, 0.0, 0), std::invalid_argument);
   emu.start();
   ASSERT_GT(emu.port(), 0);
   emu.set_position(-43.5, 172.25, 10.0, 1'717'243'200'000'000'000);
@@ -214,7 +214,7 @@ TEST(GnssEmulator, a_port_in_use_or_a_bad_address_is_a_clear_error) {
 
 TEST(GnssDriver, parameters_are_checked) {
   auto configure = [](const std::string& yaml) {
-    auto c = drivers::make_gnss_component();
+    auto c = drivers::gpsd::make_component();
     auto p = rt::Params::from_text(yaml, "test");
     c->configure(p);
   };
@@ -230,7 +230,7 @@ TEST(GnssDriver, without_gpsd_it_retries_with_back_off_and_reports_degraded) {
   const std::string vehicle = "gnss_nogpsd_" + std::to_string(::getpid());
   const std::uint16_t port = gnsstest::free_port();
   gnsstest::Collector col(rt::topic_name("", vehicle, "gnss"), "gnss/" + vehicle);
-  auto c = drivers::make_gnss_component();
+  auto c = drivers::gpsd::make_component();
   auto p = rt::Params::from_text("vehicle: " + vehicle + "\nport: " + std::to_string(port) +
                                      "\ndatum_from_first_fix: true\nreconnect_min_s: 0.05\n"
                                      "reconnect_max_s: 0.4\nhealth_period_s: 0.1\n",

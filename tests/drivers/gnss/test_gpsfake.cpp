@@ -11,7 +11,7 @@
 #include <set>
 #include <thread>
 
-#include "gnss_component.hpp"
+#include "gpsd_component.hpp"
 #include "gpsd_harness.hpp"
 #include "sbnav/nmea_emulator/emulator.hpp"
 #include "sbnav/runtime/component.hpp"
@@ -28,7 +28,7 @@ std::string vehicle() { return "gnss_test_" + std::to_string(::getpid()); }
 
 class Driver {
  public:
-  explicit Driver(const std::string& yaml) : c_(drivers::make_gnss_component()) {
+  explicit Driver(const std::string& yaml) : c_(drivers::gpsd::make_component()) {
     auto p = rt::Params::from_text(yaml, "test params");
     c_->configure(p);
     c_->activate();

@@ -13,12 +13,12 @@
 #include <sstream>
 
 #include "io_test_util.hpp"
-#include "modem_component.hpp"
+#include "evologics_component.hpp"
 #include "modem_emulator_component.hpp"
 #include "sbnav/beacon_packet/packet.hpp"
 #include "sbnav/emulators/modem_emulator.hpp"
-#include "sbnav/evologics/decoder.hpp"
-#include "sbnav/evologics/encoder.hpp"
+#include "sbnav/drivers/evologics/decoder.hpp"
+#include "sbnav/drivers/evologics/encoder.hpp"
 
 namespace {
 using namespace sbnav;
@@ -129,8 +129,8 @@ TEST_F(ModemIo, evologics_ranges_equal_the_true_distance_through_emulator_and_bo
   const auto ports = read_ports(ports_file);
   ASSERT_EQ(ports.size(), 2u);
   std::this_thread::sleep_for(300ms);  // truth and fixes reach the emulator and the beacon
-  Running beacon(modem::make_modem_component(), beacon_yaml(ports.at(2)));
-  Running vehicle(modem::make_modem_component(), vehicle_yaml(ports.at(1)));
+  Running beacon(drivers::evologics::make_component(), beacon_yaml(ports.at(2)));
+  Running vehicle(drivers::evologics::make_component(), vehicle_yaml(ports.at(1)));
 
   const auto measured = wait_ranges(0, 5, 15s);
   ASSERT_GE(measured.size(), 5u) << "cycles: " << vcount("cycle.cycles") << " no_reply "
@@ -166,7 +166,7 @@ TEST_F(ModemIo, evologics_ranges_equal_the_true_distance_through_emulator_and_bo
 // counted; no range is published, the cycles end as failed.
 TEST_F(ModemIo, evologics_forged_reply_is_rejected_and_counted_and_no_range_is_published) {
   auto e = library_emulator();
-  Running vehicle(modem::make_modem_component(), vehicle_yaml(e->port(0)));
+  Running vehicle(drivers::evologics::make_component(), vehicle_yaml(e->port(0)));
   namespace asio = boost::asio;
   asio::io_context io;
   asio::ip::tcp::socket s(io);
@@ -174,14 +174,14 @@ TEST_F(ModemIo, evologics_forged_reply_is_rejected_and_counted_and_no_range_is_p
                                     static_cast<unsigned short>(e->port(1))));
   const beacon::Key good = beacon::Key::from_hex(kKey);
   beacon::Sender forger(beacon::Key::from_hex(kOtherKey), 2, 1000);
-  evologics::Decoder dec;
+  drivers::evologics::Decoder dec;
   int forged = 0;
   const auto until = std::chrono::steady_clock::now() + 6s;
   std::array<char, 512> buf{};
   while (forged < 3 && std::chrono::steady_clock::now() < until) {
     const std::size_t n = s.read_some(asio::buffer(buf));
-    dec.feed(std::string_view(buf.data(), n), [&](const evologics::Event& ev) {
-      if (ev.kind != evologics::EventKind::kRecvIm) return;
+    dec.feed(std::string_view(buf.data(), n), [&](const drivers::evologics::Event& ev) {
+      if (ev.kind != drivers::evologics::EventKind::kRecvIm) return;
       beacon::Packet ping;
       ASSERT_EQ(beacon::decode(ev.im.data, good, ping), beacon::Verdict::kAccepted);
       beacon::Packet reply;
@@ -193,7 +193,7 @@ TEST_F(ModemIo, evologics_forged_reply_is_rejected_and_counted_and_no_range_is_p
       reply.lon_deg = 131.9;
       reply.depth_m = 0.0;
       const auto enc = forger.send(reply);
-      asio::write(s, asio::buffer(evologics::encode_send_im(1, enc.view(), false, {})));
+      asio::write(s, asio::buffer(drivers::evologics::encode_send_im(1, enc.view(), false, {})));
       ++forged;
     });
   }
@@ -213,8 +213,8 @@ TEST_F(ModemIo, evologics_forged_reply_is_rejected_and_counted_and_no_range_is_p
 TEST_F(ModemIo, evologics_beacon_with_wrong_key_refuses_pings_and_vehicle_cycles_fail) {
   TruthPublisher truth(*p_, ns_, {{"asv1", asv}}, "asv1");
   auto e = library_emulator();
-  Running beacon(modem::make_modem_component(), beacon_yaml(e->port(1), kOtherKey));
-  Running vehicle(modem::make_modem_component(), vehicle_yaml(e->port(0)));
+  Running beacon(drivers::evologics::make_component(), beacon_yaml(e->port(1), kOtherKey));
+  Running vehicle(drivers::evologics::make_component(), vehicle_yaml(e->port(0)));
   ASSERT_GE(wait_ranges(1, 3, 6s).size(), 3u);
   ASSERT_TRUE(health_->wait_counter(beacon_health(), "pkt.bad_mac", 3, 3s));
   EXPECT_EQ(health_->counter(beacon_health(), "pings_answered").value_or(99), 0u);
@@ -227,7 +227,7 @@ TEST_F(ModemIo, evologics_failedim_gives_failed_cycles_with_status_1) {
   emu::ChannelConfig c;
   c.loss_probability = 1.0;
   auto e = library_emulator(c);
-  Running vehicle(modem::make_modem_component(), vehicle_yaml(e->port(0)));
+  Running vehicle(drivers::evologics::make_component(), vehicle_yaml(e->port(0)));
   const auto failed = wait_ranges(1, 3, 6s);
   ASSERT_GE(failed.size(), 3u);
   for (const auto& r : failed) {
@@ -243,7 +243,7 @@ TEST_F(ModemIo, evologics_failedim_gives_failed_cycles_with_status_1) {
 TEST_F(ModemIo, evologics_silent_modem_gives_timeouts_with_status_1) {
   auto e = library_emulator();
   e->set_mute(true);
-  Running vehicle(modem::make_modem_component(), vehicle_yaml(e->port(0)));
+  Running vehicle(drivers::evologics::make_component(), vehicle_yaml(e->port(0)));
   ASSERT_GE(wait_ranges(1, 3, 6s).size(), 3u);
   ASSERT_TRUE(health_->wait_counter(vehicle_health(), "cycle.delivery_timeouts", 3, 3s));
   EXPECT_EQ(vcount("cycle.measured"), 0u);
@@ -255,8 +255,8 @@ TEST_F(ModemIo, evologics_driver_reconnects_with_backoff_after_emulator_restart)
   TruthPublisher truth(*p_, ns_, {{"asv1", asv}}, "asv1");
   auto e = library_emulator();
   std::this_thread::sleep_for(300ms);
-  Running beacon(modem::make_modem_component(), beacon_yaml(e->port(1)));
-  Running vehicle(modem::make_modem_component(), vehicle_yaml(e->port(0)));
+  Running beacon(drivers::evologics::make_component(), beacon_yaml(e->port(1)));
+  Running vehicle(drivers::evologics::make_component(), vehicle_yaml(e->port(0)));
   ASSERT_GE(wait_ranges(0, 2, 10s).size(), 2u);
   e->stop();
   ASSERT_TRUE(health_->wait_counter(vehicle_health(), "link.connect_failures", 2, 5s));
@@ -282,8 +282,8 @@ TEST_F(ModemIo, evologics_garbage_from_the_modem_is_counted_and_ranging_goes_on)
   TruthPublisher truth(*p_, ns_, {{"asv1", asv}}, "asv1");
   auto e = library_emulator();
   std::this_thread::sleep_for(300ms);
-  Running beacon(modem::make_modem_component(), beacon_yaml(e->port(1)));
-  Running vehicle(modem::make_modem_component(), vehicle_yaml(e->port(0)));
+  Running beacon(drivers::evologics::make_component(), beacon_yaml(e->port(1)));
+  Running vehicle(drivers::evologics::make_component(), vehicle_yaml(e->port(0)));
   ASSERT_GE(wait_ranges(0, 1, 10s).size(), 1u);
   std::string garbage = "\x01\x02 noise +++AT:99999:x\r\n+++AT?T:3:12\r\nRECVIM,garbage\r\n";
   garbage += std::string("\0\xff\xfe", 3) + "+++AT:5:FOO\r\n\r\n+++AT:12:DELIVEREDIM,9\r\n";
@@ -308,7 +308,7 @@ TEST_F(ModemIo, evologics_garbage_from_the_modem_is_counted_and_ranging_goes_on)
 
 TEST(ModemParams, evologics_bad_parameters_are_refused_with_the_key) {
   private_namespace();
-  auto bad = [](const std::string& yaml) { return configure_error(modem::make_modem_component(), yaml); };
+  auto bad = [](const std::string& yaml) { return configure_error(drivers::evologics::make_component(), yaml); };
   EXPECT_NE(bad("role: vehicle\nvehicle: a\n").find("psk_hex"), std::string::npos);
   EXPECT_NE(bad("role: boat\nvehicle: a\npsk_hex: \"" + kKey + "\"\n").find("role"),
             std::string::npos);

@@ -9,11 +9,11 @@
 #include <cmath>
 
 #include "io_test_util.hpp"
-#include "modem_component.hpp"
+#include "evologics_component.hpp"
 #include "sbnav/beacon_packet/packet.hpp"
 #include "sbnav/emulators/modem_emulator.hpp"
-#include "sbnav/evologics/encoder.hpp"
-#include "sbnav/modem_evologics/local_frame.hpp"
+#include "sbnav/drivers/evologics/encoder.hpp"
+#include "sbnav/drivers/evologics/local_frame.hpp"
 
 namespace {
 using namespace sbnav;
@@ -190,14 +190,14 @@ TEST_F(ModemRelay, evologics_relay_ekf_estimate_reaches_nav_relay_within_packet_
   NavPublisher nav(*p_, ns_, {"dr", "ekf", "pf"});
   auto e = emulator();
   std::this_thread::sleep_for(300ms);  // fixes reach the beacon, estimates the vehicle
-  Running beacon(modem::make_modem_component(), beacon_yaml(e->port(1)));
-  Running vehicle(modem::make_modem_component(),
+  Running beacon(drivers::evologics::make_component(), beacon_yaml(e->port(1)));
+  Running vehicle(drivers::evologics::make_component(),
                   vehicle_yaml(e->port(0), "relay_estimator: ekf\nrelay_max_age_s: 5\n"));
 
   ASSERT_TRUE(relayed_.wait([](const std::vector<Relayed>& v) { return v.size() >= 4; }, 15s))
       << "pings answered " << bcount("pings_answered") << ", estimates sent "
       << vcount("estimates_sent");
-  const modem::LocalFrame frame(modem::Datum{kDatumLatDeg, kDatumLonDeg});
+  const drivers::evologics::LocalFrame frame(drivers::evologics::Datum{kDatumLatDeg, kDatumLonDeg});
   std::int64_t last_stamp_ns = 0;
   for (const Relayed& r : relayed_.all()) {
     const msg::NavEstimate& m = r.nav;
@@ -240,8 +240,8 @@ TEST_F(ModemRelay,
   NavPublisher nav(*p_, ns_, {"dr", "pf"});
   auto e = emulator();
   std::this_thread::sleep_for(300ms);
-  Running beacon(modem::make_modem_component(), beacon_yaml(e->port(1)));
-  Running vehicle(modem::make_modem_component(),
+  Running beacon(drivers::evologics::make_component(), beacon_yaml(e->port(1)));
+  Running vehicle(drivers::evologics::make_component(),
                   vehicle_yaml(e->port(0), "relay_estimator: ekf\n"));
   ASSERT_TRUE(health_->wait_counter(beacon_health(), "pings_answered", 4, 15s));
   ASSERT_TRUE(health_->wait_counter(vehicle_health(), "relay_no_estimate", 4, 3s));
@@ -260,8 +260,8 @@ TEST_F(ModemRelay, evologics_relay_stale_estimate_is_not_sent_and_counted) {
   NavPublisher nav(*p_, ns_, {"ekf"}, -120'000'000'000);
   auto e = emulator();
   std::this_thread::sleep_for(300ms);
-  Running beacon(modem::make_modem_component(), beacon_yaml(e->port(1)));
-  Running vehicle(modem::make_modem_component(),
+  Running beacon(drivers::evologics::make_component(), beacon_yaml(e->port(1)));
+  Running vehicle(drivers::evologics::make_component(),
                   vehicle_yaml(e->port(0), "relay_estimator: ekf\n"));
   ASSERT_TRUE(health_->wait_counter(beacon_health(), "pings_answered", 4, 15s));
   ASSERT_TRUE(health_->wait_counter(vehicle_health(), "relay_stale", 4, 3s));
@@ -282,13 +282,13 @@ TEST_F(ModemRelay, evologics_relay_forged_ping_with_estimate_is_rejected_and_not
   TruthPublisher truth(*p_, ns_, {{"asv1", asv}}, "asv1");
   auto e = emulator();
   std::this_thread::sleep_for(300ms);
-  Running beacon(modem::make_modem_component(), beacon_yaml(e->port(1)));
+  Running beacon(drivers::evologics::make_component(), beacon_yaml(e->port(1)));
   namespace asio = boost::asio;
   asio::io_context io;
   asio::ip::tcp::socket s(io);
   s.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"),
                                     static_cast<unsigned short>(e->port(0))));
-  const modem::LocalFrame frame(modem::Datum{kDatumLatDeg, kDatumLonDeg});
+  const drivers::evologics::LocalFrame frame(drivers::evologics::Datum{kDatumLatDeg, kDatumLonDeg});
   beacon::Packet ping;
   ping.type = beacon::MessageType::kPing;
   beacon::Estimate est;
@@ -298,7 +298,7 @@ TEST_F(ModemRelay, evologics_relay_forged_ping_with_estimate_is_rejected_and_not
   est.sigma_h_m = 0.8;
   ping.estimate = est;
   const auto send_ping = [&](const beacon::Encoded& enc) {
-    asio::write(s, asio::buffer(evologics::encode_send_im(2, enc.view(), false, {})));
+    asio::write(s, asio::buffer(drivers::evologics::encode_send_im(2, enc.view(), false, {})));
   };
 
   beacon::Sender forger(beacon::Key::from_hex(kOtherKey), 1, 5000);
@@ -341,8 +341,8 @@ TEST_F(ModemRelay, evologics_relay_beacon_without_relay_vehicle_counts_and_publi
   NavPublisher nav(*p_, ns_, {"ekf"});
   auto e = emulator();
   std::this_thread::sleep_for(300ms);
-  Running beacon(modem::make_modem_component(), beacon_yaml(e->port(1), ""));
-  Running vehicle(modem::make_modem_component(),
+  Running beacon(drivers::evologics::make_component(), beacon_yaml(e->port(1), ""));
+  Running vehicle(drivers::evologics::make_component(),
                   vehicle_yaml(e->port(0), "relay_estimator: ekf\n"));
   ASSERT_TRUE(health_->wait_counter(beacon_health(), "estimates_received", 3, 15s));
   EXPECT_EQ(bcount("estimates_published"), 0u);
@@ -351,7 +351,7 @@ TEST_F(ModemRelay, evologics_relay_beacon_without_relay_vehicle_counts_and_publi
 
 TEST(ModemRelayParams, evologics_relay_bad_parameters_are_refused_with_the_key) {
   private_namespace();
-  auto bad = [](const std::string& yaml) { return configure_error(modem::make_modem_component(), yaml); };
+  auto bad = [](const std::string& yaml) { return configure_error(drivers::evologics::make_component(), yaml); };
   const std::string key = "psk_hex: \"" + kKey + "\"\n";
   EXPECT_NE(
       bad("role: vehicle\nvehicle: a\n" + key + "relay_max_age_s: -1\n").find("relay_max_age_s"),

@@ -6,12 +6,12 @@
 #include <cmath>
 #include <fstream>
 
-#include "dvl_component.hpp"
+#include "pd6_component.hpp"
 #include "dvl_outputs.hpp"
 #include "io_test_util.hpp"
 #include "pd6_emulator_component.hpp"
 #include "sbnav/emulators/pd6_emulator.hpp"
-#include "sbnav/pd6/pd6.hpp"
+#include "sbnav/drivers/pd6/pd6.hpp"
 
 namespace {
 using namespace sbnav;
@@ -54,7 +54,7 @@ TEST_F(Pd6Io, pd6_emulator_to_dvl_driver_gives_the_truth_within_noise) {
                        "depth_noise_m: 0.02\naltitude_m: 12.5\nseed: 9\n");
   const int port = read_port(port_file);
   ASSERT_GT(port, 0);
-  Running dvl(dvl::make_dvl_component(),
+  Running dvl(drivers::pd6::make_component(),
               dvl_yaml(port, "stamp_source: device\nmax_clock_offset_s: 5\n"));
   ASSERT_GE(wait_dvl(20, 10s), 20u);
   depth_.wait([](const auto& v) { return v.size() >= 20; }, 2s);
@@ -95,7 +95,7 @@ TEST_F(Pd6Io, pd6_garbage_is_counted_and_driver_reconnects_after_emulator_restar
   emu::Pd6Emulator e(c);
   e.set_truth(kSpeedMps, kHeadingRad, kDepthM);
   e.start();
-  Running dvl(dvl::make_dvl_component(), dvl_yaml(e.port()));
+  Running dvl(drivers::pd6::make_component(), dvl_yaml(e.port()));
   ASSERT_GE(wait_dvl(5, 10s), 5u);
   for (int i = 0; i < 5; ++i)
     e.inject("garbage\r\n:XX,1,2\r\n:BS,+1,+2\r\n:SA,abc,1,2\r\n\x01\x02\r\n");
@@ -128,10 +128,10 @@ TEST_F(Pd6Io, pd6_garbage_is_counted_and_driver_reconnects_after_emulator_restar
 TEST(Pd6Format, pd6_emulator_ensemble_parses_back) {
   const std::string text =
       emu::format_pd6_ensemble(1'716'000'000'120'000'000, 1.234, 0.5, 12.34, 7.5, 1.0, -2.0);
-  pd6::Decoder dec;
-  pd6::EnsembleBuilder b;
-  std::optional<pd6::Ensemble> e;
-  dec.feed(text, [&](const pd6::Sentence& s) {
+  drivers::pd6::Decoder dec;
+  drivers::pd6::EnsembleBuilder b;
+  std::optional<drivers::pd6::Ensemble> e;
+  dec.feed(text, [&](const drivers::pd6::Sentence& s) {
     if (auto x = b.add(s)) e = x;
   });
   ASSERT_TRUE(e);
@@ -139,7 +139,7 @@ TEST(Pd6Format, pd6_emulator_ensemble_parses_back) {
   EXPECT_EQ(e->timing->time_ns, 1'716'000'000'120'000'000);
   EXPECT_NEAR(e->timing->depth_m, 12.3, 1e-9);
   EXPECT_NEAR(e->attitude->heading_rad, 0.5, 1e-4);
-  const auto bv = pd6::body_velocity(*e->bottom_ship);
+  const auto bv = drivers::pd6::body_velocity(*e->bottom_ship);
   EXPECT_TRUE(bv.valid);
   EXPECT_NEAR(bv.vx_mps, 1.234, 1e-12);
   EXPECT_NEAR(e->bottom_distance->range_m, 7.5, 1e-12);

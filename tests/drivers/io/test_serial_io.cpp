@@ -30,14 +30,14 @@
 #include <future>
 #include <stdexcept>
 
-#include "dvl_component.hpp"
+#include "pd6_component.hpp"
 #include "dvl_outputs.hpp"
 #include "io_test_util.hpp"
-#include "modem_component.hpp"
+#include "evologics_component.hpp"
 #include "sbnav/beacon_packet/packet.hpp"
-#include "sbnav/driver_io/device_link.hpp"
-#include "sbnav/evologics/encoder.hpp"
-#include "sbnav/modem_evologics/local_frame.hpp"
+#include "sbnav/drivers/io/device_link.hpp"
+#include "sbnav/drivers/evologics/encoder.hpp"
+#include "sbnav/drivers/evologics/local_frame.hpp"
 
 namespace {
 using namespace sbnav;
@@ -182,7 +182,7 @@ std::string missing_device() { return "/dev/sbnav-no-such-tty-" + std::to_string
 /// requires.
 class LinkRunner {
  public:
-  explicit LinkRunner(driver_io::LinkConfig cfg)
+  explicit LinkRunner(drivers::io::LinkConfig cfg)
       : work_(io_.get_executor()),
         link_(
             io_, std::move(cfg),
@@ -205,7 +205,7 @@ class LinkRunner {
     boost::asio::post(io_, [&task] { task(); });
     return result.get();
   }
-  driver_io::DeviceLink& link() { return link_; }
+  drivers::io::DeviceLink& link() { return link_; }
   /// Waits until `n` bytes came in and returns them.
   std::string wait_in(std::size_t n, std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(m_);
@@ -219,12 +219,12 @@ class LinkRunner {
   std::mutex m_;
   std::condition_variable cv_;
   std::string in_;
-  driver_io::DeviceLink link_;
+  drivers::io::DeviceLink link_;
   std::thread thread_;
 };
 
-driver_io::LinkConfig serial_config(const std::string& device, unsigned baud) {
-  driver_io::LinkConfig c;
+drivers::io::LinkConfig serial_config(const std::string& device, unsigned baud) {
+  drivers::io::LinkConfig c;
   c.device = device;
   c.baud = baud;
   c.backoff_initial_s = 0.05;
@@ -282,7 +282,7 @@ TEST(SerialLink, evologics_pd6_link_passes_every_byte_unchanged_both_ways) {
 TEST(SerialLink, evologics_pd6_link_reports_the_hang_up_and_the_vanished_device) {
   LinkedPty dev("hangup");
   const std::string path = dev.path();
-  driver_io::LinkConfig cfg = serial_config(path, 9600);
+  drivers::io::LinkConfig cfg = serial_config(path, 9600);
   cfg.backoff_initial_s = 0.5;
   cfg.backoff_max_s = 1.0;
   LinkRunner r(cfg);
@@ -340,7 +340,7 @@ TEST(SerialLink, evologics_pd6_second_link_on_a_device_is_refused_not_sharing_it
 TEST(SerialLink, evologics_pd6_link_refuses_a_non_standard_baud_rate_with_its_value) {
   boost::asio::io_context io;
   try {
-    driver_io::DeviceLink link(io, serial_config("/dev/ttyUSB0", 123456), nullptr, nullptr);
+    drivers::io::DeviceLink link(io, serial_config("/dev/ttyUSB0", 123456), nullptr, nullptr);
     FAIL() << "baud 123456 accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("baud rate 123456"), std::string::npos) << e.what();
@@ -421,7 +421,7 @@ class SerialPd6 : public DvlOutputsTest {
 // written arrives (link.bytes_in).
 TEST_F(SerialPd6, pd6_ensembles_over_a_pty_publish_velocity_attitude_depth_with_their_values) {
   Pty pty;
-  Running dvl(dvl::make_dvl_component(), yaml(pty.slave_path(), "baud: 115200\n"));
+  Running dvl(drivers::pd6::make_component(), yaml(pty.slave_path(), "baud: 115200\n"));
   ASSERT_TRUE(health_->wait_counter(who(), "link.connects", 1, 5s)) << health_->last_error(who());
   const auto t = slave_termios(pty.slave_path());
   ASSERT_TRUE(t);
@@ -492,7 +492,7 @@ TEST_F(SerialPd6, pd6_ensembles_over_a_pty_publish_velocity_attitude_depth_with_
 TEST_F(SerialPd6, pd6_device_closed_gives_reported_reconnect_attempts_and_no_crash) {
   LinkedPty dev("dvl_closed");
   const std::string path = dev.path();
-  Running dvl(dvl::make_dvl_component(), yaml(path));
+  Running dvl(drivers::pd6::make_component(), yaml(path));
   ASSERT_TRUE(health_->wait_counter(who(), "link.connects", 1, 5s)) << health_->last_error(who());
   dev.pty().write(pd6_ensemble(0) + pd6_ensemble(1));
   ASSERT_EQ(wait_dvl(2, 5s), 2u);
@@ -519,7 +519,7 @@ TEST_F(SerialPd6, pd6_device_closed_gives_reported_reconnect_attempts_and_no_cra
 TEST_F(SerialPd6, pd6_device_behind_a_symlink_comes_back_on_a_new_pty) {
   LinkedPty dev("comeback");
   {
-    Running dvl(dvl::make_dvl_component(), yaml(dev.path()));
+    Running dvl(drivers::pd6::make_component(), yaml(dev.path()));
     ASSERT_TRUE(health_->wait_counter(who(), "link.connects", 1, 5s)) << health_->last_error(who());
     const std::string e = pd6_ensemble(0);
     dev.pty().write(e + e.substr(0, 40));  // the next ensemble cut short by the disconnection
@@ -548,7 +548,7 @@ TEST_F(SerialPd6, pd6_device_behind_a_symlink_comes_back_on_a_new_pty) {
 // nothing published, a clean stop.
 TEST_F(SerialPd6, pd6_missing_device_gives_a_clear_error_with_backoff) {
   const std::string path = missing_device();
-  Running dvl(dvl::make_dvl_component(), yaml(path));
+  Running dvl(drivers::pd6::make_component(), yaml(path));
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_TRUE(health_->wait_counter(who(), "link.connect_failures", 4, 5s));
   // 4 attempts need 0 + 0.1 + 0.2 + 0.4 s: back-off, not a busy loop.
@@ -568,7 +568,7 @@ TEST_F(SerialPd6, pd6_missing_device_gives_a_clear_error_with_backoff) {
 // A baud rate the serial port cannot take stops the activation with the rate in the message.
 TEST_F(SerialPd6, pd6_non_standard_baud_rate_fails_activation_with_a_clear_message) {
   Pty pty;
-  auto c = dvl::make_dvl_component();
+  auto c = drivers::pd6::make_component();
   rt::Params p = rt::Params::from_text(yaml(pty.slave_path(), "baud: 123456\n"), "t");
   c->configure(p);
   try {
@@ -628,7 +628,7 @@ class ScriptedModem {
 
  private:
   void run() {
-    evologics::CommandDecoder dec;
+    drivers::evologics::CommandDecoder dec;
     pty_.write("noise before the first frame\r\n");  // stray bytes: counted by the driver
     while (!stop_) {
       const std::string in = pty_.read_some(50ms);
@@ -637,11 +637,11 @@ class ScriptedModem {
         std::lock_guard<std::mutex> lock(m_);
         raw_ += in;
       }
-      dec.feed(in, [&](const evologics::Command& c) { on_command(c); });
+      dec.feed(in, [&](const drivers::evologics::Command& c) { on_command(c); });
     }
   }
 
-  void on_command(const evologics::Command& c) {
+  void on_command(const drivers::evologics::Command& c) {
     if (c.name == "AT*SENDIM") {
       Ping p;
       p.data = std::string(c.data);
@@ -669,19 +669,19 @@ class ScriptedModem {
       reply.flags = beacon::flags::kPositionValid;
       reply.time_ns = utc_now_ns();
       reply.ping_sequence = last_ping_seq_;
-      modem::LocalFrame({kDatumLatDeg, kDatumLonDeg})
+      drivers::evologics::LocalFrame({kDatumLatDeg, kDatumLonDeg})
           .to_geodetic(kBeaconXm, kBeaconYm, reply.lat_deg, reply.lon_deg);
       reply.depth_m = 1.5;
       reply.accuracy_m = 0.3;
       const beacon::Encoded enc = beacon_.send(reply);
-      evologics::InstantMessage im;
+      drivers::evologics::InstantMessage im;
       im.source = 2;
       im.destination = 1;
       im.duration_us = 300000;
       im.rssi_db = -40;
       im.integrity = 180;
       im.data = enc.view();
-      pty_.write(evologics::frame_notification(evologics::format_recvim(im), true));
+      pty_.write(drivers::evologics::frame_notification(drivers::evologics::format_recvim(im), true));
     } else {
       fail("unexpected command " + std::string(c.name));
     }
@@ -739,7 +739,7 @@ class SerialEvologics : public ::testing::Test {
 // publishes an AcousticRange with c * t, the ping's transmit time and the reply's position.
 TEST_F(SerialEvologics, evologics_vehicle_ranges_over_a_pty_against_a_scripted_modem) {
   Pty pty;
-  Running vehicle(modem::make_modem_component(), yaml(pty.slave_path()));
+  Running vehicle(drivers::evologics::make_component(), yaml(pty.slave_path()));
   ASSERT_TRUE(health_->wait_counter(who(), "link.connects", 1, 5s)) << health_->last_error(who());
   const auto t = slave_termios(pty.slave_path());
   ASSERT_TRUE(t);
@@ -795,7 +795,7 @@ TEST_F(SerialEvologics, evologics_vehicle_ranges_over_a_pty_against_a_scripted_m
 TEST_F(SerialEvologics, evologics_device_closed_gives_reported_reconnect_and_failed_cycles) {
   LinkedPty dev("modem_closed");
   const std::string path = dev.path();
-  Running vehicle(modem::make_modem_component(), yaml(path));
+  Running vehicle(drivers::evologics::make_component(), yaml(path));
   ASSERT_TRUE(health_->wait_counter(who(), "link.connects", 1, 5s)) << health_->last_error(who());
   {
     ScriptedModem device(dev.pty());
@@ -827,7 +827,7 @@ TEST_F(SerialEvologics, evologics_device_closed_gives_reported_reconnect_and_fai
 // failed, nothing is written anywhere.
 TEST_F(SerialEvologics, evologics_missing_device_gives_a_clear_error_with_backoff) {
   const std::string path = missing_device();
-  Running vehicle(modem::make_modem_component(), yaml(path));
+  Running vehicle(drivers::evologics::make_component(), yaml(path));
   ASSERT_TRUE(health_->wait_counter(who(), "link.connect_failures", 4, 5s));
   ASSERT_TRUE(health_->wait_counter(who(), "cycles_disconnected", 2, 5s));
   EXPECT_EQ(count("link.connects"), 0u);

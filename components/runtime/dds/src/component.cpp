@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <thread>
 
@@ -149,7 +150,17 @@ void Registry::add(const std::string& name, const std::string& summary, Factory 
   factories_[name] = {summary, std::move(f)};
 }
 
+void Registry::alias(const std::string& old_name, const std::string& name) {
+  if (factories_.count(name) == 0) throw ParamError("alias '" + old_name + "' of no component '" + name + "'");
+  aliases_[old_name] = name;
+}
+
 std::unique_ptr<Component> Registry::make(const std::string& name) const {
+  if (const auto a = aliases_.find(name); a != aliases_.end() && factories_.count(name) == 0) {
+    std::cerr << "warning: component '" << name << "' is now called '" << a->second
+              << "'; the old name still works for now, rename it in your launch file\n";
+    return make(a->second);
+  }
   const auto it = factories_.find(name);
   if (it == factories_.end()) throw ParamError("no component named '" + name + "'");
   return it->second.second();

@@ -1,4 +1,4 @@
-#include "sbnav/evologics/decoder.hpp"
+#include "sbnav/drivers/evologics/decoder.hpp"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 
 #include "sbnav/drivers/text.hpp"
 
-namespace sbnav::evologics {
+namespace sbnav::drivers::evologics {
 
 using drivers::parse_double;
 using drivers::parse_int;
@@ -561,4 +561,4 @@ int parse_multipath(std::string_view text, MultipathRow* out, std::size_t max) {
   return static_cast<int>(rows);
 }
 
-}  // namespace sbnav::evologics
+}  // namespace sbnav::drivers::evologics

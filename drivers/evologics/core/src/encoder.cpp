@@ -1,4 +1,4 @@
-#include "sbnav/evologics/encoder.hpp"
+#include "sbnav/drivers/evologics/encoder.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,7 @@
 
 #include "sbnav/drivers/text.hpp"
 
-namespace sbnav::evologics {
+namespace sbnav::drivers::evologics {
 
 namespace {
 
@@ -294,4 +294,4 @@ CommandDecoder::Step CommandDecoder::step(Command& cmd) {
   return Step::kCommand;
 }
 
-}  // namespace sbnav::evologics
+}  // namespace sbnav::drivers::evologics

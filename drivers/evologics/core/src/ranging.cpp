@@ -1,10 +1,10 @@
-#include "sbnav/evologics/ranging.hpp"
+#include "sbnav/drivers/evologics/ranging.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-namespace sbnav::evologics {
+namespace sbnav::drivers::evologics {
 
 namespace {
 constexpr std::string_view kSendIm = "AT*SENDIM";
@@ -226,4 +226,4 @@ void RangingCycle::end(CycleOutcome outcome) {
   state_ = State::kIdle;
 }
 
-}  // namespace sbnav::evologics
+}  // namespace sbnav::drivers::evologics

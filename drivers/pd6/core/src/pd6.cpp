@@ -1,4 +1,4 @@
-#include "sbnav/pd6/pd6.hpp"
+#include "sbnav/drivers/pd6/pd6.hpp"
 
 #include <array>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include "sbnav/drivers/civil_time.hpp"
 #include "sbnav/drivers/text.hpp"
 
-namespace sbnav::pd6 {
+namespace sbnav::drivers::pd6 {
 
 using drivers::parse_double;
 using drivers::parse_int;
@@ -350,4 +350,4 @@ BodyVelocity body_velocity(const VelocityData& ship) {
   return b;
 }
 
-}  // namespace sbnav::pd6
+}  // namespace sbnav::drivers::pd6

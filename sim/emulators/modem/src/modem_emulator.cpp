@@ -18,7 +18,7 @@
 #include <thread>
 
 #include "sbnav/common/rng.hpp"
-#include "sbnav/evologics/encoder.hpp"
+#include "sbnav/drivers/evologics/encoder.hpp"
 
 namespace sbnav::emu {
 
@@ -35,7 +35,7 @@ struct Position {
 struct Session : std::enable_shared_from_this<Session> {
   explicit Session(tcp::socket s) : socket(std::move(s)) {}
   tcp::socket socket;
-  evologics::CommandDecoder decoder;
+  drivers::evologics::CommandDecoder decoder;
   std::array<char, 2048> buf{};
   std::deque<std::string> out;
   bool writing = false;
@@ -44,7 +44,7 @@ struct Session : std::enable_shared_from_this<Session> {
   std::uint64_t rejected_seen = 0;
 };
 
-std::uint64_t rejected(const evologics::CommandCounters& c) {
+std::uint64_t rejected(const drivers::evologics::CommandCounters& c) {
   return c.bad_command + c.oversize_length + c.bad_terminator + c.line_too_long;
 }
 
@@ -110,7 +110,7 @@ struct ModemEmulator::Impl {
             return;
           }
           s->decoder.feed(std::string_view(s->buf.data(), n),
-                          [&](const evologics::Command& c) { command(i, *s, c); });
+                          [&](const drivers::evologics::Command& c) { command(i, *s, c); });
           const std::uint64_t r = rejected(s->decoder.counters());
           if (r != s->rejected_seen) {
             count([&](auto& c) { c.bad_commands += r - s->rejected_seen; });
@@ -148,7 +148,7 @@ struct ModemEmulator::Impl {
   bool notify(std::size_t i, const std::string& text) {
     auto& s = modems[i].session;
     if (!s || !s->open) return false;
-    write(*s, evologics::frame_notification(text, s->data_mode));
+    write(*s, drivers::evologics::frame_notification(text, s->data_mode));
     return true;
   }
 
@@ -169,25 +169,25 @@ struct ModemEmulator::Impl {
     return std::nullopt;
   }
 
-  void command(std::size_t i, Session& s, const evologics::Command& c) {
+  void command(std::size_t i, Session& s, const drivers::evologics::Command& c) {
     s.data_mode = c.data_mode;
     count([](auto& k) { ++k.commands; });
     const std::string name(c.name);
     if (name == "AT*SENDIM") {
       if (c.destination == modems[i].spec.address || c.data.empty()) {
         count([](auto& k) { ++k.bad_commands; });
-        write(s, evologics::frame_reply(name, "ERROR WRONG FORMAT", c.data_mode));
+        write(s, drivers::evologics::frame_reply(name, "ERROR WRONG FORMAT", c.data_mode));
         return;
       }
-      write(s, evologics::frame_reply(name, "OK", c.data_mode));
+      write(s, drivers::evologics::frame_reply(name, "OK", c.data_mode));
       send(i, c.destination, std::string(c.data), c.ack);
     } else if (name == "AT?T") {
-      write(s, evologics::frame_reply(name, std::to_string(modems[i].last_time_us), c.data_mode));
+      write(s, drivers::evologics::frame_reply(name, std::to_string(modems[i].last_time_us), c.data_mode));
     } else if (name.size() >= 2 && name.compare(0, 2, "AT") == 0) {
-      write(s, evologics::frame_reply(name, "OK", c.data_mode));
+      write(s, drivers::evologics::frame_reply(name, "OK", c.data_mode));
     } else {
       count([](auto& k) { ++k.bad_commands; });
-      write(s, evologics::frame_reply(name, "ERROR WRONG FORMAT", c.data_mode));
+      write(s, drivers::evologics::frame_reply(name, "ERROR WRONG FORMAT", c.data_mode));
     }
   }
 
@@ -233,11 +233,11 @@ struct ModemEmulator::Impl {
     if (lost) {
       if (ack)
         after(cfg.ack_timeout_s,
-              [this, i, destination] { notify(i, evologics::format_failed_im(destination)); });
+              [this, i, destination] { notify(i, drivers::evologics::format_failed_im(destination)); });
       return;
     }
     const double t_s = d_m / cfg.sound_speed_mps;
-    evologics::InstantMessage im;
+    drivers::evologics::InstantMessage im;
     im.source = source;
     im.destination = destination;
     im.ack = ack;
@@ -247,7 +247,7 @@ struct ModemEmulator::Impl {
     const std::size_t dst = *j;
     after(t_s + cfg.im_duration_s, [this, dst, im, data = std::move(data)]() mutable {
       im.data = data;
-      const bool ok = notify(dst, evologics::format_recvim(im));
+      const bool ok = notify(dst, drivers::evologics::format_recvim(im));
       count([ok](auto& k) { ok ? ++k.delivered : ++k.undelivered; });
     });
     if (!ack) return;
@@ -264,7 +264,7 @@ struct ModemEmulator::Impl {
     const std::int64_t time_us = std::max<std::int64_t>(1, std::llround(measured_s * 1e6));
     after(2.0 * t_s + cfg.im_duration_s, [this, i, destination, time_us] {
       modems[i].last_time_us = time_us;
-      notify(i, evologics::format_delivered_im(destination));
+      notify(i, drivers::evologics::format_delivered_im(destination));
     });
   }
 };

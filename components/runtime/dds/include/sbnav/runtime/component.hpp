@@ -98,11 +98,17 @@ class Registry {
  public:
   using Factory = std::function<std::unique_ptr<Component>()>;
   void add(const std::string& name, const std::string& summary, Factory f);
+  /// A renamed component's old name: make(`old_name`) warns on stderr that the name is old and
+  /// makes `name`, so that launch files written for the old name still start.
+  void alias(const std::string& old_name, const std::string& name);
   std::unique_ptr<Component> make(const std::string& name) const;
   std::vector<std::pair<std::string, std::string>> list() const;
+  /// Old names and the components they make, by old name.
+  const std::map<std::string, std::string>& aliases() const { return aliases_; }
 
  private:
   std::map<std::string, std::pair<std::string, Factory>> factories_;
+  std::map<std::string, std::string> aliases_;
 };
 
 /// Runs several components in one process: configures and activates them in order, waits
