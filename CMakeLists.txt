@@ -62,3 +62,10 @@ endif()
 get_property(sbnav_fuzzers GLOBAL PROPERTY SBNAV_FUZZERS)
 string(REPLACE ";" "\n" sbnav_fuzzers "${sbnav_fuzzers}")
 file(WRITE ${CMAKE_BINARY_DIR}/fuzzers.txt "${sbnav_fuzzers}\n")
+
+# The layer map of docs/architecture.md: a target linking a layer it may not depend on fails here.
+include(cmake/Layers.cmake)
+if(SBNAV_LAYER_SELFTEST)  # tests/repo: a core linking the runtime must fail the configuration
+  target_link_libraries(sbnav_estimator_core PRIVATE sbnav_runtime)
+endif()
+sbnav_check_layers()

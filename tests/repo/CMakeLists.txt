@@ -1,3 +1,11 @@
 # Checks of the tree itself: the rules of docs/architecture.md that a grep can enforce.
 add_test(NAME repo.no_fast_dds_include_outside_the_runtime
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_dds_outside_runtime.sh ${PROJECT_SOURCE_DIR})
+
+# The layer map is enforced at configure time: a core that links the runtime fails it.
+add_test(NAME repo.a_core_linking_the_runtime_fails_the_configuration
+  COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/layer_selftest
+          -DSBNAV_LAYER_SELFTEST=ON -DSBNAV_BUILD_TESTS=OFF
+          -DSBNAV_FASTDDS_PREFIX=${SBNAV_FASTDDS_PREFIX})
+set_tests_properties(repo.a_core_linking_the_runtime_fails_the_configuration PROPERTIES
+  PASS_REGULAR_EXPRESSION "sbnav_estimator_core \\(cores[^\n]*links sbnav_runtime \\(runtime")
