@@ -4,6 +4,8 @@
 
 #include "dds_link.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -324,8 +326,8 @@ std::optional<est::Estimate> DdsLink::replay_next(Vehicle& v, std::size_t auv, c
     // the ones that answer (a replaced one is noticed by a new match from now on).
     resumed_at_ns_ = t_mission;
     replay_wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - replay_started_).count();
-    std::cerr << "sim: world " << world_ << ": live again at t = " << ns_to_s(t_mission) << " s after replaying "
-              << replay_records_ << " answers in " << replay_wall_s_ << " s\n";
+    spdlog::info("sim: world {}: live again at t = {} s after replaying {} answers in {} s", world_,
+                 ns_to_s(t_mission), replay_records_, replay_wall_s_);
     if (clock_.rate > 0.0)
       wall0_ = std::chrono::steady_clock::now() -
                std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(t_mission) / clock_.rate));

@@ -3,6 +3,8 @@
 
 #include "sim_component.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -43,6 +45,7 @@ class SimComponent : public rt::Component {
     mission_ = std::make_unique<sim::Mission>(sim::load_mission(path));
     seed_ = static_cast<std::uint64_t>(p.integer("seed", static_cast<std::int64_t>(mission_->seed), 0, INT64_MAX, "mission seed"));
     out_ = p.string("out", "", "output folder for summary.json, estimates.csv and stats (empty: none)");
+    stats_file_ = p.string("stats_file", "", "where the stats go (empty: <out>/stats-sim.json)");
     rate_ = p.number("rate", 0.0, "x real time", 0.0, 1e6, "pace at this multiple of real time; 0: as fast as the readers allow");
     const std::string clock = p.string("clock", "mission", "mission: stamps are mission time (0 at the start); utc: stamps are UTC, paced at real time, as real devices and drivers need");
     if (clock != "mission" && clock != "utc") throw rt::ParamError("clock: expected mission or utc, got '" + clock + "'");
@@ -111,8 +114,8 @@ class SimComponent : public rt::Component {
               if (resume_ == "restart" && restart && std::atoi(restart) > 0) {
                 replay = journal->resume();
                 std::lock_guard<std::mutex> lock(mutex_);
-                std::cerr << "sim: world " << plan.name << ": resuming from " << journal->path() << " ("
-                          << replay.size() << " answers to replay)\n";
+                spdlog::info("sim: world {}: resuming from {} ({} answers to replay)", plan.name,
+                             journal->path(), replay.size());
               } else {
                 journal->create();
               }
@@ -140,7 +143,7 @@ class SimComponent : public rt::Component {
         // Without sensors the estimates are beyond reach: only the traffic is reported.
         if (sensors_) sim::write_outputs(*mission_, result, out_);
         stats["published"][health_->topic()] = health_->published();
-        std::ofstream(out_ + "/stats-sim.json") << stats.dump(2) << "\n";
+        std::ofstream(stats_file_.empty() ? out_ + "/stats-sim.json" : stats_file_) << stats.dump(2) << "\n";
       }
     } catch (const std::exception& e) {
       {
@@ -177,7 +180,7 @@ class SimComponent : public rt::Component {
 
   std::unique_ptr<sim::Mission> mission_;
   std::uint64_t seed_ = 0;
-  std::string out_;
+  std::string out_, stats_file_;
   double rate_ = 0.0;
   bool utc_ = false, sensors_ = true;
   double start_delay_s_ = 0.0;

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "sbnav/common/log.hpp"
 #include "sbnav/runtime/component.hpp"
 
 namespace {
@@ -457,6 +458,7 @@ TEST(ComponentRegistry, an_old_name_makes_the_renamed_component_and_warns_naming
   r.add("evologics", "the modem driver",
         [] { return std::make_unique<CountingComponent>("evologics", nullptr); });
   r.alias("modem", "evologics");
+  sbnav::log::init("registry_test");  // the process logger, on stderr as in sbnav component
   testing::internal::CaptureStderr();
   const auto c = r.make("modem");
   const std::string warning = testing::internal::GetCapturedStderr();

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
-#include <iostream>
 #include <sstream>
 #include <thread>
 
@@ -168,8 +167,8 @@ void Registry::alias(const std::string& old_name, const std::string& name) {
 
 std::unique_ptr<Component> Registry::make(const std::string& name) const {
   if (const auto a = aliases_.find(name); a != aliases_.end() && factories_.count(name) == 0) {
-    std::cerr << "warning: component '" << name << "' is now called '" << a->second
-              << "'; the old name still works for now, rename it in your launch file\n";
+    spdlog::warn("component '{}' is now called '{}'; the old name still works for now, rename it "
+                 "in your launch file", name, a->second);
     return make(a->second);
   }
   const auto it = factories_.find(name);
