@@ -80,13 +80,26 @@ int cmd_run(int argc, char** argv) {
     return 2;
   }
   const bool record = !p.vm["no-record"].as<bool>();
-  fs::create_directories(out / "params");
+  // The folder shows the results (summary.json, estimates.csv, mission.mcap, the images,
+  // logs/); the processes' machinery (parameter files, stats, checkpoints, journals) goes in
+  // internal/, emptied first so that nothing of an earlier run is taken for this one's.
+  const fs::path internal = out / "internal";
   fs::create_directories(out / "logs");
+  fs::remove_all(internal);
+  fs::create_directories(internal / "params");
   for (const auto& f : fs::directory_iterator(out)) {
     const std::string n = f.path().filename().string();
     const bool old_bag = n.rfind("mission.", 0) == 0 && f.path().extension() == ".mcap";
+    // Also what runs before the internal/ folder left at the top.
     if (n.rfind("stats-", 0) == 0 || n.rfind("checkpoint-", 0) == 0 || n.rfind("journal-", 0) == 0 || old_bag)
       fs::remove(f.path());
+  }
+  if (fs::is_directory(out / "params")) {  // where those runs kept the parameter files
+    for (const auto& f : fs::directory_iterator(out / "params")) {
+      const std::string n = f.path().filename().string();
+      if (n == "sim.yaml" || n == "recorder.yaml" || n.rfind("estimator_", 0) == 0) fs::remove(f.path());
+    }
+    if (fs::is_empty(out / "params")) fs::remove(out / "params");
   }
 
   launch::LaunchSpec spec;
@@ -106,14 +119,15 @@ int cmd_run(int argc, char** argv) {
   sim_proc.restart.backoff_max_s = 1.0;
   sim_proc.output = launch::Output::kFile;
   sim_proc.output_path = (out / "logs" / "sim.log").string();
-  write_yaml(out / "params" / "sim.yaml",
+  write_yaml(internal / "params" / "sim.yaml",
              {{"mission", quoted(mission_path.string())}, {"seed", std::to_string(seed)},
-              {"out", quoted(out.string())}, {"rate", std::to_string(rate)},
-              {"timeout_s", std::to_string(timeout)}, {"journal_dir", quoted(out.string())},
+              {"out", quoted(out.string())}, {"stats_file", quoted((internal / "stats-sim.json").string())},
+              {"rate", std::to_string(rate)},
+              {"timeout_s", std::to_string(timeout)}, {"journal_dir", quoted(internal.string())},
               // With a recorder: it reads every sensor topic too, and the truth, GNSS and
               // health topics must wait for it.
               {"readers", record ? "2" : "1"}, {"recorders", record ? "1" : "0"}});
-  sim_proc.command = {"sbnav", "component", "sim", "--params", (out / "params" / "sim.yaml").string()};
+  sim_proc.command = {"sbnav", "component", "sim", "--params", (internal / "params" / "sim.yaml").string()};
   spec.processes.push_back(sim_proc);
   for (const auto& plan : sim::plan_worlds(m)) {
     const std::string ns = m.world_mode == sim::WorldMode::kShared ? "" : plan.name;
@@ -128,13 +142,13 @@ int cmd_run(int argc, char** argv) {
       e.restart.backoff_max_s = 1.0;
       e.output = launch::Output::kFile;
       e.output_path = (out / "logs" / (e.name + ".log")).string();
-      const fs::path params = out / "params" / (e.name + ".yaml");
+      const fs::path params = internal / "params" / (e.name + ".yaml");
       write_yaml(params, {{"mission", quoted(mission_path.string())}, {"seed", std::to_string(seed)},
                           {"world", quoted(plan.name)}, {"vehicle", quoted(a.name)}, {"ns", quoted(ns)},
-                          {"stats_file", quoted((out / ("stats-" + e.name + ".json")).string())},
+                          {"stats_file", quoted((internal / ("stats-" + e.name + ".json")).string())},
                           {"nav_readers", record ? "2" : "0"}, {"health_readers", record ? "1" : "0"},
                           {"match_timeout_s", std::to_string(timeout)},
-                          {"checkpoint_file", quoted((out / ("checkpoint-" + e.name + ".json")).string())}});
+                          {"checkpoint_file", quoted((internal / ("checkpoint-" + e.name + ".json")).string())}});
       e.command = {"sbnav", "component", "estimator", "--params", params.string()};
       spec.processes.push_back(e);
     }
@@ -152,11 +166,11 @@ int cmd_run(int argc, char** argv) {
     r.stop_stage = 1;
     r.output = launch::Output::kFile;
     r.output_path = (out / "logs" / "recorder.log").string();
-    write_yaml(out / "params" / "recorder.yaml",
+    write_yaml(internal / "params" / "recorder.yaml",
                {{"output", quoted((out / "mission.mcap").string())}, {"mission", quoted(mission_path.string())},
                 {"seed", quoted(std::to_string(seed))},
-                {"stats_file", quoted((out / "stats-recorder.json").string())}});
-    r.command = {"sbnav", "component", "recorder", "--params", (out / "params" / "recorder.yaml").string()};
+                {"stats_file", quoted((internal / "stats-recorder.json").string())}});
+    r.command = {"sbnav", "component", "recorder", "--params", (internal / "params" / "recorder.yaml").string()};
     spec.processes.push_back(r);
   }
   std::ofstream launch_log(out / "logs" / "launch.log");
@@ -175,7 +189,7 @@ int cmd_run(int argc, char** argv) {
   std::map<std::string, nlohmann::json> received_by_process;  // from stats-<process>.json
   nlohmann::json sim_resumed = nlohmann::json::array();
   std::map<std::string, nlohmann::json> input_repeats;  // estimators: repeats dropped, re-sent
-  for (const auto& f : fs::directory_iterator(out)) {
+  for (const auto& f : fs::directory_iterator(internal)) {
     const std::string n = f.path().filename().string();
     if (n.rfind("stats-", 0) != 0) continue;
     const auto s = read_json(f.path());

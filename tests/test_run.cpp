@@ -76,6 +76,17 @@ void expect_run_matches_sim(const fs::path& mission, const fs::path& dir, std::s
     EXPECT_TRUE(fs::exists(dir / "run" / vehicle / "trajectory.png")) << vehicle;
     EXPECT_TRUE(fs::exists(dir / "run" / vehicle / "errors.png")) << vehicle;
   }
+  // The folder shows the results; the processes' machinery is in internal/.
+  for (const auto& f : fs::directory_iterator(dir / "run")) {
+    const std::string n = f.path().filename().string();
+    const bool result = n == "summary.json" || n == "estimates.csv" || n == "mission.mcap" ||
+                        n == "logs" || n == "internal" || n == "overview.png" ||
+                        ja["vehicles"].contains(n);
+    EXPECT_TRUE(result) << "not a result in the run folder: " << n;
+  }
+  EXPECT_TRUE(fs::exists(dir / "run" / "internal" / "params" / "sim.yaml"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "internal" / "stats-sim.json"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "internal" / "stats-recorder.json"));
   ASSERT_EQ(ja["processes"].size(), processes);
   std::set<long long> pids;
   for (const auto& p : ja["processes"]) {
