@@ -88,6 +88,20 @@ void check_auv(const AuvSpec& a) {
           "heading bias");
   require(in(s.heading_sigma_rad, 0.0, sbnav::deg_to_rad(45.0)), "heading sigma");
   require(in(s.depth_sigma_m, 0.0, 100.0), "depth sigma");
+  require(in(s.heading_bias_drift.sigma, 0.0, sbnav::deg_to_rad(45.0)), "heading bias drift sigma");
+  require(positive(s.heading_bias_drift.tau_s), "heading bias drift tau");
+  const DvlSpec& d = s.dvl;
+  require(finite(d.scale_factor) && d.scale_factor > 0.5 && d.scale_factor < 1.5, "dvl scale factor");
+  require(open_in(d.bottom_lock_range_m, 0.0, 11000.0), "dvl bottom lock range");
+  if (d.switching == DvlSpec::Switching::kAltitude) require(positive(d.seabed_depth_m), "dvl seabed");
+  if (d.switching == DvlSpec::Switching::kSchedule) {
+    require(!d.schedule.empty() && d.schedule.front().t_ns == 0, "dvl schedule starts at 0");
+    for (std::size_t i = 1; i < d.schedule.size(); ++i)
+      require(d.schedule[i].t_ns > d.schedule[i - 1].t_ns, "dvl schedule times increase");
+  } else {
+    require(d.schedule.empty(), "dvl schedule without track: schedule");
+  }
+  require(a.guidance == Guidance::kTruth || a.guidance == Guidance::kDr, "guidance");
   require(coord(a.prior_offset_m), "prior offset");
   require(non_negative(a.prior_error_sigma_m), "prior error sigma");
   require(positive(a.prior_sigma_m), "prior sigma");
@@ -171,6 +185,26 @@ void check(const Mission& m) {
   require(positive(ac.max_range_m), "max range");
   for (const auto& [t0, t1] : ac.blackouts_ns)
     require(t0 >= 0 && t1 > t0 && t1 <= kMaxDurationNs, "blackout interval");
+
+  if (ac.sound_speed_profile) {
+    const auto& pts = ac.sound_speed_profile->points();
+    require(!pts.empty(), "empty sound speed profile");
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      require(in(pts[i].depth_m, 0.0, 11000.0) && in(pts[i].c_mps, 1300.0, 1800.0), "profile point");
+      if (i > 0) require(pts[i].depth_m > pts[i - 1].depth_m, "profile depths increase");
+    }
+  }
+  require(m.seabed_depth_m == 0.0 || open_in(m.seabed_depth_m, 0.0, 11000.0), "seabed depth");
+  if (m.current.enabled) {
+    require(finite(m.current.mean_mps) && in(m.current.drift.sigma, 0.0, 10.0) &&
+                positive(m.current.drift.tau_s),
+            "current");
+    const double fastest = m.current.mean_mps.norm() + 3.0 * m.current.drift.sigma;
+    for (const AuvSpec& a : m.auvs) {
+      require(fastest < a.start_speed_mps, "current slower than the AUV");
+      for (const Waypoint& w : a.waypoints) require(fastest < w.speed_mps, "current slower than the AUV");
+    }
+  }
 
   require(!m.auvs.empty(), "no AUV");
   std::set<std::string> names;

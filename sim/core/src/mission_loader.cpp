@@ -2,7 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -85,7 +87,58 @@ void read_path(Section& auv_sec, AuvSpec& a, double depth, double speed) {
   p.done();
 }
 
-AuvSpec read_auv(Section& s) {
+GaussMarkovSpec read_gauss_markov(Section& g, const std::string& sigma_key, double sigma_scale,
+                                  Limits sigma_limits) {
+  GaussMarkovSpec spec;
+  spec.sigma = sigma_scale * g.required(sigma_key, sigma_limits);
+  spec.tau_s = g.required("tau_s", {0.0, 1e9, true});
+  g.done();
+  return spec;
+}
+
+DvlTrack read_track(Section& s, const std::string& key) {
+  return s.choice(key, "bottom", {"bottom", "water"}) == "bottom" ? DvlTrack::kBottom
+                                                                  : DvlTrack::kWater;
+}
+
+DvlSpec read_dvl(Section& d, double seabed_depth_m) {
+  DvlSpec v;
+  const double scale = d.number("scale_factor", 1.0, kPositive);
+  if (!(scale > 0.5 && scale < 1.5))
+    d.fail_key("scale_factor", "must be in (0.5, 1.5), got " + d.node()["scale_factor"].Scalar());
+  v.scale_factor = scale;
+  const std::string track =
+      d.choice("track", "bottom", {"bottom", "water", "altitude", "schedule"});
+  v.bottom_lock_range_m = d.number("bottom_lock_range_m", 200.0, {0.0, 11000.0, true});
+  v.seabed_depth_m = seabed_depth_m;
+  if (track == "bottom" || track == "water") {
+    v.switching = DvlSpec::Switching::kFixed;
+    v.track = track == "bottom" ? DvlTrack::kBottom : DvlTrack::kWater;
+  } else if (track == "altitude") {
+    v.switching = DvlSpec::Switching::kAltitude;
+    if (!(seabed_depth_m > 0.0)) d.fail_key("track", "'altitude' needs the mission's seabed_depth_m");
+  } else {
+    v.switching = DvlSpec::Switching::kSchedule;
+  }
+  std::int64_t last_ns = -1;
+  for (auto& c : d.sections("schedule", track == "schedule")) {
+    DvlTrackChange change;
+    change.t_ns = seconds_to_ns(c.required("t_s", kTime));
+    if (last_ns < 0 && change.t_ns != 0) c.fail_key("t_s", "the first entry must be at t_s 0");
+    if (last_ns >= 0 && change.t_ns <= last_ns) c.fail_key("t_s", "times must increase");
+    last_ns = change.t_ns;
+    if (!c.has("track")) c.fail_key("track", "required key is missing");
+    change.track = read_track(c, "track");
+    c.done();
+    v.schedule.push_back(change);
+  }
+  if (track == "schedule" && v.schedule.empty()) d.fail_key("schedule", "needs at least one entry");
+  if (track != "schedule" && !v.schedule.empty()) d.fail_key("schedule", "only with track: schedule");
+  d.done();
+  return v;
+}
+
+AuvSpec read_auv(Section& s, const Mission& m) {
   AuvSpec a;
   a.name = s.string("name", "", true);
   if (!valid_name(a.name)) s.fail_key("name", "must be 1-64 letters, digits or '_'");
@@ -108,8 +161,21 @@ AuvSpec read_auv(Section& s) {
     a.sensors.heading_bias_rad = deg_to_rad(se.number("heading_bias_deg", 0.0, {-45.0, 45.0}));
     a.sensors.heading_sigma_rad = deg_to_rad(se.number("heading_sigma_deg", 0.0, {0.0, 45.0}));
     a.sensors.depth_sigma_m = se.number("depth_sigma_m", 0.0, {0.0, 100.0});
+    if (se.has("heading_bias_drift")) {
+      Section g = se.section("heading_bias_drift");
+      a.sensors.heading_bias_drift = read_gauss_markov(g, "sigma_deg", deg_to_rad(1.0), {0.0, 45.0});
+    } else {
+      se.take("heading_bias_drift");
+    }
+    {
+      Section d = se.section("dvl");
+      a.sensors.dvl = read_dvl(d, m.seabed_depth_m);
+    }
     se.done();
   }
+  const std::string guidance =
+      s.choice("guidance", m.current.enabled ? "dr" : "truth", {"truth", "dr"});
+  a.guidance = guidance == "dr" ? Guidance::kDr : Guidance::kTruth;
   {
     Section pr = s.section("prior");
     a.prior_offset_m = read_xy(pr, "offset", Eigen::Vector2d::Zero());
@@ -180,6 +246,38 @@ BeaconSpec read_beacon(Section& s, std::int64_t duration_ns) {
   }
   s.done();
   return b;
+}
+
+/// `sound_speed_profile`: a CSV file (relative to the mission file) or a list of
+/// {depth_m, c_mps}.
+SoundSpeedProfile read_profile(Section& a, const std::string& source) {
+  const YAML::Node n = a.node()["sound_speed_profile"];
+  if (n.IsScalar()) {
+    const std::string file = a.string("sound_speed_profile", "");
+    std::filesystem::path path(file);
+    if (path.is_relative()) path = std::filesystem::path(source).parent_path() / path;
+    try {
+      return load_profile_csv(path.string());
+    } catch (const ProfileError& e) {
+      a.fail_key("sound_speed_profile", e.what());
+    }
+  }
+  if (!n.IsSequence())
+    a.fail_key("sound_speed_profile", "must be a CSV file name or a list of {depth_m, c_mps}");
+  std::vector<SoundSpeedProfile::Point> points;
+  double previous = std::numeric_limits<double>::quiet_NaN();
+  for (auto& p : a.sections("sound_speed_profile", true)) {
+    SoundSpeedProfile::Point pt;
+    pt.depth_m = p.required("depth_m", {});
+    pt.c_mps = p.required("c_mps", {});
+    const auto why = SoundSpeedProfile::check_point(pt, previous);
+    if (!why.key.empty()) p.fail_key(why.key, why.message);
+    previous = pt.depth_m;
+    p.done();
+    points.push_back(pt);
+  }
+  if (points.empty()) a.fail_key("sound_speed_profile", "needs at least one point");
+  return SoundSpeedProfile(std::move(points));
 }
 
 void read_estimators(Section& s, EstimatorSpec& e) {
@@ -261,6 +359,13 @@ Mission read(const YAML::Node& root, const std::string& source) {
     ac.slot_ns = seconds_to_ns(a.number("slot_s", 0.0, {0.0, 3600.0}));
     if (ac.slot_ns % m.dr_period_ns != 0) a.fail_key("slot_s", "must be a whole number of dr_period_s");
     ac.sound_speed_true_mps = a.number("sound_speed_true_mps", 1500.0, {1300.0, 1800.0});
+    if (a.has("sound_speed_profile")) {
+      if (a.has("sound_speed_true_mps"))
+        a.fail_key("sound_speed_profile", "give sound_speed_true_mps or sound_speed_profile, not both");
+      ac.sound_speed_profile = read_profile(a, source);
+    } else {
+      a.take("sound_speed_profile");
+    }
     ac.sound_speed_assumed_mps = a.number("sound_speed_assumed_mps", 1500.0, {1300.0, 1800.0});
     ac.noise.abs_sigma_m = a.number("range_sigma_m", 0.0, kNonNegative);
     ac.noise.fraction = a.number("range_sigma_fraction", 0.001, {0.0, 0.1});
@@ -288,12 +393,44 @@ Mission read(const YAML::Node& root, const std::string& source) {
     }
     a.done();
   }
+  m.seabed_depth_m = top.number("seabed_depth_m", 0.0, {0.0, 11000.0, true});
+  if (top.has("current")) {
+    Section c = top.section("current");
+    m.current.enabled = true;
+    m.current.mean_mps = {c.number("north_mps", 0.0, {-10.0, 10.0}),
+                          c.number("east_mps", 0.0, {-10.0, 10.0})};
+    if (c.has("drift")) {
+      Section g = c.section("drift");
+      m.current.drift = read_gauss_markov(g, "sigma_mps", 1.0, {0.0, 10.0});
+    } else {
+      c.take("drift");
+    }
+    c.done();
+  } else {
+    top.take("current");
+  }
   std::set<std::string> names;
   for (auto& s : top.sections("auvs", true)) {
-    m.auvs.push_back(read_auv(s));
+    m.auvs.push_back(read_auv(s, m));
     if (!names.insert(m.auvs.back().name).second) s.fail_key("name", "duplicate vehicle name");
   }
   if (m.auvs.empty()) top.fail_key("auvs", "needs at least one AUV");
+  if (m.current.enabled) {
+    // An AUV must be able to make way against the current at its slowest speed, also when the
+    // current is 3 sigma above its mean.
+    const double fastest = m.current.mean_mps.norm() + 3.0 * m.current.drift.sigma;
+    for (const auto& a : m.auvs) {
+      double slowest = a.start_speed_mps;
+      for (const auto& w : a.waypoints) slowest = std::min(slowest, w.speed_mps);
+      if (!(fastest < slowest)) {
+        std::ostringstream os;
+        os << "a current of " << fastest << " m/s (mean + 3 sigma) is not slower than " << a.name
+           << "'s speed of " << slowest << " m/s";
+        Section c = top.section("current");
+        c.fail(c.node(), os.str());
+      }
+    }
+  }
   for (auto& s : top.sections("beacons", false)) {
     m.beacons.push_back(read_beacon(s, m.duration_ns));
     if (!names.insert(m.beacons.back().name).second) s.fail_key("name", "duplicate vehicle name");

@@ -14,22 +14,57 @@ AuvMotion::AuvMotion(const AuvSpec& spec) : spec_(spec) {
   s_.depth_m = spec.start_depth_m;
 }
 
-void AuvMotion::step(double dt) {
+GaussMarkov::GaussMarkov(const GaussMarkovSpec& spec, std::uint64_t seed)
+    : spec_(spec), rng_(seed) {
+  if (spec_.sigma > 0.0) x_ = spec_.sigma * rng_.normal();
+}
+
+double GaussMarkov::step(double dt_s) {
+  if (!(spec_.sigma > 0.0)) return x_;
+  if (dt_s != cached_dt_s_) {
+    cached_dt_s_ = dt_s;
+    a_ = std::exp(-dt_s / spec_.tau_s);
+    b_ = spec_.sigma * std::sqrt(1.0 - a_ * a_);
+  }
+  x_ = a_ * x_ + b_ * rng_.normal();
+  return x_;
+}
+
+WaterCurrent::WaterCurrent(const CurrentSpec& spec, std::uint64_t seed)
+    : spec_(spec),
+      north_(spec.drift, stream_seed(seed, "current/north")),
+      east_(spec.drift, stream_seed(seed, "current/east")) {}
+
+void WaterCurrent::step(double dt_s) {
+  if (!spec_.enabled) return;
+  north_.step(dt_s);
+  east_.step(dt_s);
+}
+
+Eigen::Vector2d WaterCurrent::velocity_mps() const {
+  if (!spec_.enabled) return Eigen::Vector2d::Zero();
+  return spec_.mean_mps + Eigen::Vector2d(north_.value(), east_.value());
+}
+
+void AuvMotion::step(double dt, const Eigen::Vector2d& current, const NavBelief* belief) {
+  // Steered by the truth, or by what the AUV believes; the turn acts on the true heading.
+  const Eigen::Vector2d& pos = belief ? belief->xy_m : s_.xy_m;
+  const double course = belief ? belief->course_rad : s_.heading_rad;
   double turn = 0.0;
   double depth_target = s_.depth_m;
   while (s_.waypoint < spec_.waypoints.size()) {
     const Waypoint& wp = spec_.waypoints[s_.waypoint];
-    const Eigen::Vector2d rel = wp.xy_m - s_.xy_m;
+    const Eigen::Vector2d rel = wp.xy_m - pos;
     const double dist = rel.norm();
     const double turn_radius = s_.speed_mps / spec_.turn_rate_rad_s;
-    const Eigen::Vector2d fwd(std::cos(s_.heading_rad), std::sin(s_.heading_rad));
+    const Eigen::Vector2d fwd(std::cos(course), std::sin(course));
     // Reached, or passed within reach of the turning circle.
     if (dist < spec_.accept_radius_m || (rel.dot(fwd) < 0.0 && dist < 2.0 * turn_radius)) {
       ++s_.waypoint;
       continue;
     }
     const double want = std::atan2(rel.y(), rel.x());
-    const double err = std::remainder(want - s_.heading_rad, 2.0 * kPi);
+    const double err = std::remainder(want - course, 2.0 * kPi);
     const double max_turn = spec_.turn_rate_rad_s * dt;
     turn = std::clamp(err, -max_turn, max_turn);
     s_.speed_mps = wp.speed_mps;
@@ -46,6 +81,8 @@ void AuvMotion::step(double dt) {
     s_.xy_m += (v / w) * Eigen::Vector2d(std::sin(h0 + turn) - std::sin(h0),
                                          std::cos(h0) - std::cos(h0 + turn));
   }
+  if (current.x() != 0.0 || current.y() != 0.0) s_.xy_m += current * dt;
+  s_.current_mps = current;
   s_.heading_rad = std::remainder(h0 + turn, 2.0 * kPi);
   const double max_dz = spec_.depth_rate_mps * dt;
   s_.depth_m += std::clamp(depth_target - s_.depth_m, -max_dz, max_dz);
@@ -56,15 +93,53 @@ DrSensorModel::DrSensorModel(const AuvSensors& sensors, std::uint64_t seed,
     : sensors_(sensors),
       speed_rng_(stream_seed(seed, "auv/" + name + "/speed")),
       heading_rng_(stream_seed(seed, "auv/" + name + "/heading")),
-      depth_rng_(stream_seed(seed, "auv/" + name + "/depth")) {}
+      depth_rng_(stream_seed(seed, "auv/" + name + "/depth")),
+      heading_drift_(sensors.heading_bias_drift, stream_seed(seed, "auv/" + name + "/heading_bias")),
+      drift_on_(sensors.heading_bias_drift.sigma > 0.0) {}
+
+DvlTrack DrSensorModel::track_at(std::int64_t t_ns, double depth_m) const {
+  const DvlSpec& d = sensors_.dvl;
+  switch (d.switching) {
+    case DvlSpec::Switching::kFixed: return d.track;
+    case DvlSpec::Switching::kAltitude:
+      return d.seabed_depth_m - depth_m < d.bottom_lock_range_m ? DvlTrack::kBottom
+                                                                 : DvlTrack::kWater;
+    case DvlSpec::Switching::kSchedule: break;
+  }
+  DvlTrack track = d.schedule.empty() ? d.track : d.schedule.front().track;
+  for (const auto& c : d.schedule) {
+    if (c.t_ns > t_ns) break;
+    track = c.track;
+  }
+  return track;
+}
 
 est::DrSample DrSensorModel::sample(std::int64_t t_ns, const AuvState& truth) {
+  if (drift_on_ && sampled_ && t_ns > last_t_ns_) heading_drift_.step(ns_to_s(t_ns - last_t_ns_));
+  sampled_ = true;
+  last_t_ns_ = t_ns;
+  last_track_ = track_at(t_ns, truth.depth_m);
+  // Water-track sees the velocity through the water, along the heading; bottom-track the
+  // velocity over ground, pushed sideways by a current.
+  double speed = truth.speed_mps, drift_angle = 0.0;
+  const bool pushed = last_track_ == DvlTrack::kBottom &&
+                      (truth.current_mps.x() != 0.0 || truth.current_mps.y() != 0.0);
+  if (pushed) {
+    const Eigen::Vector2d g = truth.ground_velocity_mps();
+    const double c = std::cos(truth.heading_rad), s = std::sin(truth.heading_rad);
+    const double forward = c * g.x() + s * g.y(), starboard = -s * g.x() + c * g.y();
+    speed = std::hypot(forward, starboard);
+    drift_angle = std::atan2(starboard, forward);
+  }
+  if (sensors_.dvl.scale_factor != 1.0) speed *= sensors_.dvl.scale_factor;
+  double course = truth.heading_rad + sensors_.heading_bias_rad;
+  if (drift_on_) course += heading_drift_.value();
+  if (pushed) course += drift_angle;
+  last_course_rad_ = course;
   est::DrSample s;
   s.stamp_ns = t_ns;
-  s.speed_mps = truth.speed_mps + sensors_.speed_bias_mps +
-                sensors_.speed_sigma_mps * speed_rng_.normal();
-  s.heading_rad = truth.heading_rad + sensors_.heading_bias_rad +
-                  sensors_.heading_sigma_rad * heading_rng_.normal();
+  s.speed_mps = speed + sensors_.speed_bias_mps + sensors_.speed_sigma_mps * speed_rng_.normal();
+  s.heading_rad = course + sensors_.heading_sigma_rad * heading_rng_.normal();
   s.depth_m = truth.depth_m + sensors_.depth_sigma_m * depth_rng_.normal();
   return s;
 }
@@ -128,9 +203,12 @@ PingOutcome AcousticChannel::ping(std::int64_t t_ns, const Eigen::Vector3d& beac
   const double n_range = rng_.normal();
 
   PingOutcome out;
-  const double c = spec_.sound_speed_true_mps;
+  // With a profile: the harmonic mean of c over the depths of the straight path.
+  const double c = spec_.sound_speed_profile
+                       ? spec_.sound_speed_profile->effective_mps(beacon_true_m.z(), auv.depth_m)
+                       : spec_.sound_speed_true_mps;
   const Eigen::Vector3d auv0(auv.xy_m.x(), auv.xy_m.y(), auv.depth_m);
-  const Eigen::Vector2d v = auv.velocity_mps();
+  const Eigen::Vector2d v = auv.ground_velocity_mps();
   double tau = (auv0 - beacon_true_m).norm() / c;
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector3d p(auv0.x() + v.x() * tau, auv0.y() + v.y() * tau, auv0.z());

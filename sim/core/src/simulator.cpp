@@ -90,6 +90,17 @@ struct World::Auv {
   DrSensorModel sensors;
   est::DrSample last{};
   std::vector<std::size_t> series;
+  bool steer_by_dr = false;
+  NavBelief belief;  // its own DR, integrated like eq. (1), from the dive point
+  Eigen::Vector2d dr_velocity_mps = Eigen::Vector2d::Zero();
+
+  void believe(double dt_s) {
+    const Eigen::Vector2d v =
+        last.speed_mps * Eigen::Vector2d(std::cos(last.heading_rad), std::sin(last.heading_rad));
+    belief.xy_m += 0.5 * dt_s * (dr_velocity_mps + v);
+    belief.course_rad = sensors.last_course_rad();
+    dr_velocity_mps = v;
+  }
 };
 
 struct World::Beacon {
@@ -102,8 +113,11 @@ struct World::Beacon {
 
 World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
              std::unique_ptr<NavigationLink> link)
-    : m_(m), plan_(std::move(plan)), link_(std::move(link)) {
-  for (const auto& a : m.auvs) auvs_.push_back({AuvMotion(a), DrSensorModel(a.sensors, seed, a.name), {}, {}});
+    : m_(m), plan_(std::move(plan)), link_(std::move(link)), current_(m.current, seed) {
+  for (const auto& a : m.auvs) {
+    auvs_.push_back({AuvMotion(a), DrSensorModel(a.sensors, seed, a.name), {}, {},
+                     a.guidance == Guidance::kDr, NavBelief{a.start_m, a.start_heading_rad}, {}});
+  }
   for (std::size_t b = 0; b < m.beacons.size(); ++b) {
     const auto& spec = m.beacons[b];
     beacons_.push_back({BeaconMotion(spec), planner::BeaconPlanner(spec.planner),
@@ -143,8 +157,10 @@ World::~World() = default;
 
 void World::start() {
   for (std::size_t i = 0; i < auvs_.size(); ++i) {
-    auvs_[i].last = auvs_[i].sensors.sample(0, auvs_[i].motion.state());
-    link_->dr_sample(i, auvs_[i].last);
+    Auv& a = auvs_[i];
+    a.last = a.sensors.sample(0, a.motion.state());
+    if (a.steer_by_dr) a.believe(0.0);
+    link_->dr_sample(i, a.last);
   }
   for (const Ping& p : pings_)
     link_->schedule(p.auv, static_cast<int>(p.beacon), p.offset_ns + m_.acoustic.cycle_ns);
@@ -154,13 +170,16 @@ void World::start() {
 void World::step(std::int64_t n) {
   const std::int64_t t = n * m_.dr_period_ns;
   const double dt = ns_to_s(m_.dr_period_ns);
+  const Eigen::Vector2d current = current_.velocity_mps();
   for (std::size_t i = 0; i < auvs_.size(); ++i) {
     Auv& a = auvs_[i];
-    a.motion.step(dt);
+    a.motion.step(dt, current, a.steer_by_dr ? &a.belief : nullptr);
     a.last = a.sensors.sample(t, a.motion.state());
+    if (a.steer_by_dr) a.believe(dt);
     link_->truth(i, t, a.motion.state());
     link_->dr_sample(i, a.last);
   }
+  current_.step(dt);
   for (std::size_t b = 0; b < beacons_.size(); ++b) {
     Beacon& bc = beacons_[b];
     bc.motion.step(t, dt);

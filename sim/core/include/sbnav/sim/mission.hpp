@@ -12,6 +12,7 @@
 
 #include "sbnav/beacon_planner/planner.hpp"
 #include "sbnav/estimator/bank.hpp"
+#include "sbnav/sim/sound_speed.hpp"
 
 namespace sbnav::sim {
 
@@ -21,13 +22,46 @@ struct Waypoint {
   double speed_mps = 1.0;
 };
 
+/// What the DVL measures: velocity over ground (bottom) or through the water (water).
+enum class DvlTrack { kBottom, kWater };
+
+struct DvlTrackChange {
+  std::int64_t t_ns = 0;
+  DvlTrack track = DvlTrack::kBottom;
+};
+
+struct DvlSpec {
+  /// How the track is chosen: fixed `track`, by altitude (bottom lock below
+  /// `bottom_lock_range_m` above `seabed_depth_m`), or by the time table `schedule`.
+  enum class Switching { kFixed, kAltitude, kSchedule };
+  Switching switching = Switching::kFixed;
+  DvlTrack track = DvlTrack::kBottom;
+  double bottom_lock_range_m = 200.0;
+  double seabed_depth_m = 0.0;  ///< the mission's `seabed_depth_m`, for kAltitude
+  std::vector<DvlTrackChange> schedule;  ///< from each t_ns on; the first at 0
+  double scale_factor = 1.0;  ///< measured velocity = scale_factor * true velocity
+};
+
+/// A first-order Gauss-Markov process: stationary sigma, correlation time tau; off at sigma 0.
+struct GaussMarkovSpec {
+  double sigma = 0.0;
+  double tau_s = 3600.0;
+};
+
 struct AuvSensors {
   double speed_bias_mps = 0.0;
   double speed_sigma_mps = 0.0;
   double heading_bias_rad = 0.0;
   double heading_sigma_rad = 0.0;
   double depth_sigma_m = 0.0;
+  GaussMarkovSpec heading_bias_drift;  ///< sigma in rad, on top of heading_bias_rad
+  DvlSpec dvl;
 };
+
+/// How an AUV steers to its waypoints: by its true position and heading (the paper's
+/// simulation), or by what it believes: its own DR position and the course its compass and
+/// DVL show (biases included, white noise filtered out by the autopilot).
+enum class Guidance { kTruth, kDr };
 
 struct AuvSpec {
   std::string name;
@@ -40,6 +74,7 @@ struct AuvSpec {
   double depth_rate_mps = 0.5;
   double accept_radius_m = 5.0;
   AuvSensors sensors;
+  Guidance guidance = Guidance::kTruth;
   /// Prior given to the estimators: truth at the start + offset + N(0, prior_error_sigma_m).
   Eigen::Vector2d prior_offset_m = Eigen::Vector2d::Zero();
   double prior_error_sigma_m = 0.0;
@@ -84,6 +119,9 @@ struct AcousticSpec {
   std::int64_t cycle_ns = 50 * 1'000'000'000LL;
   std::int64_t slot_ns = 0;  ///< offset between successive (beacon, AUV) pings; 0 = cycle / n
   double sound_speed_true_mps = 1500.0;
+  /// When set, travel times follow it (mean slowness of the straight path) instead of
+  /// sound_speed_true_mps.
+  std::optional<SoundSpeedProfile> sound_speed_profile;
   double sound_speed_assumed_mps = 1500.0;
   est::RangeErrorModel noise;  ///< true range noise
   double lost_fraction = 0.0;
@@ -94,6 +132,13 @@ struct AcousticSpec {
   double max_range_m = 5000.0;  ///< beyond it a ping is lost
   /// Acoustic blackouts: no ping is received inside [start, end).
   std::vector<std::pair<std::int64_t, std::int64_t>> blackouts_ns;
+};
+
+/// Water current, uniform in space: a mean plus, per component, a Gauss-Markov deviation.
+struct CurrentSpec {
+  bool enabled = false;
+  Eigen::Vector2d mean_mps = Eigen::Vector2d::Zero();  ///< north, east
+  GaussMarkovSpec drift;  ///< sigma in m/s, per component
 };
 
 enum class WorldMode { kPerEstimator, kShared };
@@ -121,6 +166,8 @@ struct Mission {
   std::vector<AuvSpec> auvs;
   std::vector<BeaconSpec> beacons;
   AcousticSpec acoustic;
+  CurrentSpec current;
+  double seabed_depth_m = 0.0;  ///< 0: not given
   EstimatorSpec estimators;
 };
 

@@ -22,9 +22,48 @@ struct AuvState {
   double speed_mps = 0.0;
   double depth_m = 0.0;
   std::size_t waypoint = 0;
+  Eigen::Vector2d current_mps = Eigen::Vector2d::Zero();  ///< of the water around it
+  /// Velocity through the water.
   Eigen::Vector2d velocity_mps() const {
     return speed_mps * Eigen::Vector2d(std::cos(heading_rad), std::sin(heading_rad));
   }
+  Eigen::Vector2d ground_velocity_mps() const { return velocity_mps() + current_mps; }
+};
+
+/// What the AUV believes when it steers by DR (Guidance::kDr).
+struct NavBelief {
+  Eigen::Vector2d xy_m = Eigen::Vector2d::Zero();
+  double course_rad = 0.0;  ///< direction of its velocity over ground as its sensors show it
+};
+
+/// First-order Gauss-Markov process x' = -x / tau + w, stepped exactly; starts from its
+/// stationary distribution N(0, sigma^2).
+class GaussMarkov {
+ public:
+  GaussMarkov(const GaussMarkovSpec& spec, std::uint64_t seed);
+  /// Advances by `dt_s` and returns the new value.
+  double step(double dt_s);
+  double value() const { return x_; }
+
+ private:
+  GaussMarkovSpec spec_;
+  Rng rng_;
+  double x_ = 0.0;
+  double cached_dt_s_ = -1.0, a_ = 0.0, b_ = 0.0;
+};
+
+/// The water current of a world: one per world, uniform in space (streams `current/north`,
+/// `current/east`).
+class WaterCurrent {
+ public:
+  WaterCurrent(const CurrentSpec& spec, std::uint64_t seed);
+  void step(double dt_s);
+  Eigen::Vector2d velocity_mps() const;
+  bool enabled() const { return spec_.enabled; }
+
+ private:
+  CurrentSpec spec_;
+  GaussMarkov north_, east_;
 };
 
 /// Follows the waypoints: steers towards the next one at most at the turn rate, and integrates
@@ -32,7 +71,10 @@ struct AuvState {
 class AuvMotion {
  public:
   explicit AuvMotion(const AuvSpec& spec);
-  void step(double dt_s);
+  void step(double dt_s) { step(dt_s, Eigen::Vector2d::Zero(), nullptr); }
+  /// One step in water moving at `current_mps`; with `belief` the guidance uses it instead of
+  /// the true position and heading.
+  void step(double dt_s, const Eigen::Vector2d& current_mps, const NavBelief* belief);
   const AuvState& state() const { return s_; }
 
  private:
@@ -41,14 +83,34 @@ class AuvMotion {
 };
 
 /// Speed and heading with fixed bias + white noise, depth with white noise; one stream each.
+/// The speed comes from the DVL: bottom-track measures the velocity over ground, water-track
+/// the velocity through the water; both times the scale factor. The heading bias may drift
+/// (Gauss-Markov, stream `auv/<name>/heading_bias`). A DR sample is the measured horizontal
+/// velocity in polar form: `speed_mps` its magnitude, `heading_rad` its direction, i.e. the
+/// compass heading plus the drift angle the DVL sees (zero unless a current pushes the AUV
+/// sideways under bottom-track).
 class DrSensorModel {
  public:
   DrSensorModel(const AuvSensors& sensors, std::uint64_t seed, const std::string& name);
   est::DrSample sample(std::int64_t t_ns, const AuvState& truth);
+  /// Track the DVL used for the last sample.
+  DvlTrack last_track() const { return last_track_; }
+  /// Direction of the last sample without its white noise (what the autopilot steers by).
+  double last_course_rad() const { return last_course_rad_; }
+  /// Current value of the drifting part of the heading bias (rad).
+  double heading_bias_drift_rad() const { return heading_drift_.value(); }
 
  private:
+  DvlTrack track_at(std::int64_t t_ns, double depth_m) const;
+
   AuvSensors sensors_;
   Rng speed_rng_, heading_rng_, depth_rng_;
+  GaussMarkov heading_drift_;
+  bool drift_on_;
+  std::int64_t last_t_ns_ = 0;
+  bool sampled_ = false;
+  DvlTrack last_track_ = DvlTrack::kBottom;
+  double last_course_rad_ = 0.0;
 };
 
 /// A beacon: rigid (positions versus time) or adaptive (moves towards a target point, at most

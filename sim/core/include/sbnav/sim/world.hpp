@@ -115,6 +115,7 @@ class World {
   std::vector<Ping> pings_;
   std::vector<Series> series_;
   std::vector<AcousticCounters> acoustic_;
+  WaterCurrent current_;
 };
 
 /// Makes the link of one world.
