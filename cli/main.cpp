@@ -28,6 +28,7 @@ const std::map<std::string, Command>& commands() {
       {"bag", {sbnav::cli::cmd_bag, "record, play, info, cat and recover MCAP bags"}},
       {"render", {sbnav::cli::cmd_render, "trajectory and error images of a bag, like the paper's figures"}},
       {"replay", {sbnav::cli::cmd_replay, "re-estimate a recorded mission and compare with its bag"}},
+      {"soundspeed", {sbnav::cli::cmd_soundspeed, "effective (harmonic-mean) sound speed of a profile between two depths"}},
   };
   return table;
 }
@@ -37,7 +38,7 @@ void usage(std::FILE* to) {
                "usage: sbnav <command> [options]   (sbnav <command> --help for its options)\n\n"
                "Single-beacon AUV navigation: EKF and particle filter on ranges to a moving "
                "beacon.\n\ncommands:\n");
-  for (const auto& [name, c] : commands()) std::fprintf(to, "  %-8s %s\n", name.c_str(), c.summary);
+  for (const auto& [name, c] : commands()) std::fprintf(to, "  %-10s %s\n", name.c_str(), c.summary);
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ TEST(Cli, every_command_has_help) {
   for (const std::string c : {"--help", "sim --help", "sweep --help", "bench --help",
                               "bench pf --help", "run --help", "component --help",
                               "launch --help", "component --help", "bag --help", "render --help",
-                              "replay --help", "bench record --help"}) {
+                              "replay --help", "bench record --help", "soundspeed --help"}) {
     const Outcome r = sbnav(c);
     EXPECT_EQ(r.status, 0) << c << ": " << r.output;
     EXPECT_NE(r.output.find("usage"), std::string::npos) << c;
@@ -58,6 +58,45 @@ TEST(Cli, invalid_mission_exits_2_naming_the_key_and_line) {
   const Outcome missing = sbnav("sim " + (d / "none.yaml").string());
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.output.find("cannot open"), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(Cli, soundspeed_prints_the_harmonic_mean_between_two_depths) {
+  const fs::path d = temp_dir("soundspeed");
+  // 0-100 m at 1500 m/s, then linear to 1450 m/s at 200 m: 200 m / (100/1500 + 2 ln(1500/1450)) s.
+  std::ofstream(d / "two.csv") << "depth_m,c_mps\n0,1500\n100,1500\n200,1450\n";
+  const Outcome r = sbnav("soundspeed " + (d / "two.csv").string() + " --depths 0 200");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("1487.323 m/s", 0), 0u) << r.output;
+  EXPECT_EQ(sbnav("soundspeed " + (d / "two.csv").string() + " --depths 200 0").output.rfind(
+                "1487.323 m/s", 0),
+            0u);
+  const Outcome fig6 = sbnav("soundspeed " + kMissions + "profiles/fig6_like.csv --depths 1 500");
+  EXPECT_EQ(fig6.status, 0) << fig6.output;
+  EXPECT_EQ(fig6.output.rfind("1487.006 m/s", 0), 0u) << fig6.output;
+  fs::remove_all(d);
+}
+
+TEST(Cli, soundspeed_bad_usage_and_bad_profiles_exit_2_naming_file_and_line) {
+  const fs::path d = temp_dir("soundspeed_bad");
+  std::ofstream(d / "neg.csv") << "depth_m,c_mps\n0,1500\n10,-1490\n";
+  std::ofstream(d / "dup.csv") << "0,1500\n10,1490\n10,1480\n";
+  std::ofstream(d / "nan.csv") << "0,1500\nnan,1490\n";
+  const std::string good = kMissions + "profiles/fig6_like.csv";
+  EXPECT_EQ(sbnav("soundspeed").status, 2);
+  EXPECT_EQ(sbnav("soundspeed " + good).status, 2);
+  EXPECT_EQ(sbnav("soundspeed " + good + " --depths 1").status, 2);
+  EXPECT_EQ(sbnav("soundspeed " + good + " --depths 1 2 3").status, 2);
+  EXPECT_EQ(sbnav("soundspeed " + good + " --depths 1 deep").status, 2);
+  EXPECT_EQ(sbnav("soundspeed " + good + " --depths 1 20000").status, 2);
+  for (const auto& [file, where] : {std::pair<std::string, std::string>{"neg.csv", "neg.csv:3: 'c_mps'"},
+                                    {"dup.csv", "dup.csv:3: 'depth_m'"},
+                                    {"nan.csv", "nan.csv:2: 'depth_m'"},
+                                    {"none.csv", "none.csv: cannot open"}}) {
+    const Outcome r = sbnav("soundspeed " + (d / file).string() + " --depths 1 500");
+    EXPECT_EQ(r.status, 2) << file;
+    EXPECT_NE(r.output.find(where), std::string::npos) << r.output;
+  }
   fs::remove_all(d);
 }
 
