@@ -106,6 +106,14 @@ TEST(RunOverDds, three_auvs_in_a_shared_world_over_dds_equal_sbnav_sim) {
   fs::remove_all(d);
 }
 
+// The simulator's realism options (current, DVL water-track then bottom-track, guidance by DR)
+// live in the simulator only; the estimators see them through the sensor topics alone.
+TEST(RunOverDds, current_drift_over_dds_equals_sbnav_sim_bit_for_bit_with_nothing_lost) {
+  const fs::path d = temp_dir("current_drift");
+  expect_run_matches_sim(SBNAV_SOURCE_DIR "/missions/current_drift.yaml", d, 4);  // sim + 2 worlds + recorder
+  fs::remove_all(d);
+}
+
 TEST(RunOverDds, invalid_mission_is_refused_before_any_process_starts) {
   const fs::path d = temp_dir("bad");
   std::ofstream(d / "bad.yaml") << "mission: bad\nduration_s: -1\n";

@@ -1,0 +1,73 @@
+# The paper's mission (paper_sim.yaml) with a compass whose bias drifts: on top of the paper's
+# fixed 0.1 deg, a first-order Gauss-Markov bias of 1.5 deg (stationary sigma) with a 1 h time
+# constant, started from its stationary distribution (so its value at the dive differs per
+# seed). The filters assume the paper's heading bias sigma (0.25 deg).
+# Measured, 20 seeds (`sbnav sweep missions/compass_bias.yaml --runs 20`, seeds 1-20), median
+# RMS / median final error: DR 185 / 290 m; EKF 138 / 190 m; PF 85 / 110 m (p95 of RMS: 380,
+# 397, 307 m: it depends on the seed's bias). The unmodelled drift makes the EKF's gate reject
+# 371 of 432 ranges (median), after which it follows DR; about 1 % of either filter's errors are
+# inside its 95 % ellipse.
+mission: compass_bias
+seed: 1
+duration_s: 21600
+dr_period_s: 0.1
+world: per_estimator
+
+acoustic:
+  cycle_s: 50
+  sound_speed_true_mps: 1500
+  sound_speed_assumed_mps: 1500
+  range_sigma_m: 0.0
+  range_sigma_fraction: 0.001
+
+auvs:
+  - name: auv1
+    start: {x_m: 0, y_m: 0, heading_deg: 0}
+    depth_m: 500
+    speed_mps: 1.0
+    path:
+      straight: {heading_deg: 0}
+    sensors:
+      speed_bias_mps: 0.01
+      speed_sigma_mps: 0.05
+      heading_bias_deg: 0.1
+      heading_sigma_deg: 0.5
+      heading_bias_drift: {sigma_deg: 1.5, tau_s: 3600}
+      depth_sigma_m: 0.0
+    prior:
+      error_sigma_m: 0.0   # the dive point is known (GNSS at the surface)
+      sigma_m: 1.0
+
+beacons:
+  - name: asv1
+    depth_m: 1
+    max_speed_mps: 4
+    start: {x_m: 0, y_m: 500}
+    adaptive:
+      pattern: circle   # orbit the AUV estimate, see components/beacon_planner/core
+      radius_m: 500
+      step_deg: 20
+
+estimators:
+  dr: true
+  # What the filters assume about DR errors. The sensor biases (0.01 m/s, 0.1 deg) are constant,
+  # but a 2-state filter can only model them as noise independent from one ranging cycle to the
+  # next; with the true values it lags the drift and is over-confident (3 % of errors inside
+  # its 95 % ellipse). 2.5 times the bias makes it consistent (~97 %) and halves the RMS error.
+  dr_model:
+    speed_sigma_mps: 0.05
+    speed_bias_sigma_mps: 0.025
+    heading_sigma_deg: 0.5
+    heading_bias_sigma_deg: 0.25
+    random_walk_m2ps: 0.0
+  range_model: {sigma_m: 0.0, fraction: 0.001}
+  ekf:
+    enabled: true
+    gate_nis: 25
+  pf:
+    enabled: true
+    particles: 1000
+    init: disc
+    disc_radius_m: 2
+    resample_threshold: 0.5
+    estimate: mean

@@ -1,0 +1,70 @@
+# The paper's mission (paper_sim.yaml) with a DVL scale factor error of +1 %: the DVL reads
+# 1.01 times the true velocity (on top of the paper's 0.01 m/s bias), a 36 m/h along-track
+# error at 1 m/s that the filters' DR model does not contain.
+# Measured, 20 seeds (`sbnav sweep missions/dvl_scale.yaml --runs 20`, seeds 1-20), median RMS
+# / median final error: DR 251 / 434 m; EKF 2.60 / 1.80 m; PF 2.61 / 2.18 m (paper_sim: 1.7 /
+# 1.0 and 1.7 / 0.9 m). 91 % (EKF) and 94 % (PF) of the errors inside the 95 % ellipse.
+mission: dvl_scale
+seed: 1
+duration_s: 21600
+dr_period_s: 0.1
+world: per_estimator
+
+acoustic:
+  cycle_s: 50
+  sound_speed_true_mps: 1500
+  sound_speed_assumed_mps: 1500
+  range_sigma_m: 0.0
+  range_sigma_fraction: 0.001
+
+auvs:
+  - name: auv1
+    start: {x_m: 0, y_m: 0, heading_deg: 0}
+    depth_m: 500
+    speed_mps: 1.0
+    path:
+      straight: {heading_deg: 0}
+    sensors:
+      speed_bias_mps: 0.01
+      speed_sigma_mps: 0.05
+      heading_bias_deg: 0.1
+      heading_sigma_deg: 0.5
+      depth_sigma_m: 0.0
+      dvl: {scale_factor: 1.01}
+    prior:
+      error_sigma_m: 0.0   # the dive point is known (GNSS at the surface)
+      sigma_m: 1.0
+
+beacons:
+  - name: asv1
+    depth_m: 1
+    max_speed_mps: 4
+    start: {x_m: 0, y_m: 500}
+    adaptive:
+      pattern: circle   # orbit the AUV estimate, see components/beacon_planner/core
+      radius_m: 500
+      step_deg: 20
+
+estimators:
+  dr: true
+  # What the filters assume about DR errors. The sensor biases (0.01 m/s, 0.1 deg) are constant,
+  # but a 2-state filter can only model them as noise independent from one ranging cycle to the
+  # next; with the true values it lags the drift and is over-confident (3 % of errors inside
+  # its 95 % ellipse). 2.5 times the bias makes it consistent (~97 %) and halves the RMS error.
+  dr_model:
+    speed_sigma_mps: 0.05
+    speed_bias_sigma_mps: 0.025
+    heading_sigma_deg: 0.5
+    heading_bias_sigma_deg: 0.25
+    random_walk_m2ps: 0.0
+  range_model: {sigma_m: 0.0, fraction: 0.001}
+  ekf:
+    enabled: true
+    gate_nis: 25
+  pf:
+    enabled: true
+    particles: 1000
+    init: disc
+    disc_radius_m: 2
+    resample_threshold: 0.5
+    estimate: mean
