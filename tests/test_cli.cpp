@@ -25,10 +25,10 @@ fs::path temp_dir(const std::string& name) { return sbnav::test::fresh_temp_dir(
 const std::string kMissions = SBNAV_SOURCE_DIR "/missions/";
 
 TEST(Cli, every_command_has_help) {
-  for (const std::string c : {"--help", "sim --help", "sweep --help", "bench --help",
-                              "bench pf --help", "run --help", "component --help",
-                              "launch --help", "component --help", "bag --help", "render --help",
-                              "replay --help", "bench record --help", "soundspeed --help"}) {
+  for (const std::string c :
+       {"--help", "sim --help", "sweep --help", "bench --help", "bench pf --help", "run --help",
+        "component --help", "launch --help", "component --help", "bag --help", "render --help",
+        "replay --help", "bench record --help", "soundspeed --help"}) {
     const Outcome r = sbnav(c);
     EXPECT_EQ(r.status, 0) << c << ": " << r.output;
     EXPECT_NE(r.output.find("usage"), std::string::npos) << c;
@@ -68,8 +68,8 @@ TEST(Cli, soundspeed_prints_the_harmonic_mean_between_two_depths) {
   const Outcome r = sbnav("soundspeed " + (d / "two.csv").string() + " --depths 0 200");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(r.output.rfind("1487.323 m/s", 0), 0u) << r.output;
-  EXPECT_EQ(sbnav("soundspeed " + (d / "two.csv").string() + " --depths 200 0").output.rfind(
-                "1487.323 m/s", 0),
+  EXPECT_EQ(sbnav("soundspeed " + (d / "two.csv").string() + " --depths 200 0")
+                .output.rfind("1487.323 m/s", 0),
             0u);
   const Outcome fig6 = sbnav("soundspeed " + kMissions + "profiles/fig6_like.csv --depths 1 500");
   EXPECT_EQ(fig6.status, 0) << fig6.output;
@@ -89,10 +89,11 @@ TEST(Cli, soundspeed_bad_usage_and_bad_profiles_exit_2_naming_file_and_line) {
   EXPECT_EQ(sbnav("soundspeed " + good + " --depths 1 2 3").status, 2);
   EXPECT_EQ(sbnav("soundspeed " + good + " --depths 1 deep").status, 2);
   EXPECT_EQ(sbnav("soundspeed " + good + " --depths 1 20000").status, 2);
-  for (const auto& [file, where] : {std::pair<std::string, std::string>{"neg.csv", "neg.csv:3: 'c_mps'"},
-                                    {"dup.csv", "dup.csv:3: 'depth_m'"},
-                                    {"nan.csv", "nan.csv:2: 'depth_m'"},
-                                    {"none.csv", "none.csv: cannot open"}}) {
+  for (const auto& [file, where] :
+       {std::pair<std::string, std::string>{"neg.csv", "neg.csv:3: 'c_mps'"},
+        {"dup.csv", "dup.csv:3: 'depth_m'"},
+        {"nan.csv", "nan.csv:2: 'depth_m'"},
+        {"none.csv", "none.csv: cannot open"}}) {
     const Outcome r = sbnav("soundspeed " + (d / file).string() + " --depths 1 500");
     EXPECT_EQ(r.status, 2) << file;
     EXPECT_NE(r.output.find(where), std::string::npos) << r.output;

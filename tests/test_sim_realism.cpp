@@ -87,8 +87,7 @@ TEST(SoundSpeedProfile, harmonic_mean_of_a_two_layer_profile_is_the_hand_compute
 }
 
 TEST(SoundSpeedProfile, mean_slowness_agrees_with_quadrature_on_the_shipped_profile) {
-  const SoundSpeedProfile p =
-      load_profile_csv(SBNAV_SOURCE_DIR "/missions/profiles/fig6_like.csv");
+  const SoundSpeedProfile p = load_profile_csv(SBNAV_SOURCE_DIR "/missions/profiles/fig6_like.csv");
   const double a = 1.0, b = 500.0;
   const int n = 200000;
   double sum = 0.0;
@@ -130,9 +129,11 @@ TEST(SoundSpeedProfile, a_mission_names_its_bad_profile_file_line_and_key) {
   } catch (const MissionError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find((d / "m.yaml").string() + ":5:24: 'acoustic.sound_speed_profile': "),
-              std::string::npos) << what;
+              std::string::npos)
+        << what;
     EXPECT_NE(what.find((d / "bad.csv").string() + ":4: 'depth_m': depths must increase"),
-              std::string::npos) << what;
+              std::string::npos)
+        << what;
   }
   // Inline: the entry's key and line.
   m = yaml;
@@ -142,18 +143,21 @@ TEST(SoundSpeedProfile, a_mission_names_its_bad_profile_file_line_and_key) {
   EXPECT_EQ(error_of(m).rfind("m.yaml:7:28: ", 0), 0u) << error_of(m);
   EXPECT_NE(error_of(m).find("'acoustic.sound_speed_profile[1].c_mps': a sound speed must be "
                              "positive"),
-            std::string::npos) << error_of(m);
+            std::string::npos)
+      << error_of(m);
   m = yaml;
   m.replace(m.find("acoustic: {cycle_s: 50}"), 23,
             "acoustic:\n  cycle_s: 50\n  sound_speed_profile:\n    - {depth_m: 0, c_mps: 1500}\n"
             "    - {depth_m: .nan, c_mps: 1490}\n");
   EXPECT_NE(error_of(m).find("m.yaml:7:17: 'acoustic.sound_speed_profile[1].depth_m': NaN"),
-            std::string::npos) << error_of(m);
+            std::string::npos)
+      << error_of(m);
   m = yaml;
   m.replace(m.find("acoustic: {cycle_s: 50}"), 23,
             "acoustic:\n  cycle_s: 50\n  sound_speed_profile: none.csv\n");
   EXPECT_NE(error_of(m).find("'acoustic.sound_speed_profile': none.csv: cannot open"),
-            std::string::npos) << error_of(m);
+            std::string::npos)
+      << error_of(m);
   fs::remove_all(d);
 }
 
@@ -162,8 +166,8 @@ TEST(MissionLoader, a_current_faster_than_the_auv_is_an_error_naming_line_and_ke
   EXPECT_EQ(e,
             "m.yaml:4:10: 'current': a current of 1 m/s (mean + 3 sigma) is not slower than a1's "
             "speed of 1 m/s");
-  const std::string gm = error_of(drift_mission(
-      "current:\n  east_mps: 0.5\n  drift: {sigma_mps: 0.2, tau_s: 600}\n", ""));
+  const std::string gm = error_of(
+      drift_mission("current:\n  east_mps: 0.5\n  drift: {sigma_mps: 0.2, tau_s: 600}\n", ""));
   EXPECT_NE(gm.find("m.yaml:5:3: 'current': a current of 1.1 m/s"), std::string::npos) << gm;
   EXPECT_EQ(error_of(drift_mission("current: {east_mps: 0.2}\n", "")), "");
 }
@@ -171,20 +175,25 @@ TEST(MissionLoader, a_current_faster_than_the_auv_is_an_error_naming_line_and_ke
 TEST(MissionLoader, a_dvl_scale_factor_outside_half_to_one_and_a_half_is_an_error) {
   for (const std::string v : {"0.5", "1.5", "2", "0.2"}) {
     const std::string e = error_of(drift_mission("", "scale_factor: " + v));
-    EXPECT_EQ(e, "m.yaml:10:27: 'auvs[0].sensors.dvl.scale_factor': must be in (0.5, 1.5), got " + v)
+    EXPECT_EQ(e,
+              "m.yaml:10:27: 'auvs[0].sensors.dvl.scale_factor': must be in (0.5, 1.5), got " + v)
         << e;
   }
-  EXPECT_NE(error_of(drift_mission("", "scale_factor: -1")).find("scale_factor"), std::string::npos);
+  EXPECT_NE(error_of(drift_mission("", "scale_factor: -1")).find("scale_factor"),
+            std::string::npos);
   EXPECT_EQ(error_of(drift_mission("", "scale_factor: 1.01")), "");
 }
 
 TEST(MissionLoader, realism_options_reject_unknown_keys_and_incomplete_settings) {
-  EXPECT_NE(error_of(drift_mission("", "scale: 1.01")).find("'auvs[0].sensors.dvl.scale': unknown key"),
-            std::string::npos);
-  EXPECT_NE(error_of(drift_mission("current: {east: 0.2}\n", "")).find("'current.east': unknown key"),
-            std::string::npos);
-  EXPECT_NE(error_of(drift_mission("", "track: altitude")).find("needs the mission's seabed_depth_m"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(drift_mission("", "scale: 1.01")).find("'auvs[0].sensors.dvl.scale': unknown key"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(drift_mission("current: {east: 0.2}\n", "")).find("'current.east': unknown key"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(drift_mission("", "track: altitude")).find("needs the mission's seabed_depth_m"),
+      std::string::npos);
   EXPECT_NE(error_of(drift_mission("", "track: schedule")).find("'auvs[0].sensors.dvl.schedule'"),
             std::string::npos);
   EXPECT_NE(error_of(drift_mission("", "track: schedule, schedule: [{t_s: 10, track: water}]"))
@@ -195,14 +204,16 @@ TEST(MissionLoader, realism_options_reject_unknown_keys_and_incomplete_settings)
             std::string::npos);
   std::string both = drift_mission("", "");
   both.replace(both.find("acoustic: {cycle_s: 50}"), 23,
-               "acoustic: {cycle_s: 50, sound_speed_true_mps: 1490, sound_speed_profile: [{depth_m: 0, c_mps: 1500}]}");
+               "acoustic: {cycle_s: 50, sound_speed_true_mps: 1490, sound_speed_profile: "
+               "[{depth_m: 0, c_mps: 1500}]}");
   EXPECT_NE(error_of(both).find("not both"), std::string::npos) << error_of(both);
 }
 
 TEST(WaterCurrent, water_track_dr_drifts_by_current_times_time_and_the_auv_with_it) {
   // Water-track is blind to the current; the AUV steers by its DR, so it believes it is on
   // track while the water carries it east.
-  const Mission m = parse_mission(drift_mission("current: {east_mps: 0.2}\n", "track: water"), "m.yaml");
+  const Mission m =
+      parse_mission(drift_mission("current: {east_mps: 0.2}\n", "track: water"), "m.yaml");
   EXPECT_EQ(m.auvs[0].guidance, Guidance::kDr);
   const auto [dr, truth] = final_dr(m);
   EXPECT_NEAR(truth.y() - dr.y(), 0.2 * 1000.0, 1e-6);
@@ -211,7 +222,8 @@ TEST(WaterCurrent, water_track_dr_drifts_by_current_times_time_and_the_auv_with_
 }
 
 TEST(WaterCurrent, bottom_track_dr_sees_the_current_and_the_auv_holds_its_track) {
-  const Mission m = parse_mission(drift_mission("current: {east_mps: 0.2}\n", "track: bottom"), "m.yaml");
+  const Mission m =
+      parse_mission(drift_mission("current: {east_mps: 0.2}\n", "track: bottom"), "m.yaml");
   const auto [dr, truth] = final_dr(m);
   EXPECT_LT((truth - dr).norm(), 0.05);
   // It crabs into the current within seconds: the track stays within a metre of the plan, and

@@ -91,9 +91,11 @@ void check_auv(const AuvSpec& a) {
   require(in(s.heading_bias_drift.sigma, 0.0, sbnav::deg_to_rad(45.0)), "heading bias drift sigma");
   require(positive(s.heading_bias_drift.tau_s), "heading bias drift tau");
   const DvlSpec& d = s.dvl;
-  require(finite(d.scale_factor) && d.scale_factor > 0.5 && d.scale_factor < 1.5, "dvl scale factor");
+  require(finite(d.scale_factor) && d.scale_factor > 0.5 && d.scale_factor < 1.5,
+          "dvl scale factor");
   require(open_in(d.bottom_lock_range_m, 0.0, 11000.0), "dvl bottom lock range");
-  if (d.switching == DvlSpec::Switching::kAltitude) require(positive(d.seabed_depth_m), "dvl seabed");
+  if (d.switching == DvlSpec::Switching::kAltitude)
+    require(positive(d.seabed_depth_m), "dvl seabed");
   if (d.switching == DvlSpec::Switching::kSchedule) {
     require(!d.schedule.empty() && d.schedule.front().t_ns == 0, "dvl schedule starts at 0");
     for (std::size_t i = 1; i < d.schedule.size(); ++i)
@@ -190,7 +192,8 @@ void check(const Mission& m) {
     const auto& pts = ac.sound_speed_profile->points();
     require(!pts.empty(), "empty sound speed profile");
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      require(in(pts[i].depth_m, 0.0, 11000.0) && in(pts[i].c_mps, 1300.0, 1800.0), "profile point");
+      require(in(pts[i].depth_m, 0.0, 11000.0) && in(pts[i].c_mps, 1300.0, 1800.0),
+              "profile point");
       if (i > 0) require(pts[i].depth_m > pts[i - 1].depth_m, "profile depths increase");
     }
   }
@@ -202,7 +205,8 @@ void check(const Mission& m) {
     const double fastest = m.current.mean_mps.norm() + 3.0 * m.current.drift.sigma;
     for (const AuvSpec& a : m.auvs) {
       require(fastest < a.start_speed_mps, "current slower than the AUV");
-      for (const Waypoint& w : a.waypoints) require(fastest < w.speed_mps, "current slower than the AUV");
+      for (const Waypoint& w : a.waypoints)
+        require(fastest < w.speed_mps, "current slower than the AUV");
     }
   }
 

@@ -116,7 +116,8 @@ DvlSpec read_dvl(Section& d, double seabed_depth_m) {
     v.track = track == "bottom" ? DvlTrack::kBottom : DvlTrack::kWater;
   } else if (track == "altitude") {
     v.switching = DvlSpec::Switching::kAltitude;
-    if (!(seabed_depth_m > 0.0)) d.fail_key("track", "'altitude' needs the mission's seabed_depth_m");
+    if (!(seabed_depth_m > 0.0))
+      d.fail_key("track", "'altitude' needs the mission's seabed_depth_m");
   } else {
     v.switching = DvlSpec::Switching::kSchedule;
   }
@@ -133,7 +134,8 @@ DvlSpec read_dvl(Section& d, double seabed_depth_m) {
     v.schedule.push_back(change);
   }
   if (track == "schedule" && v.schedule.empty()) d.fail_key("schedule", "needs at least one entry");
-  if (track != "schedule" && !v.schedule.empty()) d.fail_key("schedule", "only with track: schedule");
+  if (track != "schedule" && !v.schedule.empty())
+    d.fail_key("schedule", "only with track: schedule");
   d.done();
   return v;
 }
@@ -163,7 +165,8 @@ AuvSpec read_auv(Section& s, const Mission& m) {
     a.sensors.depth_sigma_m = se.number("depth_sigma_m", 0.0, {0.0, 100.0});
     if (se.has("heading_bias_drift")) {
       Section g = se.section("heading_bias_drift");
-      a.sensors.heading_bias_drift = read_gauss_markov(g, "sigma_deg", deg_to_rad(1.0), {0.0, 45.0});
+      a.sensors.heading_bias_drift =
+          read_gauss_markov(g, "sigma_deg", deg_to_rad(1.0), {0.0, 45.0});
     } else {
       se.take("heading_bias_drift");
     }
@@ -361,7 +364,8 @@ Mission read(const YAML::Node& root, const std::string& source) {
     ac.sound_speed_true_mps = a.number("sound_speed_true_mps", 1500.0, {1300.0, 1800.0});
     if (a.has("sound_speed_profile")) {
       if (a.has("sound_speed_true_mps"))
-        a.fail_key("sound_speed_profile", "give sound_speed_true_mps or sound_speed_profile, not both");
+        a.fail_key("sound_speed_profile",
+                   "give sound_speed_true_mps or sound_speed_profile, not both");
       ac.sound_speed_profile = read_profile(a, source);
     } else {
       a.take("sound_speed_profile");

@@ -88,23 +88,25 @@ void AuvMotion::step(double dt, const Eigen::Vector2d& current, const NavBelief*
   s_.depth_m += std::clamp(depth_target - s_.depth_m, -max_dz, max_dz);
 }
 
-DrSensorModel::DrSensorModel(const AuvSensors& sensors, std::uint64_t seed,
-                             const std::string& name)
+DrSensorModel::DrSensorModel(const AuvSensors& sensors, std::uint64_t seed, const std::string& name)
     : sensors_(sensors),
       speed_rng_(stream_seed(seed, "auv/" + name + "/speed")),
       heading_rng_(stream_seed(seed, "auv/" + name + "/heading")),
       depth_rng_(stream_seed(seed, "auv/" + name + "/depth")),
-      heading_drift_(sensors.heading_bias_drift, stream_seed(seed, "auv/" + name + "/heading_bias")),
+      heading_drift_(sensors.heading_bias_drift,
+                     stream_seed(seed, "auv/" + name + "/heading_bias")),
       drift_on_(sensors.heading_bias_drift.sigma > 0.0) {}
 
 DvlTrack DrSensorModel::track_at(std::int64_t t_ns, double depth_m) const {
   const DvlSpec& d = sensors_.dvl;
   switch (d.switching) {
-    case DvlSpec::Switching::kFixed: return d.track;
+    case DvlSpec::Switching::kFixed:
+      return d.track;
     case DvlSpec::Switching::kAltitude:
       return d.seabed_depth_m - depth_m < d.bottom_lock_range_m ? DvlTrack::kBottom
-                                                                 : DvlTrack::kWater;
-    case DvlSpec::Switching::kSchedule: break;
+                                                                : DvlTrack::kWater;
+    case DvlSpec::Switching::kSchedule:
+      break;
   }
   DvlTrack track = d.schedule.empty() ? d.track : d.schedule.front().track;
   for (const auto& c : d.schedule) {

@@ -43,13 +43,13 @@ bool parse_double(const std::string& field, double& v) {
 
 }  // namespace
 
-SoundSpeedProfile::Problem SoundSpeedProfile::check_point(const Point& p,
-                                                          double previous_depth_m) {
+SoundSpeedProfile::Problem SoundSpeedProfile::check_point(const Point& p, double previous_depth_m) {
   if (std::isnan(p.depth_m)) return {"depth_m", "NaN is not a depth"};
   if (!std::isfinite(p.depth_m) || p.depth_m < 0.0 || p.depth_m > kMaxDepth_m)
     return {"depth_m", str(p.depth_m) + " is outside [0, 11000] m"};
   if (!std::isnan(previous_depth_m) && !(p.depth_m > previous_depth_m))
-    return {"depth_m", "depths must increase: " + str(p.depth_m) + " after " + str(previous_depth_m)};
+    return {"depth_m",
+            "depths must increase: " + str(p.depth_m) + " after " + str(previous_depth_m)};
   if (std::isnan(p.c_mps)) return {"c_mps", "NaN is not a sound speed"};
   if (!(p.c_mps > 0.0)) return {"c_mps", "a sound speed must be positive, got " + str(p.c_mps)};
   if (!std::isfinite(p.c_mps) || p.c_mps < kMinC_mps || p.c_mps > kMaxC_mps)
@@ -58,7 +58,8 @@ SoundSpeedProfile::Problem SoundSpeedProfile::check_point(const Point& p,
 }
 
 SoundSpeedProfile::SoundSpeedProfile(std::vector<Point> points) : points_(std::move(points)) {
-  if (points_.empty()) throw std::invalid_argument("a sound speed profile needs at least one point");
+  if (points_.empty())
+    throw std::invalid_argument("a sound speed profile needs at least one point");
   double previous = std::numeric_limits<double>::quiet_NaN();
   for (const Point& p : points_) {
     const Problem why = check_point(p, previous);

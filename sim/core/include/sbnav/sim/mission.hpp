@@ -37,9 +37,9 @@ struct DvlSpec {
   Switching switching = Switching::kFixed;
   DvlTrack track = DvlTrack::kBottom;
   double bottom_lock_range_m = 200.0;
-  double seabed_depth_m = 0.0;  ///< the mission's `seabed_depth_m`, for kAltitude
+  double seabed_depth_m = 0.0;           ///< the mission's `seabed_depth_m`, for kAltitude
   std::vector<DvlTrackChange> schedule;  ///< from each t_ns on; the first at 0
-  double scale_factor = 1.0;  ///< measured velocity = scale_factor * true velocity
+  double scale_factor = 1.0;             ///< measured velocity = scale_factor * true velocity
 };
 
 /// A first-order Gauss-Markov process: stationary sigma, correlation time tau; off at sigma 0.
@@ -138,7 +138,7 @@ struct AcousticSpec {
 struct CurrentSpec {
   bool enabled = false;
   Eigen::Vector2d mean_mps = Eigen::Vector2d::Zero();  ///< north, east
-  GaussMarkovSpec drift;  ///< sigma in m/s, per component
+  GaussMarkovSpec drift;                               ///< sigma in m/s, per component
 };
 
 enum class WorldMode { kPerEstimator, kShared };
