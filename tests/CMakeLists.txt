@@ -36,6 +36,17 @@ target_compile_definitions(sbnav_cli_tests PRIVATE
 add_dependencies(sbnav_cli_tests sbnav)
 gtest_discover_tests(sbnav_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 
+# Golden outputs: sbnav sim of every mission, seeds 1-3, byte for byte against tests/data/golden.
+add_executable(sbnav_golden_tests test_golden.cpp)
+target_link_libraries(sbnav_golden_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
+                      sbnav_warnings)
+target_compile_definitions(sbnav_golden_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_golden_tests sbnav)
+gtest_discover_tests(sbnav_golden_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "golden."
+                     PROPERTIES LABELS golden TIMEOUT 900)
+
 # The README promises one test command and .ci/run must run exactly it.
 add_test(NAME repo.readme_test_command_is_what_ci_runs
   COMMAND bash -c "sed 's/^ *//' README.md | grep -qxF \"$(tail -n 1 .ci/run)\""
