@@ -2,14 +2,16 @@
 
 #include <cmath>
 
+#include "paper_bank.hpp"
 #include "sbnav/estimator/bank.hpp"
 
 namespace {
 using namespace sbnav::est;
+using sbnav::test::PaperBank;
 constexpr std::int64_t kDt = 100'000'000;
 
-BankConfig config() {
-  BankConfig c;
+PaperBank config() {
+  PaperBank c;
   c.pf_config.particles = 500;
   c.pf_config.disc_radius_m = 5.0;
   c.initial_sigma_m = 3.0;
@@ -99,7 +101,7 @@ TEST(EstimatorBank, rejects_non_finite_dr_samples_and_counts_them) {
 }
 
 TEST(EstimatorBank, ring_initialised_pf_starts_at_the_first_range) {
-  BankConfig c = config();
+  PaperBank c = config();
   c.pf_config.init = PfInit::kRing;
   c.ekf = false;
   EstimatorBank bank(c);
@@ -107,7 +109,6 @@ TEST(EstimatorBank, ring_initialised_pf_starts_at_the_first_range) {
   EXPECT_FALSE(bank.estimate_at("pf", 0)->initialised);
   bank.add_range(range_at(0, {0.0, 0.0}, 50.0));
   bank.add_dr({kDt, 1.0, 0.0, 50.0});
-  EXPECT_TRUE(bank.particle_filter()->initialised());
   EXPECT_TRUE(bank.estimate_at("pf", kDt)->initialised);
 }
 
@@ -137,19 +138,20 @@ TEST(EstimatorBank, a_gated_outlier_shows_as_rejected_by_the_ekf_until_the_next_
   EXPECT_LT(std::fabs(good->last_range_innovation_m), 0.5);  // EKF at DR, DR exact
   EXPECT_LT(good->last_range_nis, 1.0);
 
-  const Eigen::Vector2d x_before = bank.ekf()->x();
+  const Eigen::Vector2d x_before = bank.estimate_at("ekf", 5 * kDt)->x_m;  // at its update
   RangeObs outlier = range_at(10 * kDt, {1.0, 0.0}, 50.0);
   outlier.range_m += 200.0;
   const auto out = bank.add_range(outlier);
   ASSERT_EQ(out.size(), 2u);
   // A gated range leaves the EKF at its prediction: innovation and NIS from that state.
-  const Eigen::Vector2d x_pred = bank.ekf()->x();
+  const Eigen::Vector2d x_pred = bank.estimate_at("ekf", 10 * kDt)->x_m;
+  const Eigen::Matrix2d p_pred = bank.estimate_at("ekf", 10 * kDt)->p_m2;
   EXPECT_NEAR((x_pred - x_before).x(), 0.5, 1e-9);
   const Eigen::RowVector2d h = range_jacobian(x_pred, 50.0, outlier.beacon_m);
   const double sigma = model.sigma_at(outlier.range_m);
   const double innovation = outlier.range_m - expected_range(x_pred, 50.0, outlier.beacon_m);
   const double nis =
-      innovation * innovation / ((h * bank.ekf()->p() * h.transpose())(0, 0) + sigma * sigma);
+      innovation * innovation / ((h * p_pred * h.transpose())(0, 0) + sigma * sigma);
   for (const std::int64_t t : {10 * kDt, 15 * kDt}) {  // reported until the next range
     const auto e = bank.estimate_at("ekf", t);
     ASSERT_TRUE(e);
@@ -190,7 +192,7 @@ TEST(EstimatorBank, a_gated_outlier_shows_as_rejected_by_the_ekf_until_the_next_
 // A range model of zero sigma makes R_k = 0: neither filter can use the range; both report it
 // "invalid", with no innovation, and keep their state.
 TEST(EstimatorBank, a_range_the_filters_cannot_weigh_is_reported_invalid_without_innovation) {
-  BankConfig c = config();
+  PaperBank c = config();
   c.range_model.abs_sigma_m = 0.0;
   c.range_model.fraction = 0.0;
   c.pf_config.sigma_floor_m = 0.0;
@@ -211,7 +213,7 @@ TEST(EstimatorBank, a_range_the_filters_cannot_weigh_is_reported_invalid_without
 
 // The PF's first range places its ring: accepted, but there was no prior to innovate against.
 TEST(EstimatorBank, the_range_that_places_the_pf_ring_is_accepted_without_innovation) {
-  BankConfig c = config();
+  PaperBank c = config();
   c.pf_config.init = PfInit::kRing;
   EstimatorBank bank(c);
   for (std::int64_t k = 0; k <= 10; ++k) bank.add_dr({k * kDt, 1.0, 0.0, 50.0});

@@ -6,6 +6,7 @@
 #include <tuple>
 #include <variant>
 
+#include "paper_bank.hpp"
 #include "sbnav/common/rng.hpp"
 #include "sbnav/estimator/fusion.hpp"
 #include "sbnav/sim/mission_loader.hpp"
@@ -199,7 +200,10 @@ TEST_P(FusionMatchesInProcess, shuffled_and_delayed_inputs_give_bit_identical_es
     expect_identical(direct, fused);
     const std::size_t rejected = expect_same_range_fields(direct_log, fused_log);
     // Where the channel makes outliers and the EKF gates, the check covers rejections too.
-    const bool gated = m.estimators.ekf && m.estimators.ekf_config.gate_nis > 0.0;
+    bool gated = false;
+    for (const auto& e : m.estimators)
+      if (const auto* k = dynamic_cast<const est::SettingsOf<est::EkfConfig>*>(e.settings.get()))
+        gated = gated || k->config.gate_nis > 0.0;
     if (gated && (m.acoustic.false_fraction > 0.0 || m.acoustic.multipath_fraction > 0.0)) {
       EXPECT_GT(rejected, 0u);
     }
@@ -220,7 +224,7 @@ void feed_dr(est::FusionEstimator& f, std::int64_t t0_ns, std::int64_t last, dou
 }
 
 TEST(FusionEstimator, rejects_garbage_inputs_and_counts_them) {
-  est::BankConfig bc;
+  test::PaperBank bc;
   bc.pf_config.particles = 100;
   est::FusionConfig fc;
   fc.output_period_ns = 1'000'000'000;
@@ -250,7 +254,7 @@ TEST(FusionEstimator, rejects_garbage_inputs_and_counts_them) {
 }
 
 TEST(FusionEstimator, waits_for_the_schedule_before_publishing) {
-  est::BankConfig bc;
+  test::PaperBank bc;
   bc.pf = false;
   est::FusionConfig fc;
   fc.output_period_ns = 1'000'000'000;
@@ -267,7 +271,7 @@ TEST(FusionEstimator, waits_for_the_schedule_before_publishing) {
 // The counters an estimate carries are those of its instant, whatever the arrival order.
 TEST(FusionEstimator, estimates_carry_the_range_counters_of_their_instant) {
   auto run = [](bool range_first) {
-    est::BankConfig bc;
+    test::PaperBank bc;
     bc.pf = false;
     est::FusionConfig fc;
     fc.output_period_ns = 5'000'000'000;
@@ -300,7 +304,7 @@ TEST(FusionEstimator, estimates_carry_the_range_counters_of_their_instant) {
 // samples: each is dropped and counted, and the estimates are those of a single delivery.
 TEST(FusionEstimator, repeated_samples_are_dropped_and_counted_and_change_nothing) {
   auto run = [](bool repeat) {
-    est::BankConfig bc;
+    test::PaperBank bc;
     bc.pf_config.particles = 200;
     est::FusionConfig fc;
     fc.output_period_ns = 5'000'000'000;
@@ -351,7 +355,7 @@ TEST(FusionEstimator, repeated_samples_are_dropped_and_counted_and_change_nothin
 }
 
 TEST(FusionEstimator, an_incomplete_dr_sample_is_dropped_and_counted) {
-  est::BankConfig bc;
+  test::PaperBank bc;
   est::FusionConfig fc;
   fc.wait_for_schedule = false;
   est::FusionEstimator f(bc, fc);
@@ -378,7 +382,7 @@ TEST(FusionEstimator, estimates_carry_the_fate_of_the_last_range_before_their_in
     }
   };
   auto run = [](bool ranges_first) {
-    est::BankConfig bc;
+    test::PaperBank bc;
     bc.pf = false;
     est::FusionConfig fc;
     fc.output_period_ns = 5'000'000'000;
@@ -424,7 +428,7 @@ TEST(FusionEstimator, estimates_carry_the_fate_of_the_last_range_before_their_in
 // A vehicle's stamps are UTC: the outputs start at the first multiple of the period that DR
 // covers, not at 0 (which would mean 10^8 empty instants before the first real one).
 TEST(FusionEstimator, outputs_start_at_the_first_period_multiple_of_a_utc_clock) {
-  est::BankConfig bc;
+  test::PaperBank bc;
   bc.pf = false;
   est::FusionConfig fc;
   fc.output_period_ns = 5'000'000'000;
@@ -443,7 +447,7 @@ TEST(FusionEstimator, outputs_start_at_the_first_period_multiple_of_a_utc_clock)
 // wait, an instant goes out once DR is that far past it; without one, it waits.
 TEST(FusionEstimator, a_bounded_schedule_wait_publishes_without_the_modem) {
   auto run = [](std::int64_t wait_ns) {
-    est::BankConfig bc;
+    test::PaperBank bc;
     bc.pf = false;
     est::FusionConfig fc;
     fc.output_period_ns = 1'000'000'000;

@@ -4,6 +4,7 @@
 #include <regex>
 
 #include "sbnav/common/units.hpp"
+#include "sbnav/estimator/particle_filter.hpp"
 #include "sbnav/sim/mission_loader.hpp"
 #include "sbnav/sim/models.hpp"
 
@@ -53,7 +54,10 @@ TEST(MissionLoader, reads_a_minimal_mission_with_defaults_and_units) {
   EXPECT_NEAR(m.auvs[0].waypoints[0].xy_m.y(), 1e7, 1e-3);  // heading 90 deg = east
   EXPECT_TRUE(m.beacons[0].adaptive);
   EXPECT_DOUBLE_EQ(m.beacons[0].planner.radius_m, 50.0);
-  EXPECT_TRUE(m.estimators.ekf && m.estimators.pf && m.estimators.dr);
+  ASSERT_EQ(m.estimators.size(), 3u);  // no estimators: the paper's three
+  EXPECT_EQ(m.estimators[0].name, "dr");
+  EXPECT_EQ(m.estimators[1].name, "ekf");
+  EXPECT_EQ(m.estimators[2].name, "pf");
 }
 
 TEST(MissionLoader, unknown_keys_are_errors_naming_key_and_line) {
@@ -276,7 +280,11 @@ TEST(MissionLoader, paper_mission_is_section_3_of_the_paper) {
   EXPECT_DOUBLE_EQ(b.depth_m, 1.0);
   EXPECT_DOUBLE_EQ(b.max_speed_mps, 4.0);
   EXPECT_TRUE(b.adaptive);
-  EXPECT_EQ(m.estimators.pf_config.particles, 1000);
+  ASSERT_EQ(m.estimators.size(), 3u);
+  EXPECT_EQ(m.estimators[2].type, "pf");
+  const auto* pf = dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::PfConfig>*>(m.estimators[2].settings.get());
+  ASSERT_NE(pf, nullptr);
+  EXPECT_EQ(pf->config.particles, 1000);
   EXPECT_EQ(m.world_mode, WorldMode::kPerEstimator);
 }
 

@@ -14,6 +14,9 @@
 #include <string>
 
 #include "sbnav/common/units.hpp"
+#include "sbnav/estimator/ekf.hpp"
+#include "sbnav/estimator/particle_filter.hpp"
+#include "sbnav/estimator/registry.hpp"
 #include "sbnav/sim/mission_loader.hpp"
 
 namespace {
@@ -138,6 +141,43 @@ void check_beacon(const BeaconSpec& b, const Mission& m) {
   require(b.start_m == b.rigid.front().xy_m, "rigid beacon starts on its table");
 }
 
+void check_estimator(const sbnav::est::EstimatorEntry& e, std::set<std::string>& names) {
+  require(valid_name(e.name), "estimator name");
+  require(names.insert(e.name).second, "duplicate estimator name");
+  require(sbnav::est::find_estimator_type(e.type) != nullptr, "estimator type");
+  if (const auto* k = dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::EkfConfig>*>(e.settings.get()))
+    require(non_negative(k->config.gate_nis), "gate nis");
+  if (const auto* p = dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::PfConfig>*>(e.settings.get())) {
+    const auto& c = p->config;
+    require(c.particles >= 1 && c.particles <= 10'000'000, "particles");
+    require(c.init == sbnav::est::PfInit::kDisc || c.init == sbnav::est::PfInit::kRing, "pf init");
+    require(c.estimate == sbnav::est::PfEstimate::kMean ||
+                c.estimate == sbnav::est::PfEstimate::kMaxWeight,
+            "pf estimate");
+    require(non_negative(c.disc_radius_m) && non_negative(c.ring_width_m), "pf init sizes");
+    require(open_in(c.resample_threshold, 0.0, 1.0), "resample threshold");
+    require(open_in(c.max_weight_threshold, 0.0, 1.0), "max weight threshold");
+    require(in(c.jitter_scale, 0.0, 100.0) && non_negative(c.jitter_max_m), "jitter");
+    require(in(c.outlier_prob, 0.0, 0.999) && positive(c.outlier_span_m), "outliers");
+    require(non_negative(c.sigma_floor_m), "sigma floor");
+  }
+  if (e.type == "ekf") require(dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::EkfConfig>*>(e.settings.get()), "ekf settings");
+  if (e.type == "pf") require(dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::PfConfig>*>(e.settings.get()), "pf settings");
+  if (e.dr_model) {
+    const auto& d = *e.dr_model;
+    require(non_negative(d.speed_sigma_mps) && non_negative(d.speed_bias_sigma_mps) &&
+                in(d.heading_sigma_rad, 0.0, sbnav::deg_to_rad(45.0)) &&
+                in(d.heading_bias_sigma_rad, 0.0, sbnav::deg_to_rad(45.0)) &&
+                non_negative(d.random_walk_m2ps),
+            "dr model");
+  }
+  if (e.range_model) {
+    const auto& r = *e.range_model;
+    require(non_negative(r.abs_sigma_m) && in(r.fraction, 0.0, 0.1), "range model");
+    require(r.abs_sigma_m > 0.0 || r.fraction > 0.0, "range model > 0");
+  }
+}
+
 void check(const Mission& m) {
   require(m.source == kSource, "source");
   require(valid_name(m.name), "mission name");
@@ -145,12 +185,13 @@ void check(const Mission& m) {
   require(m.duration_ns > 0 && m.duration_ns <= kMaxDurationNs, "duration");
   require(m.dr_period_ns >= 1'000'000 && m.dr_period_ns <= 10 * sbnav::kNsPerS, "dr period");
   require(m.duration_ns % m.dr_period_ns == 0, "duration on the DR grid");
-  require(m.guide == "ekf" || m.guide == "pf" || m.guide == "dr", "guide");
   require(m.world_mode == WorldMode::kShared || m.world_mode == WorldMode::kPerEstimator, "world");
-  const EstimatorSpec& e = m.estimators;
-  if (m.world_mode == WorldMode::kShared)
-    require((m.guide == "ekf" && e.ekf) || (m.guide == "pf" && e.pf) || (m.guide == "dr" && e.dr),
-            "guiding estimator enabled");
+  require(!m.estimators.empty(), "no estimator");
+  if (m.world_mode == WorldMode::kShared) {
+    bool found = false;
+    for (const auto& e : m.estimators) found = found || e.name == m.guide;
+    require(found, "the guide is an estimator");
+  }
 
   const AcousticSpec& ac = m.acoustic;
   require(ac.cycle_ns > 0 && ac.cycle_ns <= 3600 * sbnav::kNsPerS, "cycle");
@@ -183,28 +224,8 @@ void check(const Mission& m) {
     require(names.insert(b.name).second, "duplicate name");
   }
 
-  require(non_negative(e.ekf_config.gate_nis), "gate nis");
-  const auto& c = e.pf_config;
-  require(c.particles >= 1 && c.particles <= 10'000'000, "particles");
-  require(c.init == sbnav::est::PfInit::kDisc || c.init == sbnav::est::PfInit::kRing, "pf init");
-  require(c.estimate == sbnav::est::PfEstimate::kMean ||
-              c.estimate == sbnav::est::PfEstimate::kMaxWeight,
-          "pf estimate");
-  require(non_negative(c.disc_radius_m) && non_negative(c.ring_width_m), "pf init sizes");
-  require(open_in(c.resample_threshold, 0.0, 1.0), "resample threshold");
-  require(open_in(c.max_weight_threshold, 0.0, 1.0), "max weight threshold");
-  require(in(c.jitter_scale, 0.0, 100.0) && non_negative(c.jitter_max_m), "jitter");
-  require(in(c.outlier_prob, 0.0, 0.999) && positive(c.outlier_span_m), "outliers");
-  require(non_negative(c.sigma_floor_m), "sigma floor");
-  const auto& d = e.dr_model;
-  require(non_negative(d.speed_sigma_mps) && non_negative(d.speed_bias_sigma_mps) &&
-              in(d.heading_sigma_rad, 0.0, sbnav::deg_to_rad(45.0)) &&
-              in(d.heading_bias_sigma_rad, 0.0, sbnav::deg_to_rad(45.0)) &&
-              non_negative(d.random_walk_m2ps),
-          "dr model");
-  const auto& r = e.range_model;
-  require(non_negative(r.abs_sigma_m) && in(r.fraction, 0.0, 0.1), "range model");
-  if (e.range_model_given) require(r.abs_sigma_m > 0.0 || r.fraction > 0.0, "range model > 0");
+  std::set<std::string> estimator_names;
+  for (const auto& e : m.estimators) check_estimator(e, estimator_names);
 }
 
 }  // namespace

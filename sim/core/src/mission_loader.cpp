@@ -10,6 +10,7 @@
 
 #include "sbnav/common/units.hpp"
 #include "sbnav/common/yaml_schema.hpp"
+#include "sbnav/estimator/registry.hpp"
 
 namespace sbnav::sim {
 namespace {
@@ -182,62 +183,6 @@ BeaconSpec read_beacon(Section& s, std::int64_t duration_ns) {
   return b;
 }
 
-void read_estimators(Section& s, EstimatorSpec& e) {
-  e.dr = s.boolean("dr", true);
-  {
-    Section k = s.section("ekf");
-    e.ekf = k.boolean("enabled", true);
-    e.ekf_config.gate_nis = k.number("gate_nis", 25.0, kNonNegative);
-    k.done();
-  }
-  {
-    Section p = s.section("pf");
-    e.pf = p.boolean("enabled", true);
-    auto& c = e.pf_config;
-    c.particles = static_cast<int>(p.integer("particles", 1000, 1, 10'000'000));
-    c.init = p.choice("init", "disc", {"disc", "ring"}) == "disc" ? est::PfInit::kDisc
-                                                                   : est::PfInit::kRing;
-    c.disc_radius_m = p.number("disc_radius_m", 0.0, kNonNegative);
-    c.ring_width_m = p.number("ring_width_m", 0.0, kNonNegative);
-    c.resample_threshold = p.number("resample_threshold", 0.5, {0.0, 1.0, true});
-    c.estimate = p.choice("estimate", "mean", {"mean", "max_weight"}) == "mean"
-                     ? est::PfEstimate::kMean
-                     : est::PfEstimate::kMaxWeight;
-    c.max_weight_threshold = p.number("max_weight_threshold", 0.05, {0.0, 1.0, true});
-    c.jitter_scale = p.number("jitter_scale", 1.0, {0.0, 100.0});
-    c.jitter_max_m = p.number("jitter_max_m", 5.0, kNonNegative);
-    c.outlier_prob = p.number("outlier_prob", 0.0, {0.0, 0.999});
-    c.outlier_span_m = p.number("outlier_span_m", 2000.0, kPositive);
-    c.sigma_floor_m = p.number("sigma_floor_m", 0.0, kNonNegative);
-    p.done();
-  }
-  if (s.has("dr_model")) {
-    Section d = s.section("dr_model");
-    e.dr_model_given = true;
-    e.dr_model.speed_sigma_mps = d.number("speed_sigma_mps", 0.05, kNonNegative);
-    e.dr_model.speed_bias_sigma_mps = d.number("speed_bias_sigma_mps", 0.01, kNonNegative);
-    e.dr_model.heading_sigma_rad = deg_to_rad(d.number("heading_sigma_deg", 0.5, {0.0, 45.0}));
-    e.dr_model.heading_bias_sigma_rad =
-        deg_to_rad(d.number("heading_bias_sigma_deg", 0.1, {0.0, 45.0}));
-    e.dr_model.random_walk_m2ps = d.number("random_walk_m2ps", 0.0, kNonNegative);
-    d.done();
-  } else {
-    s.take("dr_model");
-  }
-  if (s.has("range_model")) {
-    Section r = s.section("range_model");
-    e.range_model_given = true;
-    e.range_model.abs_sigma_m = r.number("sigma_m", 0.0, kNonNegative);
-    e.range_model.fraction = r.number("fraction", 0.001, {0.0, 0.1});
-    if (!(e.range_model.abs_sigma_m > 0.0 || e.range_model.fraction > 0.0))
-      r.fail(r.node(), "sigma_m or fraction must be > 0");
-    r.done();
-  } else {
-    s.take("range_model");
-  }
-  s.done();
-}
-
 Mission read(const YAML::Node& root, const std::string& source) {
   Section top(root, "", &source, "mission");
   Mission m;
@@ -252,7 +197,8 @@ Mission read(const YAML::Node& root, const std::string& source) {
   m.world_mode = top.choice("world", "per_estimator", {"per_estimator", "shared"}) == "shared"
                      ? WorldMode::kShared
                      : WorldMode::kPerEstimator;
-  m.guide = top.choice("guide", "ekf", {"ekf", "pf", "dr"});
+  const bool guide_given = top.has("guide");
+  m.guide = top.string("guide", "ekf");
   {
     Section a = top.section("acoustic");
     auto& ac = m.acoustic;
@@ -303,14 +249,25 @@ Mission read(const YAML::Node& root, const std::string& source) {
       if (!found) s.fail_key("serves", "no AUV named '" + served + "'");
     }
   }
-  {
-    Section e = top.section("estimators");
-    read_estimators(e, m.estimators);
-  }
+  m.estimators = est::read_estimators(top, "estimators");
+  auto named = [&](const std::string& n) {
+    for (const auto& e : m.estimators)
+      if (e.name == n) return true;
+    return false;
+  };
+  if (guide_given && !named(m.guide)) top.fail_key("guide", "no estimator named '" + m.guide + "'");
   if (m.world_mode == WorldMode::kShared) {
-    const bool guide_on = (m.guide == "ekf" && m.estimators.ekf) ||
-                          (m.guide == "pf" && m.estimators.pf) || (m.guide == "dr" && m.estimators.dr);
-    if (!guide_on) top.fail_key("guide", "the guiding estimator is not enabled");
+    // Without a guide: the EKF as before, else the first estimator that uses ranges.
+    if (!guide_given && !named(m.guide)) {
+      m.guide = m.estimators.front().name;
+      for (const auto& e : m.estimators) {
+        const auto* t = est::find_estimator_type(e.type);
+        if (t && t->uses_ranges) {
+          m.guide = e.name;
+          break;
+        }
+      }
+    }
   }
   top.done();
   return m;

@@ -11,34 +11,26 @@
 
 #include "sbnav/common/rng.hpp"
 #include "sbnav/common/units.hpp"
+#include "sbnav/estimator/registry.hpp"
 #include "sbnav/sim/world.hpp"
 
 namespace sbnav::sim {
 est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
                             const std::set<std::string>& enabled) {
-  est::BankConfig c;
-  c.dr = enabled.count("dr") > 0;
-  c.ekf = enabled.count("ekf") > 0;
-  c.pf = enabled.count("pf") > 0;
-  if (m.estimators.dr_model_given) {
-    c.dr_model = m.estimators.dr_model;
-  } else {
-    c.dr_model.speed_sigma_mps = a.sensors.speed_sigma_mps;
-    c.dr_model.speed_bias_sigma_mps = std::fabs(a.sensors.speed_bias_mps);
-    c.dr_model.heading_sigma_rad = a.sensors.heading_sigma_rad;
-    c.dr_model.heading_bias_sigma_rad = std::fabs(a.sensors.heading_bias_rad);
-    c.dr_model.random_walk_m2ps = 0.0;
-  }
-  c.range_model = m.estimators.range_model_given ? m.estimators.range_model : m.acoustic.noise;
-  c.ekf_config = m.estimators.ekf_config;
-  c.pf_config = m.estimators.pf_config;
+  // What an estimator without a DR model of its own assumes: the AUV's own sensor errors.
+  est::DrErrorModel own;
+  own.speed_sigma_mps = a.sensors.speed_sigma_mps;
+  own.speed_bias_sigma_mps = std::fabs(a.sensors.speed_bias_mps);
+  own.heading_sigma_rad = a.sensors.heading_sigma_rad;
+  own.heading_bias_sigma_rad = std::fabs(a.sensors.heading_bias_rad);
+  own.random_walk_m2ps = 0.0;
   // The prior: the dive point from GNSS, with its error and any deliberate offset.
   Rng prior_rng(stream_seed(seed, "auv/" + a.name + "/prior"));
   const double ex = prior_rng.normal(), ey = prior_rng.normal();
-  c.initial_m = a.start_m + a.prior_offset_m + a.prior_error_sigma_m * Eigen::Vector2d(ex, ey);
-  c.initial_sigma_m = a.prior_sigma_m;
-  c.pf_seed = stream_seed(seed, "pf/" + a.name);
-  return c;
+  est::Prior prior;
+  prior.x_m = a.start_m + a.prior_offset_m + a.prior_error_sigma_m * Eigen::Vector2d(ex, ey);
+  prior.sigma_m = a.prior_sigma_m;
+  return est::bank_config(m.estimators, enabled, a.name, seed, own, m.acoustic.noise, prior);
 }
 
 BankLink::BankLink(const Mission& m, std::uint64_t seed, const std::set<std::string>& enabled) {
@@ -60,25 +52,29 @@ std::optional<est::Estimate> BankLink::estimate(std::size_t auv, const std::stri
 est::BankCounters BankLink::counters(std::size_t auv) const { return banks_[auv].counters(); }
 
 std::vector<WorldPlan> plan_worlds(const Mission& m) {
-  const auto& e = m.estimators;
   std::vector<WorldPlan> out;
+  std::set<std::string> all;
+  for (const auto& e : m.estimators) all.insert(e.name);
   if (m.world_mode == WorldMode::kShared) {
-    std::set<std::string> all;
-    if (e.dr) all.insert("dr");
-    if (e.ekf) all.insert("ekf");
-    if (e.pf) all.insert("pf");
     out.push_back({"shared", all, all, m.guide});
     return out;
   }
-  std::vector<std::string> filters;
-  if (e.ekf) filters.push_back("ekf");
-  if (e.pf) filters.push_back("pf");
-  if (filters.empty()) out.push_back({"dr", {"dr"}, {"dr"}, "dr"});
+  // One world per estimator that uses ranges; those that do not (plain DR) are the same in
+  // every world: they run in each and are reported from the first.
+  std::vector<std::string> filters, others;
+  for (const auto& e : m.estimators) {
+    const auto* t = est::find_estimator_type(e.type);
+    (t && !t->uses_ranges ? others : filters).push_back(e.name);
+  }
+  if (filters.empty()) {
+    out.push_back({others.front(), all, all, others.front()});
+    return out;
+  }
   for (std::size_t i = 0; i < filters.size(); ++i) {
     WorldPlan p{filters[i], {filters[i]}, {filters[i]}, filters[i]};
-    if (e.dr) {
-      p.enabled.insert("dr");
-      if (i == 0) p.recorded.insert("dr");  // identical in every world
+    for (const auto& o : others) {
+      p.enabled.insert(o);
+      if (i == 0) p.recorded.insert(o);
     }
     out.push_back(p);
   }
@@ -127,9 +123,10 @@ World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
     const std::int64_t off = static_cast<std::int64_t>(i) * slot;
     pings_[i].offset_ns = off - off % m.dr_period_ns;  // keep slots on the DR grid
   }
-  // Series in a fixed order: dr, ekf, pf per AUV.
+  // Series in a fixed order: per AUV, the estimators in the mission's order.
   for (std::size_t i = 0; i < auvs_.size(); ++i) {
-    for (const char* e : {"dr", "ekf", "pf"}) {
+    for (const auto& est : m.estimators) {
+      const std::string& e = est.name;
       if (plan_.recorded.count(e) && plan_.enabled.count(e)) {
         series_.push_back({m.auvs[i].name, e, plan_.name, {}});
         auvs_[i].series.push_back(series_.size() - 1);
@@ -300,11 +297,12 @@ MissionResult run_with_links(const Mission& m, std::uint64_t seed, const LinkFac
     for (auto& s : w->take_series()) r.series.push_back(std::move(s));
     for (auto& rep : w->reports()) r.reports.push_back(std::move(rep));
   }
-  // Report series in a fixed order: vehicle as in the mission, then dr, ekf, pf.
+  // Report series in a fixed order: vehicle, then estimator, as in the mission.
   auto rank = [&](const Series& s) {
     std::size_t v = 0;
     while (v < m.auvs.size() && m.auvs[v].name != s.vehicle) ++v;
-    const int est = s.estimator == "dr" ? 0 : s.estimator == "ekf" ? 1 : 2;
+    std::size_t est = 0;
+    while (est < m.estimators.size() && m.estimators[est].name != s.estimator) ++est;
     return std::make_pair(v, est);
   };
   std::stable_sort(r.series.begin(), r.series.end(),

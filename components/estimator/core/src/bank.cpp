@@ -4,34 +4,46 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <Eigen/Eigenvalues>
+#include "sbnav/estimator/registry.hpp"
 
 namespace sbnav::est {
+namespace {
+bool same_model(const DrErrorModel& a, const DrErrorModel& b) {
+  return a.speed_sigma_mps == b.speed_sigma_mps && a.speed_bias_sigma_mps == b.speed_bias_sigma_mps &&
+         a.heading_sigma_rad == b.heading_sigma_rad &&
+         a.heading_bias_sigma_rad == b.heading_bias_sigma_rad &&
+         a.random_walk_m2ps == b.random_walk_m2ps;
+}
+}  // namespace
 
-EstimatorBank::EstimatorBank(BankConfig cfg) : cfg_(cfg), dr_(cfg.dr_model) {
-  const double s2 = cfg_.initial_sigma_m * cfg_.initial_sigma_m;
-  p0_ = s2 * Eigen::Matrix2d::Identity();
-  dr_origin_m_ = cfg_.initial_m;
-  if (cfg_.dr) names_.push_back("dr");
-  if (cfg_.ekf) {
-    names_.push_back("ekf");
-    ekf_ = std::make_unique<Ekf>(cfg_.ekf_config);
-    ekf_->init(cfg_.initial_m, p0_);
+EstimatorBank::EstimatorBank(BankConfig cfg) {
+  const Prior prior{cfg.initial_m, cfg.initial_sigma_m};
+  for (auto& c : cfg.estimators) {
+    if (std::find(names_.begin(), names_.end(), c.name) != names_.end())
+      throw std::invalid_argument("EstimatorBank: two estimators named '" + c.name + "'");
+    Slot s;
+    // Estimators with the same DR model share one dead reckoner (the sums are the same).
+    while (s.dr < drs_.size() && !same_model(drs_[s.dr].model(), c.dr_model)) ++s.dr;
+    if (s.dr == drs_.size()) drs_.emplace_back(c.dr_model);
+    s.estimator = make_estimator(c, prior);
+    s.config = std::move(c);
+    names_.push_back(s.config.name);
+    slots_.push_back(std::move(s));
   }
-  if (cfg_.pf) {
-    names_.push_back("pf");
-    pf_ = std::make_unique<ParticleFilter>(cfg_.pf_config, cfg_.pf_seed);
-    if (cfg_.pf_config.init == PfInit::kDisc) {
-      const double radius =
-          cfg_.pf_config.disc_radius_m > 0.0 ? cfg_.pf_config.disc_radius_m
-                                             : 2.0 * cfg_.initial_sigma_m;
-      pf_->init_disc(cfg_.initial_m, radius);
-    }
-  }
+  if (drs_.empty()) drs_.emplace_back();  // no estimator: DR still tells what is covered
+}
+
+const Estimator* EstimatorBank::estimator(const std::string& name) const {
+  for (const auto& s : slots_)
+    if (s.config.name == name) return s.estimator.get();
+  return nullptr;
 }
 
 std::vector<RangeOutcome> EstimatorBank::add_dr(const DrSample& s) {
-  if (!dr_.add(s)) {
+  // Validity and order do not depend on the model: every dead reckoner takes or refuses it.
+  bool ok = true;
+  for (auto& dr : drs_) ok = dr.add(s) && ok;
+  if (!ok) {
     ++counters_.dr_rejected;
     return {};
   }
@@ -54,26 +66,13 @@ void EstimatorBank::apply_resume(std::int64_t t_ns) {
   const Eigen::Vector2d moved =
       r.speed_mps * gap_s * Eigen::Vector2d(std::cos(r.heading_rad), std::sin(r.heading_rad));
   const double grow = (r.gap_speed_sigma_mps * gap_s) * (r.gap_speed_sigma_mps * gap_s);
-  auto carried = [&](const ResumeState::Entry& e) {
-    ResumeState::Entry out = e;
-    out.x_m = e.x_m + moved;
-    out.p_m2 = e.p_m2 + grow * Eigen::Matrix2d::Identity();
-    return out;
-  };
-  if (auto it = r.estimators.find("dr"); it != r.estimators.end()) {
-    const auto e = carried(it->second);
-    dr_origin_m_ = e.x_m;
-    p0_ = e.p_m2;
-  }
-  if (auto it = r.estimators.find("ekf"); it != r.estimators.end() && ekf_) {
-    const auto e = carried(it->second);
-    ekf_->init(e.x_m, e.p_m2);
-  }
-  if (auto it = r.estimators.find("pf"); it != r.estimators.end() && pf_ && it->second.initialised) {
-    const auto e = carried(it->second);
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(e.p_m2);
-    const double sigma_m = std::sqrt(std::max(eig.eigenvalues().maxCoeff(), 1e-6));
-    pf_->init_disc(e.x_m, 2.5 * sigma_m);
+  for (auto& s : slots_) {
+    const auto it = r.estimators.find(s.config.name);
+    if (it == r.estimators.end()) continue;
+    Checkpoint carried = it->second;
+    carried.x_m = it->second.x_m + moved;
+    carried.p_m2 = it->second.p_m2 + grow * Eigen::Matrix2d::Identity();
+    s.estimator->resume(carried);
   }
   resume_.reset();
 }
@@ -98,7 +97,7 @@ std::vector<RangeOutcome> EstimatorBank::add_range(const RangeObs& obs) {
 std::vector<RangeOutcome> EstimatorBank::drain() {
   std::vector<RangeOutcome> out;
   std::size_t used = 0;
-  while (used < pending_.size() && started_ && pending_[used].stamp_ns <= dr_.last_stamp_ns()) {
+  while (used < pending_.size() && started_ && pending_[used].stamp_ns <= dead_reckoner().last_stamp_ns()) {
     apply(pending_[used], out);
     ++used;
   }
@@ -112,36 +111,22 @@ void EstimatorBank::record(const std::string& name, std::int64_t stamp_ns, const
     ++counters_.accepted[name];
   else
     ++counters_.rejected[name][r.reason];
+  if (r.resampled) ++counters_.pf_resamples;
   out.push_back({name, stamp_ns, r});
   last_outcome_[name] = out.back();
 }
 
 void EstimatorBank::apply(const RangeObs& in, std::vector<RangeOutcome>& out) {
-  RangeObs obs = in;
-  obs.sigma_m = cfg_.range_model.sigma_at(obs.range_m);  // R_k from the assumed model
-  const double z = dr_.depth_at(obs.stamp_ns);
-  const Displacement d = dr_.between(last_update_ns_, obs.stamp_ns);
-  if (ekf_) {
-    ekf_->predict(d);
-    const UpdateResult r = ekf_->correct(obs, z);
-    record("ekf", obs.stamp_ns, r, out);
+  const double z = dead_reckoner().depth_at(in.stamp_ns);
+  for (auto& s : slots_) {
+    if (!s.estimator->uses_ranges()) continue;
+    RangeObs obs = in;
+    obs.sigma_m = s.config.range_model.sigma_at(obs.range_m);  // R_k from the assumed model
+    s.estimator->predict(drs_[s.dr].between(last_update_ns_, obs.stamp_ns));
+    record(s.config.name, obs.stamp_ns, s.estimator->update(obs, z), out);
   }
-  if (pf_) {
-    UpdateResult r;
-    if (!pf_->initialised()) {
-      pf_->init_ring(obs, z);  // (a): the first range places the ring
-      r.accepted = true;
-      r.reason.clear();
-      r.n_eff = pf_->n_eff();
-    } else {
-      pf_->predict(d);
-      r = pf_->correct(obs, z);
-    }
-    if (r.resampled) ++counters_.pf_resamples;
-    record("pf", obs.stamp_ns, r, out);
-  }
-  last_update_ns_ = obs.stamp_ns;
-  dr_.forget_before(last_update_ns_);
+  last_update_ns_ = in.stamp_ns;
+  for (auto& dr : drs_) dr.forget_before(last_update_ns_);
 }
 
 std::vector<Estimate> EstimatorBank::estimates_at(std::int64_t t_ns) const {
@@ -154,11 +139,14 @@ std::vector<Estimate> EstimatorBank::estimates_at(std::int64_t t_ns) const {
 
 std::optional<Estimate> EstimatorBank::estimate_at(const std::string& name,
                                                    std::int64_t t_ns) const {
-  if (!started_ || !dr_.covers(t_ns) || t_ns < last_update_ns_) return std::nullopt;
+  if (!started_ || !dead_reckoner().covers(t_ns) || t_ns < last_update_ns_) return std::nullopt;
+  const auto slot = std::find_if(slots_.begin(), slots_.end(),
+                                 [&](const Slot& s) { return s.config.name == name; });
+  if (slot == slots_.end()) return std::nullopt;
   Estimate e;
   e.estimator = name;
   e.stamp_ns = t_ns;
-  e.depth_m = dr_.depth_at(t_ns);
+  e.depth_m = dead_reckoner().depth_at(t_ns);
   if (const auto a = counters_.accepted.find(name); a != counters_.accepted.end())
     e.ranges_accepted = a->second;
   if (const auto r = counters_.rejected.find(name); r != counters_.rejected.end())
@@ -171,31 +159,13 @@ std::optional<Estimate> EstimatorBank::estimate_at(const std::string& name,
     e.last_range_innovation_m = o->second.result.innovation_m;
     e.last_range_nis = o->second.result.nis;
   }
-  // Plain DR from the dive point, its covariance N over the whole mission: the "dr" estimator,
-  // and what a ring-initialised PF reports before its first range.
-  auto dead_reckoned = [&] {
-    e.x_m = dr_origin_m_ + dr_.position_at(t_ns);
-    e.p_m2 = p0_ + dr_.cumulative_covariance(t_ns);
-    return e;
-  };
-  if (name == "dr") return dead_reckoned();
-  const Displacement d = dr_.between(last_update_ns_, t_ns);
-  if (name == "ekf" && ekf_) {
-    e.x_m = ekf_->x() + d.d_m;
-    e.p_m2 = ekf_->p() + d.cov_m2;
-    return e;
-  }
-  if (name == "pf" && pf_) {
-    if (!pf_->initialised()) {
-      e.initialised = false;
-      return dead_reckoned();
-    }
-    e.x_m = pf_->estimate() + d.d_m;
-    e.p_m2 = pf_->covariance() + d.cov_m2;
-    e.n_eff = pf_->n_eff();
-    return e;
-  }
-  return std::nullopt;
+  EstimatorState st = slot->estimator->estimate(drs_[slot->dr], last_update_ns_, t_ns);
+  e.x_m = st.x_m;
+  e.p_m2 = st.p_m2;
+  e.n_eff = st.n_eff;
+  e.initialised = st.initialised;
+  e.extra = std::move(st.extra);
+  return e;
 }
 
 }  // namespace sbnav::est

@@ -12,6 +12,7 @@
 
 #include "sbnav/beacon_planner/planner.hpp"
 #include "sbnav/estimator/bank.hpp"
+#include "sbnav/estimator/estimator_set.hpp"
 
 namespace sbnav::sim {
 
@@ -98,18 +99,6 @@ struct AcousticSpec {
 
 enum class WorldMode { kPerEstimator, kShared };
 
-struct EstimatorSpec {
-  bool dr = true;
-  bool ekf = true;
-  bool pf = true;
-  bool dr_model_given = false;  ///< else each AUV's own sensor errors are assumed
-  est::DrErrorModel dr_model;
-  bool range_model_given = false;  ///< else the acoustic noise model is assumed
-  est::RangeErrorModel range_model;
-  est::EkfConfig ekf_config;
-  est::PfConfig pf_config;
-};
-
 struct Mission {
   std::string name;
   std::string source;  ///< file it was loaded from
@@ -117,11 +106,13 @@ struct Mission {
   std::int64_t duration_ns = 0;
   std::int64_t dr_period_ns = 100'000'000;
   WorldMode world_mode = WorldMode::kPerEstimator;
-  std::string guide = "ekf";  ///< shared world: whose estimate guides adaptive beacons
+  std::string guide = "ekf";  ///< shared world: the estimator whose estimate guides adaptive beacons
   std::vector<AuvSpec> auvs;
   std::vector<BeaconSpec> beacons;
   AcousticSpec acoustic;
-  EstimatorSpec estimators;
+  /// In the order they are reported. An entry without a DR model of its own assumes each AUV's
+  /// sensor errors, one without a range model the acoustic noise (see est::bank_config).
+  std::vector<est::EstimatorEntry> estimators;
 };
 
 }  // namespace sbnav::sim

@@ -1,9 +1,9 @@
 #pragma once
 /// @file
-/// The estimator bank: DR, EKF and PF side by side on the same inputs, with the fusion rule of
-/// the design card: inputs are applied in stamp order, and a range only once DR is known up to
-/// its stamp. This is the pure core the estimator component wraps; the simulator drives it
-/// directly.
+/// The estimator bank: any number of estimators (estimator.hpp, built by type through
+/// registry.hpp) side by side on the same inputs, with the fusion rule of the design card:
+/// inputs are applied in stamp order, and a range only once DR is known up to its stamp. This
+/// is the pure core the estimator component wraps; the simulator drives it directly.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -15,23 +15,17 @@
 #include <vector>
 
 #include "sbnav/estimator/dead_reckoning.hpp"
-#include "sbnav/estimator/ekf.hpp"
-#include "sbnav/estimator/particle_filter.hpp"
+#include "sbnav/estimator/estimator.hpp"
 #include "sbnav/estimator/range_model.hpp"
 
 namespace sbnav::est {
 
+/// The estimators of one vehicle, in the order they are reported (names unique), and the prior
+/// they share.
 struct BankConfig {
-  bool dr = true;
-  bool ekf = true;
-  bool pf = true;
-  DrErrorModel dr_model;
-  RangeErrorModel range_model;  ///< R_k the filters assume
-  EkfConfig ekf_config;
-  PfConfig pf_config;
+  std::vector<EstimatorConfig> estimators;
   Eigen::Vector2d initial_m = Eigen::Vector2d::Zero();  ///< prior position (dive point)
   double initial_sigma_m = 5.0;                         ///< 1-sigma of the prior, per axis
-  std::uint64_t pf_seed = 1;
 };
 
 /// An estimate at an instant.
@@ -40,19 +34,21 @@ struct Estimate {
   std::int64_t stamp_ns = 0;
   Eigen::Vector2d x_m = Eigen::Vector2d::Zero();
   Eigen::Matrix2d p_m2 = Eigen::Matrix2d::Zero();
-  double n_eff = 0.0;  ///< PF only
+  double n_eff = 0.0;  ///< particle filters only
   bool initialised = true;
+  std::vector<ExtraState> extra;       ///< states beyond the position (none for the paper's)
   double depth_m = 0.0;                ///< measured depth at the instant
   std::uint64_t ranges_accepted = 0;   ///< by this estimator, up to the instant
   std::uint64_t ranges_rejected = 0;
   /// The last range this estimator processed up to the instant (ranges the bank dropped as
   /// invalid or late never reach a filter and are not counted here). Without one (always for
-  /// "dr"): stamp 0, not accepted, empty reason, NaNs; a rejection always has a reason.
+  /// an estimator that uses no range, such as "dr"): stamp 0, not accepted, empty reason, NaNs;
+  /// a rejection always has a reason.
   std::int64_t last_range_stamp_ns = 0;
   bool last_range_accepted = false;
   std::string last_range_reason;  ///< empty when accepted, else UpdateResult::reason
   double last_range_innovation_m = std::numeric_limits<double>::quiet_NaN();
-  double last_range_nis = std::numeric_limits<double>::quiet_NaN();  ///< EKF only
+  double last_range_nis = std::numeric_limits<double>::quiet_NaN();  ///< EKF-like filters only
 };
 
 struct RangeOutcome {
@@ -69,34 +65,33 @@ struct BankCounters {
   std::uint64_t dr_rejected = 0;     ///< non-finite or out-of-order DR samples
   std::map<std::string, std::uint64_t> accepted;
   std::map<std::string, std::map<std::string, std::uint64_t>> rejected;  ///< by reason
-  std::uint64_t pf_resamples = 0;
+  std::uint64_t pf_resamples = 0;  ///< resamplings, summed over the estimators that resample
 };
 
 /// Where each estimator stood at a checkpoint, for a restarted estimator process to carry on.
 struct ResumeState {
-  struct Entry {
-    Eigen::Vector2d x_m = Eigen::Vector2d::Zero();
-    Eigen::Matrix2d p_m2 = Eigen::Matrix2d::Identity();
-    bool initialised = true;
-  };
+  using Entry = Checkpoint;
   std::int64_t stamp_ns = 0;   ///< the instant of the entries
   double speed_mps = 0.0;      ///< DR velocity at it: carries the positions over the gap
   double heading_rad = 0.0;
   /// Extra 1-sigma speed error over the gap (the AUV may have turned or changed speed while
   /// nobody was dead reckoning): adds (gap_speed_sigma_mps * gap)^2 per axis.
   double gap_speed_sigma_mps = 0.3;
-  std::map<std::string, Entry> estimators;  ///< by name: dr, ekf, pf
+  std::map<std::string, Entry> estimators;  ///< by estimator name
 };
 
 class EstimatorBank {
  public:
+  /// Builds every estimator by its type; throws UnknownEstimatorType (registry.hpp) for an
+  /// unknown type and std::invalid_argument for a repeated name.
   explicit EstimatorBank(BankConfig cfg);
 
   /// Before the first DR sample: start from `r` instead of the prior. At the first sample
-  /// (stamp t) every estimator's position is carried from r.stamp_ns to t with r's velocity
-  /// and its covariance grown by the gap's uncertainty; the EKF starts from it, the PF from a
-  /// disc of 2.5 sigma around it (a PF not yet initialised stays so, to ring-initialise on the
-  /// next range), DR from it. Throws std::logic_error after the first sample.
+  /// (stamp t) every estimator's position in `r` is carried from r.stamp_ns to t with r's
+  /// velocity and its covariance grown by the gap's uncertainty, and the estimator resumes from
+  /// it (Estimator::resume: the EKF and DR start from it, the PF from a disc of 2.5 sigma around
+  /// it; a PF not yet initialised stays so, to ring-initialise on the next range). Estimators
+  /// not in `r` start from the prior. Throws std::logic_error after the first sample.
   void resume(const ResumeState& r);
 
   /// Adds a DR sample, then applies every queued range that DR now covers.
@@ -105,16 +100,18 @@ class EstimatorBank {
   /// Queues a range; it is applied once DR covers its stamp.
   std::vector<RangeOutcome> add_range(const RangeObs& obs);
 
-  /// Names of the enabled estimators, in a fixed order (dr, ekf, pf).
+  /// Names of the estimators, in the order of the config.
   const std::vector<std::string>& names() const { return names_; }
-  /// Estimate of each enabled estimator at `t_ns` (must be covered by DR).
+  /// Estimate of each estimator at `t_ns` (must be covered by DR).
   std::vector<Estimate> estimates_at(std::int64_t t_ns) const;
   std::optional<Estimate> estimate_at(const std::string& estimator, std::int64_t t_ns) const;
 
   const BankCounters& counters() const { return counters_; }
-  const DeadReckoner& dead_reckoner() const { return dr_; }
-  const ParticleFilter* particle_filter() const { return pf_.get(); }
-  const Ekf* ekf() const { return ekf_.get(); }
+  /// Dead reckoning with the first estimator's DR model (positions and coverage are the same
+  /// for every model).
+  const DeadReckoner& dead_reckoner() const { return drs_.front(); }
+  /// The estimator called `name`, or nullptr.
+  const Estimator* estimator(const std::string& name) const;
 
  private:
   std::vector<RangeOutcome> drain();
@@ -122,16 +119,17 @@ class EstimatorBank {
   void record(const std::string& name, std::int64_t stamp_ns, const UpdateResult& r,
               std::vector<RangeOutcome>& out);
 
-  BankConfig cfg_;
-  DeadReckoner dr_;
-  std::unique_ptr<Ekf> ekf_;
-  std::unique_ptr<ParticleFilter> pf_;
+  struct Slot {
+    EstimatorConfig config;
+    std::unique_ptr<Estimator> estimator;
+    std::size_t dr = 0;  ///< index into drs_ of the dead reckoner with its DR model
+  };
+  std::vector<Slot> slots_;
+  std::vector<DeadReckoner> drs_;  ///< one per distinct DR model, never empty
   std::vector<std::string> names_;
   std::vector<RangeObs> pending_;  // sorted by stamp
   std::int64_t last_update_ns_ = 0;
   bool started_ = false;
-  Eigen::Matrix2d p0_ = Eigen::Matrix2d::Identity();
-  Eigen::Vector2d dr_origin_m_ = Eigen::Vector2d::Zero();  ///< where the "dr" estimate starts
   std::optional<ResumeState> resume_;
   void apply_resume(std::int64_t t_ns);
   BankCounters counters_;

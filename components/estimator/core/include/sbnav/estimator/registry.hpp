@@ -1,0 +1,44 @@
+#pragma once
+/// @file
+/// Estimator types by name. Each type lives in one file under src/estimators/ that defines its
+/// Estimator, the reader of its own settings and a function returning its EstimatorType; one
+/// line of src/registry.cpp lists it. Nothing else in sbnav names a type: the bank, the
+/// component, the simulator's reports, the renderer and the CLI go by the estimators' names.
+
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sbnav/common/yaml_schema.hpp"
+#include "sbnav/estimator/estimator.hpp"
+
+namespace sbnav::est {
+
+struct EstimatorType {
+  std::string name;  ///< as written in `type:`
+  /// False for a type that never uses a range (plain DR): in per-estimator worlds it runs in
+  /// every world and has none of its own.
+  bool uses_ranges = true;
+  /// Reads the type's own keys of an `estimators:` entry (the common ones, name, type and the
+  /// models, are taken already); unknown keys are left for the caller's done().
+  std::function<std::shared_ptr<const EstimatorSettings>(yaml::Section&)> read;
+  std::function<std::unique_ptr<Estimator>(const EstimatorConfig&, const Prior&)> make;
+};
+
+class UnknownEstimatorType : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Every registered type, in registration order.
+const std::vector<EstimatorType>& estimator_types();
+/// The type called `name`, or nullptr.
+const EstimatorType* find_estimator_type(const std::string& name);
+/// "dr, ekf, pf": for messages.
+std::string estimator_type_names();
+/// Builds `c` by its type; throws UnknownEstimatorType naming the known types.
+std::unique_ptr<Estimator> make_estimator(const EstimatorConfig& c, const Prior& prior);
+
+}  // namespace sbnav::est
