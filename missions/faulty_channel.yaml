@@ -52,24 +52,24 @@ beacons:
       radius_m: 500
       step_deg: 20
 
+# The estimators, each with the models it assumes. What the filters assume about DR errors: the
+# sensor biases (0.01 m/s, 0.1 deg) are constant, but a 2-state filter can only model them as
+# noise independent from one ranging cycle to the next; with the true values it lags the drift
+# and is over-confident (3 % of errors inside its 95 % ellipse). 2.5 times the bias makes it
+# consistent (~97 %) and halves the RMS error. DR reports its covariance from the same model.
 estimators:
-  dr: true
-  # What the filters assume about DR errors. The sensor biases (0.01 m/s, 0.1 deg) are constant,
-  # but a 2-state filter can only model them as noise independent from one ranging cycle to the
-  # next; with the true values it lags the drift and is over-confident (3 % of errors inside
-  # its 95 % ellipse). 2.5 times the bias makes it consistent (~97 %) and halves the RMS error.
-  dr_model:
-    speed_sigma_mps: 0.05
-    speed_bias_sigma_mps: 0.025
-    heading_sigma_deg: 0.5
-    heading_bias_sigma_deg: 0.25
-    random_walk_m2ps: 0.0
-  range_model: {sigma_m: 0.0, fraction: 0.001}
-  ekf:
-    enabled: true
+  - name: dr
+    type: dr
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.025, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.25, random_walk_m2ps: 0.0}
+  - name: ekf
+    type: ekf
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.025, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.25, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.0, fraction: 0.001}
     gate_nis: 9
-  pf:
-    enabled: true
+  - name: pf
+    type: pf
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.025, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.25, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.0, fraction: 0.001}
     particles: 1000
     init: disc
     disc_radius_m: 2

@@ -45,12 +45,19 @@ beacons:
     start: {x_m: 0, y_m: 400}
     adaptive: {pattern: circle, radius_m: 350, step_deg: 25}
 
+# The estimators, each with the DR model it assumes; without a range model of their own the
+# filters assume the channel's noise.
 estimators:
-  dr: true
-  ekf: {enabled: true, gate_nis: 25}
-  pf: {enabled: true, particles: 1000, init: disc, disc_radius_m: 2}
-  dr_model:
-    speed_sigma_mps: 0.05
-    speed_bias_sigma_mps: 0.05
-    heading_sigma_deg: 0.5
-    heading_bias_sigma_deg: 1.0
+  - name: dr
+    type: dr
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.05, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 1.0}
+  - name: ekf
+    type: ekf
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.05, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 1.0}
+    gate_nis: 25
+  - name: pf
+    type: pf
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.05, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 1.0}
+    particles: 1000
+    init: disc
+    disc_radius_m: 2

@@ -54,22 +54,22 @@ beacons:
       radius_m: 60
       step_deg: 20
 
+# The estimators, each with the models it assumes (the same for all three here).
 estimators:
-  dr: true
-  ekf:
-    enabled: true
+  - name: dr
+    type: dr
+    dr_model: {speed_sigma_mps: 0.02, speed_bias_sigma_mps: 0.015, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 3.0, random_walk_m2ps: 0.0}
+  - name: ekf
+    type: ekf
+    dr_model: {speed_sigma_mps: 0.02, speed_bias_sigma_mps: 0.015, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 3.0, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.05, fraction: 0.0001}
     gate_nis: 16
-  pf:
-    enabled: true
+  - name: pf
+    type: pf
+    dr_model: {speed_sigma_mps: 0.02, speed_bias_sigma_mps: 0.015, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 3.0, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.05, fraction: 0.0001}
     particles: 1000
     init: disc
     disc_radius_m: 1
     outlier_prob: 0.05
     outlier_span_m: 400
-  dr_model:
-    speed_sigma_mps: 0.02
-    speed_bias_sigma_mps: 0.015
-    heading_sigma_deg: 0.5
-    heading_bias_sigma_deg: 3.0
-    random_walk_m2ps: 0.0
-  range_model: {sigma_m: 0.05, fraction: 0.0001}

@@ -47,16 +47,19 @@ beacons:
     rigid:
       orbit: {x_m: 300, y_m: 200, radius_m: 500, period_s: 1000}
 
+# The estimators, each with the DR model it assumes; without a range model of their own the
+# filters assume the channel's noise.
 estimators:
-  dr: true
-  ekf: {enabled: true, gate_nis: 0}
-  pf:
-    enabled: true
+  - name: dr
+    type: dr
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.025, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.75}
+  - name: ekf
+    type: ekf
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.025, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.75}
+    gate_nis: 0
+  - name: pf
+    type: pf
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.025, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.75}
     particles: 1000
     init: ring
     sigma_floor_m: 1.0
-  dr_model:
-    speed_sigma_mps: 0.05
-    speed_bias_sigma_mps: 0.025
-    heading_sigma_deg: 0.5
-    heading_bias_sigma_deg: 0.75
