@@ -14,6 +14,8 @@
 #include <map>
 #include <set>
 
+#include "sbnav/sim/mission_loader.hpp"
+
 namespace sbnav::cli {
 namespace {
 
@@ -84,12 +86,20 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
   render::Scene scene;
   scene.mission_name = fallback_name;
   const auto md = reader.metadata();
+  std::vector<std::string> estimator_order;  // the mission's estimators, when the bag has it
   if (md.count("sbnav") && md.at("sbnav").count("mission_yaml")) {
+    const std::string& text = md.at("sbnav").at("mission_yaml");
     try {
-      const YAML::Node n = YAML::Load(md.at("sbnav").at("mission_yaml"));
+      const YAML::Node n = YAML::Load(text);
       if (n["mission"] && n["mission"].IsScalar()) scene.mission_name = n["mission"].as<std::string>();
     } catch (const std::exception&) {
       scene.warnings.push_back("the mission stored in the bag does not parse");
+    }
+    try {
+      for (const auto& e : sim::parse_mission(text, "the bag's mission").estimators)
+        estimator_order.push_back(e.name);
+    } catch (const std::exception&) {
+      // Another version's mission: the estimators are drawn in name order.
     }
   }
   std::map<bag::ChannelId, Route> routes;
@@ -216,7 +226,10 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
     auto& a = auvs[name];
     if (!a.truth) scene.warnings.push_back(name + ": no ground truth in the bag");
     if (a.estimates.empty()) scene.warnings.push_back(name + ": no estimates in the bag");
-    const auto rank = [](const std::string& n) { return n == "dr" ? 0 : n == "ekf" ? 1 : n == "pf" ? 2 : 3; };
+    // In the mission's order, then by name.
+    const auto rank = [&](const std::string& n) {
+      return std::make_pair(std::find(estimator_order.begin(), estimator_order.end(), n) - estimator_order.begin(), n);
+    };
     std::stable_sort(a.estimates.begin(), a.estimates.end(),
                      [&](const render::Series& x, const render::Series& y) { return rank(x.name) < rank(y.name); });
     scene.vehicles.push_back(std::move(a));
