@@ -210,6 +210,85 @@ TEST(EstimatorList, bad_entries_are_errors_naming_file_line_column_and_key) {
   }
 }
 
+// An estimator fed from its vehicle's estimators file, written from the mission, runs exactly the
+// bank the simulator derives: every mission, world and AUV, through a file and back.
+class FileBankLink : public NavigationLink {
+ public:
+  FileBankLink(const Mission& m, std::uint64_t seed, const WorldPlan& plan) {
+    for (const auto& a : m.auvs) {
+      const std::string text = vehicle_estimators_yaml(m, vehicle_estimators(m, a, seed, plan.enabled));
+      banks_.emplace_back(est::parse_vehicle_estimators(text, "vehicle.yaml").bank());
+    }
+  }
+  void dr_sample(std::size_t auv, const est::DrSample& s) override { banks_[auv].add_dr(s); }
+  void schedule(std::size_t, int, std::int64_t) override {}
+  void ping(std::size_t auv, int, std::int64_t, std::int64_t, const std::optional<est::RangeObs>& obs) override {
+    if (obs) banks_[auv].add_range(*obs);
+  }
+  std::optional<est::Estimate> estimate(std::size_t auv, const std::string& e, std::int64_t t) override {
+    return banks_[auv].estimate_at(e, t);
+  }
+  est::BankCounters counters(std::size_t auv) const override { return banks_[auv].counters(); }
+
+ private:
+  std::vector<est::EstimatorBank> banks_;
+};
+
+class VehicleFile : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(VehicleFile, written_from_the_mission_gives_the_simulators_numbers_bit_for_bit) {
+  const fs::path src = SBNAV_SOURCE_DIR;
+  std::string text = read_text(src / "missions" / (GetParam() + ".yaml"));
+  text = std::regex_replace(text, std::regex("\nduration_s: [0-9.]+\n"), "\nduration_s: 1800\n");
+  const Mission m = parse_mission(text, GetParam() + ".yaml");
+  for (const auto& plan : plan_worlds(m))
+    for (const auto& a : m.auvs) {
+      const auto v = vehicle_estimators(m, a, 2, plan.enabled);
+      const auto back = est::parse_vehicle_estimators(vehicle_estimators_yaml(m, v), "v.yaml");
+      EXPECT_EQ(back.prior.x_m, v.prior.x_m);
+      EXPECT_EQ(back.prior.sigma_m, v.prior.sigma_m);
+      EXPECT_EQ(back.dr_model.heading_bias_sigma_rad, v.dr_model.heading_bias_sigma_rad);
+      EXPECT_EQ(back.dr_model.heading_sigma_rad, v.dr_model.heading_sigma_rad);
+      EXPECT_EQ(back.dr_model.speed_bias_sigma_mps, v.dr_model.speed_bias_sigma_mps);
+      EXPECT_EQ(back.range_model.abs_sigma_m, v.range_model.abs_sigma_m);
+      EXPECT_EQ(back.range_model.fraction, v.range_model.fraction);
+      EXPECT_EQ(back.output_period_ns, output_period_ns(m));
+      EXPECT_EQ(back.run, plan.enabled);
+      EXPECT_EQ(back.vehicle, a.name);
+      EXPECT_EQ(back.seed, 2u);
+    }
+  const MissionResult direct = run_mission(m, 2);
+  const MissionResult filed = run_with_links(
+      m, 2, [&](const WorldPlan& plan) { return std::make_unique<FileBankLink>(m, 2, plan); });
+  EXPECT_EQ(summary_json(m, direct, false).dump(), summary_json(m, filed, false).dump());
+  ASSERT_EQ(direct.series.size(), filed.series.size());
+  for (std::size_t i = 0; i < direct.series.size(); ++i) expect_same_series(direct.series[i], filed.series[i]);
+}
+
+INSTANTIATE_TEST_SUITE_P(Missions, VehicleFile,
+                         ::testing::Values("paper_sim", "faulty_channel", "hil_short", "multi_auv",
+                                           "novik_bay_2014", "unknown_start"));
+
+TEST(VehicleFile, errors_name_file_line_column_and_key) {
+  const std::string head = "output_period_s: 5\nprior: {x_m: 0, y_m: 0}\n";
+  auto error_of = [](const std::string& yaml) {
+    try {
+      est::parse_vehicle_estimators(yaml, "v.yaml");
+    } catch (const est::VehicleConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of(head + "estimators:\n  - {name: dr, type: dr}\n"), "");
+  EXPECT_NE(error_of(head + "run: [ekf]\nestimators:\n  - {name: dr, type: dr}\n").find("v.yaml:3:7: 'run': no estimator named 'ekf'"),
+            std::string::npos)
+      << error_of(head + "run: [ekf]\nestimators:\n  - {name: dr, type: dr}\n");
+  EXPECT_NE(error_of("prior: {x_m: 0, y_m: 0}\n").find("'output_period_s': required"), std::string::npos);
+  EXPECT_NE(error_of(head + "mission: x\n").find("v.yaml:3:1: 'mission': unknown key"), std::string::npos)
+      << error_of(head + "mission: x\n");
+  EXPECT_NE(error_of(head + "estimators:\n  - {name: u, type: ukf}\n").find("v.yaml:4:"), std::string::npos);
+}
+
 // Each checked-in mission against the map form it had before the list (its copy in the fuzz
 // corpus): the same estimators, the same numbers, bit for bit (cut to 30 min to stay quick;
 // tests/test_golden.cpp compares the full missions with the recorded outputs).

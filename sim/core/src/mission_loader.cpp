@@ -250,6 +250,7 @@ Mission read(const YAML::Node& root, const std::string& source) {
     }
   }
   m.estimators = est::read_estimators(top, "estimators");
+  if (top.has("estimators")) m.estimators_yaml = YAML::Dump(root["estimators"]);
   auto named = [&](const std::string& n) {
     for (const auto& e : m.estimators)
       if (e.name == n) return true;

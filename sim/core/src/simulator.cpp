@@ -9,28 +9,85 @@
 #include <numeric>
 #include <thread>
 
+#include <yaml-cpp/yaml.h>
+
 #include "sbnav/common/rng.hpp"
 #include "sbnav/common/units.hpp"
 #include "sbnav/estimator/registry.hpp"
 #include "sbnav/sim/world.hpp"
 
 namespace sbnav::sim {
-est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
-                            const std::set<std::string>& enabled) {
+est::VehicleEstimators vehicle_estimators(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+                                          const std::set<std::string>& run) {
+  est::VehicleEstimators v;
+  v.vehicle = a.name;
+  v.seed = seed;
+  v.output_period_ns = output_period_ns(m);
   // What an estimator without a DR model of its own assumes: the AUV's own sensor errors.
-  est::DrErrorModel own;
-  own.speed_sigma_mps = a.sensors.speed_sigma_mps;
-  own.speed_bias_sigma_mps = std::fabs(a.sensors.speed_bias_mps);
-  own.heading_sigma_rad = a.sensors.heading_sigma_rad;
-  own.heading_bias_sigma_rad = std::fabs(a.sensors.heading_bias_rad);
-  own.random_walk_m2ps = 0.0;
+  v.dr_model.speed_sigma_mps = a.sensors.speed_sigma_mps;
+  v.dr_model.speed_bias_sigma_mps = std::fabs(a.sensors.speed_bias_mps);
+  v.dr_model.heading_sigma_rad = a.sensors.heading_sigma_rad;
+  v.dr_model.heading_bias_sigma_rad = std::fabs(a.sensors.heading_bias_rad);
+  v.dr_model.random_walk_m2ps = 0.0;
+  v.range_model = m.acoustic.noise;
   // The prior: the dive point from GNSS, with its error and any deliberate offset.
   Rng prior_rng(stream_seed(seed, "auv/" + a.name + "/prior"));
   const double ex = prior_rng.normal(), ey = prior_rng.normal();
-  est::Prior prior;
-  prior.x_m = a.start_m + a.prior_offset_m + a.prior_error_sigma_m * Eigen::Vector2d(ex, ey);
-  prior.sigma_m = a.prior_sigma_m;
-  return est::bank_config(m.estimators, enabled, a.name, seed, own, m.acoustic.noise, prior);
+  v.prior.x_m = a.start_m + a.prior_offset_m + a.prior_error_sigma_m * Eigen::Vector2d(ex, ey);
+  v.prior.sigma_m = a.prior_sigma_m;
+  v.run = run;
+  v.estimators = m.estimators;
+  return v;
+}
+
+est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+                            const std::set<std::string>& enabled) {
+  return vehicle_estimators(m, a, seed, enabled).bank();
+}
+
+namespace {
+/// Degrees that convert back to exactly `rad` (deg_to_rad(rad_to_deg(x)) may be 1 ulp off).
+double exact_degrees(double rad) {
+  const double d = rad_to_deg(rad);
+  double up = d, down = d;
+  for (int i = 0; i < 16; ++i) {
+    if (deg_to_rad(up) == rad) return up;
+    if (deg_to_rad(down) == rad) return down;
+    up = std::nextafter(up, INFINITY);
+    down = std::nextafter(down, -INFINITY);
+  }
+  return d;
+}
+}  // namespace
+
+std::string vehicle_estimators_yaml(const Mission& m, const est::VehicleEstimators& v) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);  // every double reads back bit for bit
+  out << YAML::BeginMap;
+  out << YAML::Key << "vehicle" << YAML::Value << v.vehicle;
+  out << YAML::Key << "seed" << YAML::Value << v.seed;
+  out << YAML::Key << "output_period_s" << YAML::Value << ns_to_s(v.output_period_ns);
+  out << YAML::Key << "prior" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "x_m"
+      << YAML::Value << v.prior.x_m.x() << YAML::Key << "y_m" << YAML::Value << v.prior.x_m.y()
+      << YAML::Key << "sigma_m" << YAML::Value << v.prior.sigma_m << YAML::EndMap;
+  const auto& d = v.dr_model;
+  out << YAML::Key << "dr_model" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+      << "speed_sigma_mps" << YAML::Value << d.speed_sigma_mps << YAML::Key << "speed_bias_sigma_mps"
+      << YAML::Value << d.speed_bias_sigma_mps << YAML::Key << "heading_sigma_deg" << YAML::Value
+      << exact_degrees(d.heading_sigma_rad) << YAML::Key << "heading_bias_sigma_deg" << YAML::Value
+      << exact_degrees(d.heading_bias_sigma_rad) << YAML::Key << "random_walk_m2ps" << YAML::Value
+      << d.random_walk_m2ps << YAML::EndMap;
+  out << YAML::Key << "range_model" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+      << "sigma_m" << YAML::Value << v.range_model.abs_sigma_m << YAML::Key << "fraction"
+      << YAML::Value << v.range_model.fraction << YAML::EndMap;
+  out << YAML::Key << "run" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const auto& e : m.estimators)  // in the mission's order
+    if (v.run.count(e.name)) out << e.name;
+  out << YAML::EndSeq;
+  if (!m.estimators_yaml.empty())
+    out << YAML::Key << "estimators" << YAML::Value << YAML::Load(m.estimators_yaml);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 BankLink::BankLink(const Mission& m, std::uint64_t seed, const std::set<std::string>& enabled) {

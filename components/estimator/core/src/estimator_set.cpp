@@ -1,6 +1,7 @@
 #include "sbnav/estimator/estimator_set.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "sbnav/common/rng.hpp"
 #include "sbnav/common/units.hpp"
@@ -125,6 +126,62 @@ BankConfig bank_config(const std::vector<EstimatorEntry>& set, const std::set<st
     c.estimators.push_back(std::move(x));
   }
   return c;
+}
+
+BankConfig VehicleEstimators::bank() const {
+  return bank_config(estimators, run, vehicle, seed, dr_model, range_model, prior);
+}
+
+namespace {
+
+VehicleEstimators read_vehicle(const YAML::Node& root, const std::string& source) {
+  Section top(root, "", &source, "estimators file");
+  VehicleEstimators v;
+  v.vehicle = top.string("vehicle", "");
+  if (!v.vehicle.empty() && !yaml::valid_name(v.vehicle))
+    top.fail_key("vehicle", "must be 1-64 letters, digits or '_'");
+  v.seed = static_cast<std::uint64_t>(
+      top.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  const double period_s = top.required("output_period_s", {0.0, 86400.0, true});
+  v.output_period_ns = static_cast<std::int64_t>(std::llround(period_s * 1e9));
+  {
+    Section p = top.section("prior");
+    constexpr yaml::Limits kCoord{-1e8, 1e8, false};
+    const double x = p.required("x_m", kCoord);
+    v.prior.x_m = {x, p.required("y_m", kCoord)};
+    v.prior.sigma_m = p.number("sigma_m", 5.0, yaml::kPositive);
+    p.done();
+  }
+  if (auto d = read_dr_model(top)) v.dr_model = *d;
+  if (auto r = read_range_model(top)) v.range_model = *r;
+  const bool run_given = top.has("run");
+  const YAML::Node run = top.take("run");
+  v.estimators = read_estimators(top, "estimators");
+  if (run_given) {
+    if (!run.IsSequence()) top.fail_key("run", "must be a list of estimator names");
+    for (const auto& n : run) {
+      const std::string name = n.IsScalar() ? n.Scalar() : "";
+      bool found = false;
+      for (const auto& e : v.estimators) found = found || e.name == name;
+      if (!found) top.fail_at(n.Mark(), top.join("run"), "no estimator named '" + name + "'");
+      v.run.insert(name);
+    }
+  } else {
+    for (const auto& e : v.estimators) v.run.insert(e.name);
+  }
+  top.done();
+  return v;
+}
+
+}  // namespace
+
+VehicleEstimators parse_vehicle_estimators(const std::string& yaml_text, const std::string& source) {
+  return yaml::read_document<VehicleConfigError>(
+      yaml_text, source, [&](const YAML::Node& root) { return read_vehicle(root, source); });
+}
+
+VehicleEstimators load_vehicle_estimators(const std::string& path) {
+  return parse_vehicle_estimators(yaml::read_file_or<VehicleConfigError>(path, "estimators file"), path);
 }
 
 }  // namespace sbnav::est

@@ -113,6 +113,7 @@ struct Mission {
   /// In the order they are reported. An entry without a DR model of its own assumes each AUV's
   /// sensor errors, one without a range model the acoustic noise (see est::bank_config).
   std::vector<est::EstimatorEntry> estimators;
+  std::string estimators_yaml;  ///< `estimators:` as written (empty when absent), for vehicle files
 };
 
 }  // namespace sbnav::sim

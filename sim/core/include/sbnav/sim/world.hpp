@@ -47,10 +47,17 @@ class NavigationLink {
                           double /*sigma_m*/) {}
 };
 
-/// The estimator configuration the simulator derives for an AUV: models from the mission (or
-/// the AUV's own sensor errors), the prior drawn from the mission seed.
+/// What the estimators of AUV `a` run: the mission's estimators (those named in `run`), the
+/// AUV's own sensor errors and the channel's noise for entries without models of their own, the
+/// prior drawn from the mission seed. A vehicle's estimator component reads the same from a
+/// file (vehicle_estimators_yaml).
+est::VehicleEstimators vehicle_estimators(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+                                          const std::set<std::string>& run);
+/// vehicle_estimators(...).bank().
 est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
                             const std::set<std::string>& enabled);
+/// `v` as an estimators file (est::parse_vehicle_estimators reads it back bit for bit).
+std::string vehicle_estimators_yaml(const Mission& m, const est::VehicleEstimators& v);
 
 /// In-process link: one EstimatorBank per AUV.
 class BankLink : public NavigationLink {

@@ -17,6 +17,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -53,5 +54,39 @@ BankConfig bank_config(const std::vector<EstimatorEntry>& set, const std::set<st
                        const std::string& vehicle, std::uint64_t mission_seed,
                        const DrErrorModel& vehicle_dr, const RangeErrorModel& channel_range,
                        const Prior& prior);
+
+/// A vehicle's estimators from a file of their own: everything its estimator component needs,
+/// without a mission (the `estimators` parameter of the estimator component).
+///
+///     vehicle: auv1             # names its random streams ("pf/auv1"); default: the component's
+///     seed: 1                   # of the random streams
+///     output_period_s: 5        # an estimate of every estimator at every multiple of it
+///     prior: {x_m: 0, y_m: 0, sigma_m: 5}   # the dive point, local frame
+///     dr_model: {...}           # assumed by the entries without a dr_model of their own
+///     range_model: {...}        # the same for range_model
+///     run: [dr, ekf]            # the entries this process runs (default: all)
+///     estimators: [...]         # as in a mission (a list, or the map form)
+struct VehicleEstimators {
+  std::string vehicle;
+  std::uint64_t seed = 1;
+  std::int64_t output_period_ns = 0;
+  Prior prior;
+  DrErrorModel dr_model;
+  RangeErrorModel range_model;
+  std::set<std::string> run;  ///< names, all of `estimators` unless the file says otherwise
+  std::vector<EstimatorEntry> estimators;
+
+  /// The bank: bank_config() of the entries in `run`.
+  BankConfig bank() const;
+};
+
+class VehicleConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads a vehicle's estimators file; errors name file, line, column and key.
+VehicleEstimators parse_vehicle_estimators(const std::string& yaml_text, const std::string& source);
+VehicleEstimators load_vehicle_estimators(const std::string& path);
 
 }  // namespace sbnav::est
