@@ -130,9 +130,11 @@ int cmd_replay(int argc, char** argv) {
             std::lock_guard<std::mutex> lock(mutex);
             replayed[topic][Key{e.estimator().to_string(), e.stamp_ns()}] = Estimate{e.x_m(), e.y_m()};
           }));
+      const fs::path estimators_file = out / ("estimators-" + (ns.empty() ? "" : ns + "_") + a.name + ".yaml");
+      std::ofstream(estimators_file) << sim::vehicle_estimators_yaml(
+          m, sim::vehicle_estimators(m, a, static_cast<std::uint64_t>(std::stoull(seed)), plan.enabled));
       std::ostringstream y;
-      y << "mission: " << quoted(mission_path.string()) << "\nseed: " << seed << "\nworld: " << quoted(plan.name)
-        << "\nvehicle: " << quoted(a.name) << "\nns: " << quoted(ns)
+      y << "estimators: " << quoted(estimators_file.string()) << "\nvehicle: " << quoted(a.name) << "\nns: " << quoted(ns)
         << "\nnav_readers: 2\nmatch_timeout_s: " << p.vm["timeout"].as<double>() << "\n";
       params.push_back(rt::Params::from_text(y.str(), "replay estimator " + topic));
       estimators.push_back(estimator::make_estimator_component());

@@ -129,8 +129,10 @@ int cmd_run(int argc, char** argv) {
       e.output = launch::Output::kFile;
       e.output_path = (out / "logs" / (e.name + ".log")).string();
       const fs::path params = out / "params" / (e.name + ".yaml");
-      write_yaml(params, {{"mission", quoted(mission_path.string())}, {"seed", std::to_string(seed)},
-                          {"world", quoted(plan.name)}, {"vehicle", quoted(a.name)}, {"ns", quoted(ns)},
+      // The estimator reads its vehicle's estimators file, not the mission.
+      const fs::path estimators = out / "params" / (e.name + "-estimators.yaml");
+      std::ofstream(estimators) << sim::vehicle_estimators_yaml(m, sim::vehicle_estimators(m, a, seed, plan.enabled));
+      write_yaml(params, {{"estimators", quoted(estimators.string())}, {"vehicle", quoted(a.name)}, {"ns", quoted(ns)},
                           {"stats_file", quoted((out / ("stats-" + e.name + ".json")).string())},
                           {"nav_readers", record ? "2" : "0"}, {"health_readers", record ? "1" : "0"},
                           {"match_timeout_s", std::to_string(timeout)},

@@ -21,6 +21,7 @@ const std::map<std::string, Command>& commands() {
   static const std::map<std::string, Command> table = {
       {"sim", {sbnav::cli::cmd_sim, "run a mission in one process (no DDS) and report errors"}},
       {"sweep", {sbnav::cli::cmd_sweep, "Monte Carlo over seeds, on all cores"}},
+      {"estimators", {sbnav::cli::cmd_estimators, "a vehicle's estimators file (models, prior, filters) from a mission"}},
       {"bench", {sbnav::cli::cmd_bench, "micro-benchmarks (bench pf)"}},
       {"run", {sbnav::cli::cmd_run, "run a mission over DDS, every component its own process"}},
       {"component", {sbnav::cli::cmd_component, "run one or several components in this process"}},
@@ -37,7 +38,7 @@ void usage(std::FILE* to) {
                "usage: sbnav <command> [options]   (sbnav <command> --help for its options)\n\n"
                "Single-beacon AUV navigation: EKF and particle filter on ranges to a moving "
                "beacon.\n\ncommands:\n");
-  for (const auto& [name, c] : commands()) std::fprintf(to, "  %-8s %s\n", name.c_str(), c.summary);
+  for (const auto& [name, c] : commands()) std::fprintf(to, "  %-10s %s\n", name.c_str(), c.summary);
 }
 
 }  // namespace

@@ -48,6 +48,34 @@ add_dependencies(sbnav_golden_tests sbnav)
 gtest_discover_tests(sbnav_golden_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "golden."
                      PROPERTIES LABELS golden TIMEOUT 900)
 
+# A vehicle's estimator reads its own estimators file (issue 16): the estimator component must
+# not link the simulator. Its link closure as CMake sees it at configure time, then checked.
+function(sbnav_link_closure target out)
+  set(seen "")
+  set(todo ${target})
+  while(todo)
+    list(POP_FRONT todo t)
+    string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" t "${t}")
+    if(NOT TARGET "${t}" OR "${t}" IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen "${t}")
+    get_target_property(libs "${t}" LINK_LIBRARIES)
+    get_target_property(ilibs "${t}" INTERFACE_LINK_LIBRARIES)
+    foreach(l IN LISTS libs ilibs)
+      if(l AND NOT l MATCHES "-NOTFOUND$")
+        list(APPEND todo "${l}")
+      endif()
+    endforeach()
+  endwhile()
+  set(${out} "${seen}" PARENT_SCOPE)
+endfunction()
+sbnav_link_closure(sbnav_estimator_component estimator_component_links)
+string(REPLACE ";" "\n" estimator_component_links "${estimator_component_links}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/estimator_component_links.txt "${estimator_component_links}\n")
+add_test(NAME repo.estimator_component_does_not_link_the_simulator
+  COMMAND bash -c "f=${CMAKE_CURRENT_BINARY_DIR}/estimator_component_links.txt; grep -qx sbnav_estimator_core $f || { echo 'no link closure in '$f; exit 1; }; if grep -qx 'sbnav_sim_core' $f; then echo 'sbnav_estimator_component links sbnav_sim_core:'; cat $f; exit 1; fi")
+
 # The README promises one test command and .ci/run must run exactly it.
 add_test(NAME repo.readme_test_command_is_what_ci_runs
   COMMAND bash -c "sed 's/^ *//' README.md | grep -qxF \"$(tail -n 1 .ci/run)\""

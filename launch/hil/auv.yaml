@@ -26,7 +26,7 @@ processes:
     output: "${HIL_OUT}/modem.log"
   - name: estimator
     command: [sbnav, component, estimator, --params, launch/params/auv_estimator.yaml,
-              --set, "mission=${HIL_MISSION}", --set, "max_range_wait_s=20",
+              --set, "estimators=${HIL_OUT}/estimators.yaml", --set, "max_range_wait_s=20",
               --set, "stats_file=${HIL_OUT}/stats-estimator.json"]
     start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}

@@ -2,6 +2,9 @@
 // driven by this test's own participant on a private domain and topic namespace.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+
 #include <sbnav/msg/AcousticRangePubSubTypes.h>
 #include <sbnav/msg/AttitudePubSubTypes.h>
 #include <sbnav/msg/DepthPubSubTypes.h>
@@ -156,6 +159,10 @@ std::optional<msg::NavEstimate> find_estimate(const std::vector<msg::NavEstimate
   return std::nullopt;
 }
 
+// The estimators file of auv1 in the EKF world of novik_bay_2014 (DR and EKF), as
+// `sbnav estimators missions/novik_bay_2014.yaml --vehicle auv1 --world ekf` writes it.
+const std::string kEstimators = SBNAV_SOURCE_DIR "/tests/data/estimators/novik_bay_2014_auv1_ekf.yaml";
+
 class EstimatorComponent : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -169,9 +176,7 @@ class EstimatorComponent : public ::testing::Test {
   }
 
   rt::Params params() const {
-    return rt::Params::from_text(std::string("mission: \"") + SBNAV_SOURCE_DIR +
-                                     "/missions/novik_bay_2014.yaml\"\n"
-                                     "world: ekf\n"
+    return rt::Params::from_text(std::string("estimators: \"") + kEstimators + "\"\n"
                                      "vehicle: auv1\n"
                                      "ns: " + ns_ + "\n"
                                      "health_period_s: 0.05\n",
@@ -351,46 +356,26 @@ TEST_F(EstimatorComponent, a_valid_range_is_applied_by_the_ekf) {
 }
 
 // Configuration errors are ParamErrors naming what is wrong, before any DDS entity exists.
-TEST_F(EstimatorComponent, an_unknown_vehicle_or_world_fails_configure) {
-  {
+TEST_F(EstimatorComponent, another_vehicles_file_or_a_bad_one_fails_configure) {
+  auto expect_error = [](const std::string& params, const std::string& what) {
     auto comp = estimator::make_estimator_component();
-    rt::Params p = rt::Params::from_text(std::string("mission: \"") + SBNAV_SOURCE_DIR +
-                                             "/missions/novik_bay_2014.yaml\"\nvehicle: auv9\n",
-                                         "bad_vehicle");
+    rt::Params p = rt::Params::from_text(params, "bad");
     try {
       comp->configure(p);
-      ADD_FAILURE() << "configure accepted vehicle auv9";
+      ADD_FAILURE() << "configure accepted " << params;
     } catch (const rt::ParamError& e) {
-      EXPECT_NE(std::string(e.what()).find("auv9"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
     }
     EXPECT_EQ(comp->state(), rt::State::kUnconfigured);
     comp->release();
-  }
-  {
-    auto comp = estimator::make_estimator_component();
-    rt::Params p = rt::Params::from_text(std::string("mission: \"") + SBNAV_SOURCE_DIR +
-                                             "/missions/novik_bay_2014.yaml\"\nvehicle: auv1\n"
-                                             "world: ukf\n",
-                                         "bad_world");
-    try {
-      comp->configure(p);
-      ADD_FAILURE() << "configure accepted world ukf";
-    } catch (const rt::ParamError& e) {
-      EXPECT_NE(std::string(e.what()).find("ukf"), std::string::npos) << e.what();
-    }
-    comp->release();
-  }
-  {
-    auto comp = estimator::make_estimator_component();
-    rt::Params p = rt::Params::from_text("vehicle: auv1\n", "no_mission");
-    try {
-      comp->configure(p);
-      ADD_FAILURE() << "configure accepted no mission";
-    } catch (const rt::ParamError& e) {
-      EXPECT_NE(std::string(e.what()).find("'mission'"), std::string::npos) << e.what();
-    }
-    comp->release();
-  }
+  };
+  expect_error(std::string("estimators: \"") + kEstimators + "\"\nvehicle: auv9\n", "not of 'auv9'");
+  const std::string bad = ::testing::TempDir() + "/estimators_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(bad) << "output_period_s: 5\nprior: {x_m: 0, y_m: 0}\nestimators:\n  - {name: k, type: kalman}\n";
+  expect_error("estimators: \"" + bad + "\"\nvehicle: auv1\n", ":4:");
+  expect_error("estimators: \"" + bad + "\"\nvehicle: auv1\n", "unknown estimator type 'kalman'");
+  std::remove(bad.c_str());
+  expect_error("vehicle: auv1\n", "'estimators'");
 }
 
 }  // namespace

@@ -21,11 +21,10 @@
 #include <set>
 #include <thread>
 
+#include "sbnav/estimator/estimator_set.hpp"
 #include "sbnav/estimator/fusion.hpp"
 #include "sbnav/runtime/dds.hpp"
 #include "sbnav/runtime/health.hpp"
-#include "sbnav/sim/mission_loader.hpp"
-#include "sbnav/sim/world.hpp"
 
 namespace sbnav::estimator {
 namespace {
@@ -115,11 +114,16 @@ class EstimatorComponent : public rt::Component {
 
  protected:
   void on_configure(rt::Params& p) override {
-    const std::string mission_path = p.string("mission", "", "mission file the estimator's models come from", true);
-    mission_ = std::make_unique<sim::Mission>(sim::load_mission(mission_path));
-    seed_ = static_cast<std::uint64_t>(p.integer("seed", static_cast<std::int64_t>(mission_->seed), 0, INT64_MAX, "mission seed (the prior and the PF streams derive from it)"));
-    const std::string world = p.string("world", "", "world of the mission (per-estimator missions: the filter's name)");
+    const std::string path = p.string("estimators", "", "the vehicle's estimators file (models, prior, filters: est::VehicleEstimators; `sbnav estimators MISSION` writes one for a simulated vehicle)", true);
     vehicle_ = p.string("vehicle", "", "vehicle name", true);
+    est::VehicleEstimators v;
+    try {
+      v = est::load_vehicle_estimators(path);
+    } catch (const est::VehicleConfigError& e) {
+      throw rt::ParamError(e.what());
+    }
+    if (v.vehicle.empty()) v.vehicle = vehicle_;
+    if (v.vehicle != vehicle_) throw rt::ParamError(path + " is the estimators file of '" + v.vehicle + "', not of '" + vehicle_ + "'");
     ns_ = p.string("ns", "", "topic namespace");
     stats_file_ = p.string("stats_file", "", "where to write message counters at release (JSON)");
     health_period_ns_ = static_cast<std::int64_t>(1e9 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period (wall clock)"));
@@ -130,22 +134,18 @@ class EstimatorComponent : public rt::Component {
     resume_ = p.string("resume", "restart", "restart: resume from checkpoint_file when the launcher restarted this process (SBNAV_LAUNCH_RESTART > 0), else start from the prior and remove a stale checkpoint; always: resume whenever the file exists; never");
     if (resume_ != "restart" && resume_ != "always" && resume_ != "never") throw rt::ParamError("resume: expected restart, always or never, got '" + resume_ + "'");
     gap_speed_sigma_mps_ = p.number("gap_speed_sigma_mps", 0.3, "m/s", 0.0, 10.0, "resuming: 1-sigma speed error assumed over the gap since the checkpoint (its covariance grows by (sigma * gap)^2)");
-    const auto plans = sim::plan_worlds(*mission_);
-    const sim::WorldPlan* plan = &plans.front();
-    for (const auto& pl : plans) if (pl.name == world) plan = &pl;
-    if (!world.empty() && plan->name != world) throw rt::ParamError("no world '" + world + "' in " + mission_path);
-    std::size_t auv = mission_->auvs.size();
-    for (std::size_t i = 0; i < mission_->auvs.size(); ++i) if (mission_->auvs[i].name == vehicle_) auv = i;
-    if (auv == mission_->auvs.size()) throw rt::ParamError("no vehicle '" + vehicle_ + "' in " + mission_path);
     est::FusionConfig fc;
-    fc.output_period_ns = sim::output_period_ns(*mission_);
+    fc.output_period_ns = v.output_period_ns;
     fc.max_schedule_wait_ns = static_cast<std::int64_t>(
         1e9 * p.number("max_range_wait_s", 0.0, "s", 0.0, 86400.0,
                        "live use: publish an instant once DR is this far past it even if the "
                        "modem's range for it has not come (0: wait for the range schedule, as "
                        "simulation and replay need)"));
-    fusion_ = std::make_unique<est::FusionEstimator>(
-        sim::bank_config(*mission_, mission_->auvs[auv], seed_, plan->enabled), fc);
+    try {
+      fusion_ = std::make_unique<est::FusionEstimator>(v.bank(), fc);
+    } catch (const std::exception& e) {  // an estimator type this build does not know
+      throw rt::ParamError(path + ": " + e.what());
+    }
     participant_ = std::make_unique<rt::Participant>("estimator_" + (ns_.empty() ? "" : ns_ + "_") + vehicle_);
     nav_ = std::make_unique<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>>(
         *participant_, rt::topic_name(ns_, vehicle_, "nav"));
@@ -416,8 +416,6 @@ class EstimatorComponent : public rt::Component {
     std::ofstream(stats_file_) << j.dump(2) << "\n";
   }
 
-  std::unique_ptr<sim::Mission> mission_;
-  std::uint64_t seed_ = 0;
   std::string vehicle_, ns_, stats_file_;
   std::int64_t health_period_ns_ = 1'000'000'000;
   int nav_readers_ = 0, health_readers_ = 0;
