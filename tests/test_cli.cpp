@@ -28,11 +28,27 @@ TEST(Cli, every_command_has_help) {
   for (const std::string c : {"--help", "sim --help", "sweep --help", "bench --help",
                               "bench pf --help", "run --help", "component --help",
                               "launch --help", "component --help", "bag --help", "render --help",
-                              "replay --help", "bench record --help"}) {
+                              "replay --help", "bench record --help", "estimators --help"}) {
     const Outcome r = sbnav(c);
     EXPECT_EQ(r.status, 0) << c << ": " << r.output;
     EXPECT_NE(r.output.find("usage"), std::string::npos) << c;
   }
+}
+
+// A vehicle's estimators file from a mission, as sbnav run gives each estimator process: the
+// estimator component takes it; another vehicle or world is a usage error.
+TEST(Cli, estimators_writes_a_vehicle_file_that_the_estimator_component_takes) {
+  const fs::path d = temp_dir("estimators");
+  const Outcome w = sbnav("estimators " + kMissions + "paper_sim.yaml --vehicle auv1 --world pf --out " +
+                          (d / "e.yaml").string());
+  ASSERT_EQ(w.status, 0) << w.output;
+  std::ofstream(d / "p.yaml") << "estimators: " << (d / "e.yaml") << "\nvehicle: auv1\n";
+  const Outcome c = sbnav("component estimator --params " + (d / "p.yaml").string() + " --check");
+  EXPECT_EQ(c.status, 0) << c.output;
+  const Outcome out = sbnav("estimators " + kMissions + "paper_sim.yaml --vehicle auv1 --world pf");
+  EXPECT_NE(out.output.find("run: [dr, pf]"), std::string::npos) << out.output;
+  EXPECT_EQ(sbnav("estimators " + kMissions + "paper_sim.yaml --vehicle auv9").status, 2);
+  EXPECT_EQ(sbnav("estimators " + kMissions + "paper_sim.yaml --vehicle auv1 --world ukf").status, 2);
 }
 
 TEST(Cli, unknown_commands_and_options_are_usage_errors) {
