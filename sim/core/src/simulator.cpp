@@ -9,36 +9,85 @@
 #include <numeric>
 #include <thread>
 
+#include <yaml-cpp/yaml.h>
+
 #include "sbnav/common/rng.hpp"
 #include "sbnav/common/units.hpp"
+#include "sbnav/estimator/registry.hpp"
 #include "sbnav/sim/world.hpp"
 
 namespace sbnav::sim {
-est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
-                            const std::set<std::string>& enabled) {
-  est::BankConfig c;
-  c.dr = enabled.count("dr") > 0;
-  c.ekf = enabled.count("ekf") > 0;
-  c.pf = enabled.count("pf") > 0;
-  if (m.estimators.dr_model_given) {
-    c.dr_model = m.estimators.dr_model;
-  } else {
-    c.dr_model.speed_sigma_mps = a.sensors.speed_sigma_mps;
-    c.dr_model.speed_bias_sigma_mps = std::fabs(a.sensors.speed_bias_mps);
-    c.dr_model.heading_sigma_rad = a.sensors.heading_sigma_rad;
-    c.dr_model.heading_bias_sigma_rad = std::fabs(a.sensors.heading_bias_rad);
-    c.dr_model.random_walk_m2ps = 0.0;
-  }
-  c.range_model = m.estimators.range_model_given ? m.estimators.range_model : m.acoustic.noise;
-  c.ekf_config = m.estimators.ekf_config;
-  c.pf_config = m.estimators.pf_config;
+est::VehicleEstimators vehicle_estimators(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+                                          const std::set<std::string>& run) {
+  est::VehicleEstimators v;
+  v.vehicle = a.name;
+  v.seed = seed;
+  v.output_period_ns = output_period_ns(m);
+  // What an estimator without a DR model of its own assumes: the AUV's own sensor errors.
+  v.dr_model.speed_sigma_mps = a.sensors.speed_sigma_mps;
+  v.dr_model.speed_bias_sigma_mps = std::fabs(a.sensors.speed_bias_mps);
+  v.dr_model.heading_sigma_rad = a.sensors.heading_sigma_rad;
+  v.dr_model.heading_bias_sigma_rad = std::fabs(a.sensors.heading_bias_rad);
+  v.dr_model.random_walk_m2ps = 0.0;
+  v.range_model = m.acoustic.noise;
   // The prior: the dive point from GNSS, with its error and any deliberate offset.
   Rng prior_rng(stream_seed(seed, "auv/" + a.name + "/prior"));
   const double ex = prior_rng.normal(), ey = prior_rng.normal();
-  c.initial_m = a.start_m + a.prior_offset_m + a.prior_error_sigma_m * Eigen::Vector2d(ex, ey);
-  c.initial_sigma_m = a.prior_sigma_m;
-  c.pf_seed = stream_seed(seed, "pf/" + a.name);
-  return c;
+  v.prior.x_m = a.start_m + a.prior_offset_m + a.prior_error_sigma_m * Eigen::Vector2d(ex, ey);
+  v.prior.sigma_m = a.prior_sigma_m;
+  v.run = run;
+  v.estimators = m.estimators;
+  return v;
+}
+
+est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+                            const std::set<std::string>& enabled) {
+  return vehicle_estimators(m, a, seed, enabled).bank();
+}
+
+namespace {
+/// Degrees that convert back to exactly `rad` (deg_to_rad(rad_to_deg(x)) may be 1 ulp off).
+double exact_degrees(double rad) {
+  const double d = rad_to_deg(rad);
+  double up = d, down = d;
+  for (int i = 0; i < 16; ++i) {
+    if (deg_to_rad(up) == rad) return up;
+    if (deg_to_rad(down) == rad) return down;
+    up = std::nextafter(up, INFINITY);
+    down = std::nextafter(down, -INFINITY);
+  }
+  return d;
+}
+}  // namespace
+
+std::string vehicle_estimators_yaml(const Mission& m, const est::VehicleEstimators& v) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);  // every double reads back bit for bit
+  out << YAML::BeginMap;
+  out << YAML::Key << "vehicle" << YAML::Value << v.vehicle;
+  out << YAML::Key << "seed" << YAML::Value << v.seed;
+  out << YAML::Key << "output_period_s" << YAML::Value << ns_to_s(v.output_period_ns);
+  out << YAML::Key << "prior" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "x_m"
+      << YAML::Value << v.prior.x_m.x() << YAML::Key << "y_m" << YAML::Value << v.prior.x_m.y()
+      << YAML::Key << "sigma_m" << YAML::Value << v.prior.sigma_m << YAML::EndMap;
+  const auto& d = v.dr_model;
+  out << YAML::Key << "dr_model" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+      << "speed_sigma_mps" << YAML::Value << d.speed_sigma_mps << YAML::Key << "speed_bias_sigma_mps"
+      << YAML::Value << d.speed_bias_sigma_mps << YAML::Key << "heading_sigma_deg" << YAML::Value
+      << exact_degrees(d.heading_sigma_rad) << YAML::Key << "heading_bias_sigma_deg" << YAML::Value
+      << exact_degrees(d.heading_bias_sigma_rad) << YAML::Key << "random_walk_m2ps" << YAML::Value
+      << d.random_walk_m2ps << YAML::EndMap;
+  out << YAML::Key << "range_model" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+      << "sigma_m" << YAML::Value << v.range_model.abs_sigma_m << YAML::Key << "fraction"
+      << YAML::Value << v.range_model.fraction << YAML::EndMap;
+  out << YAML::Key << "run" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const auto& e : m.estimators)  // in the mission's order
+    if (v.run.count(e.name)) out << e.name;
+  out << YAML::EndSeq;
+  if (!m.estimators_yaml.empty())
+    out << YAML::Key << "estimators" << YAML::Value << YAML::Load(m.estimators_yaml);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 BankLink::BankLink(const Mission& m, std::uint64_t seed, const std::set<std::string>& enabled) {
@@ -60,25 +109,29 @@ std::optional<est::Estimate> BankLink::estimate(std::size_t auv, const std::stri
 est::BankCounters BankLink::counters(std::size_t auv) const { return banks_[auv].counters(); }
 
 std::vector<WorldPlan> plan_worlds(const Mission& m) {
-  const auto& e = m.estimators;
   std::vector<WorldPlan> out;
+  std::set<std::string> all;
+  for (const auto& e : m.estimators) all.insert(e.name);
   if (m.world_mode == WorldMode::kShared) {
-    std::set<std::string> all;
-    if (e.dr) all.insert("dr");
-    if (e.ekf) all.insert("ekf");
-    if (e.pf) all.insert("pf");
     out.push_back({"shared", all, all, m.guide});
     return out;
   }
-  std::vector<std::string> filters;
-  if (e.ekf) filters.push_back("ekf");
-  if (e.pf) filters.push_back("pf");
-  if (filters.empty()) out.push_back({"dr", {"dr"}, {"dr"}, "dr"});
+  // One world per estimator that uses ranges; those that do not (plain DR) are the same in
+  // every world: they run in each and are reported from the first.
+  std::vector<std::string> filters, others;
+  for (const auto& e : m.estimators) {
+    const auto* t = est::find_estimator_type(e.type);
+    (t && !t->uses_ranges ? others : filters).push_back(e.name);
+  }
+  if (filters.empty()) {
+    out.push_back({others.front(), all, all, others.front()});
+    return out;
+  }
   for (std::size_t i = 0; i < filters.size(); ++i) {
     WorldPlan p{filters[i], {filters[i]}, {filters[i]}, filters[i]};
-    if (e.dr) {
-      p.enabled.insert("dr");
-      if (i == 0) p.recorded.insert("dr");  // identical in every world
+    for (const auto& o : others) {
+      p.enabled.insert(o);
+      if (i == 0) p.recorded.insert(o);
     }
     out.push_back(p);
   }
@@ -141,9 +194,10 @@ World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
     const std::int64_t off = static_cast<std::int64_t>(i) * slot;
     pings_[i].offset_ns = off - off % m.dr_period_ns;  // keep slots on the DR grid
   }
-  // Series in a fixed order: dr, ekf, pf per AUV.
+  // Series in a fixed order: per AUV, the estimators in the mission's order.
   for (std::size_t i = 0; i < auvs_.size(); ++i) {
-    for (const char* e : {"dr", "ekf", "pf"}) {
+    for (const auto& est : m.estimators) {
+      const std::string& e = est.name;
       if (plan_.recorded.count(e) && plan_.enabled.count(e)) {
         series_.push_back({m.auvs[i].name, e, plan_.name, {}});
         auvs_[i].series.push_back(series_.size() - 1);
@@ -319,11 +373,12 @@ MissionResult run_with_links(const Mission& m, std::uint64_t seed, const LinkFac
     for (auto& s : w->take_series()) r.series.push_back(std::move(s));
     for (auto& rep : w->reports()) r.reports.push_back(std::move(rep));
   }
-  // Report series in a fixed order: vehicle as in the mission, then dr, ekf, pf.
+  // Report series in a fixed order: vehicle, then estimator, as in the mission.
   auto rank = [&](const Series& s) {
     std::size_t v = 0;
     while (v < m.auvs.size() && m.auvs[v].name != s.vehicle) ++v;
-    const int est = s.estimator == "dr" ? 0 : s.estimator == "ekf" ? 1 : 2;
+    std::size_t est = 0;
+    while (est < m.estimators.size() && m.estimators[est].name != s.estimator) ++est;
     return std::make_pair(v, est);
   };
   std::stable_sort(r.series.begin(), r.series.end(),

@@ -1,7 +1,3 @@
-# Estimator models for the AUV deployment: the Novik Bay trial's sensor, channel and filter
-# settings (missions/novik_bay_2014.yaml) with both filters in one world, the PF guiding.
-# The estimator reads the models from it (DR noise, ranging period, EKF and PF settings);
-# the vehicle paths in it are ignored on a real vehicle.
 # An analogue of the sea trial of Dubrovin & Scherbatyuk (2016), section 4: Novik Bay,
 # 20 October 2014, run 1. Shallow water: AUV at 2-5 m, the beacon's antenna at 1.5 m, slant
 # ranges under 150 m, a ~935 m run; up to 15 % of ranging cycles faulty.
@@ -12,8 +8,7 @@ mission: novik_bay_2014
 seed: 1
 duration_s: 935
 dr_period_s: 0.1
-world: shared
-guide: pf
+world: per_estimator
 
 acoustic:
   cycle_s: 5
@@ -59,22 +54,22 @@ beacons:
       radius_m: 60
       step_deg: 20
 
+# The estimators, each with the models it assumes (the same for all three here).
 estimators:
-  dr: true
-  ekf:
-    enabled: true
+  - name: dr
+    type: dr
+    dr_model: {speed_sigma_mps: 0.02, speed_bias_sigma_mps: 0.015, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 3.0, random_walk_m2ps: 0.0}
+  - name: ekf
+    type: ekf
+    dr_model: {speed_sigma_mps: 0.02, speed_bias_sigma_mps: 0.015, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 3.0, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.05, fraction: 0.0001}
     gate_nis: 16
-  pf:
-    enabled: true
+  - name: pf
+    type: pf
+    dr_model: {speed_sigma_mps: 0.02, speed_bias_sigma_mps: 0.015, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 3.0, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.05, fraction: 0.0001}
     particles: 1000
     init: disc
     disc_radius_m: 1
     outlier_prob: 0.05
     outlier_span_m: 400
-  dr_model:
-    speed_sigma_mps: 0.02
-    speed_bias_sigma_mps: 0.015
-    heading_sigma_deg: 0.5
-    heading_bias_sigma_deg: 3.0
-    random_walk_m2ps: 0.0
-  range_model: {sigma_m: 0.05, fraction: 0.0001}
