@@ -1,5 +1,7 @@
 #include "estimator_component.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <sbnav/msg/AcousticRangePubSubTypes.h>
 #include <sbnav/msg/AttitudePubSubTypes.h>
@@ -341,11 +343,11 @@ class EstimatorComponent : public rt::Component {
       std::lock_guard<std::mutex> lock(mutex_);
       fusion_->resume(r);
       resumed_from_ns_ = r.stamp_ns;
-      std::cerr << "estimator: resuming from " << checkpoint_file_ << " (instant " << r.stamp_ns << " ns)\n";
+      spdlog::info("estimator: resuming from {} (instant {} ns)", checkpoint_file_, r.stamp_ns);
     } catch (const std::exception& e) {
       // Navigation goes on from the prior; Health says why.
       checkpoint_error_ = checkpoint_file_ + " unreadable (" + e.what() + "): started from the prior";
-      std::cerr << "estimator: " << checkpoint_error_ << "\n";
+      spdlog::warn("estimator: {}", checkpoint_error_);
     }
   }
 
