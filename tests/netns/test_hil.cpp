@@ -94,6 +94,23 @@ TEST(Hil, short_mission_across_three_namespaces_matches_the_simulator) {
   EXPECT_FALSE(asv_rec["recorded"].contains("rt/sbnav/auv1/nav"));
   EXPECT_FALSE(asv_rec["recorded"].contains("rt/sbnav/asv1/truth"));
   EXPECT_FALSE(load(out / "auv" / "stats-recorder.json")["recorded"].contains("rt/sbnav/auv1/truth"));
+  // The AUV's bag, as a vehicle records it (no truth, no mission), replays with the vehicle's
+  // estimators file: every filter comes back, with its difference from what ran at sea.
+  const auto rp = sbnav::test::run_command(std::string(SBNAV_BINARY) + " replay " + (out / "auv" / "mission.mcap").string() +
+                                           " --out " + (out / "replay").string() + " --estimators " +
+                                           (out / "auv" / "estimators.yaml").string());
+  EXPECT_EQ(rp.status, 0) << rp.output;
+  if (rp.status == 0) {
+    const json rj = load(out / "replay" / "replay.json");
+    for (const std::string e : {"dr", "ekf", "pf"}) {
+      const json& s = rj["estimators"]["rt/sbnav/auv1/nav"][e];
+      EXPECT_GE(s["replayed"].get<int>(), 25) << e;
+      EXPECT_GE(s["compared"].get<int>(), 25) << e;
+      EXPECT_FALSE(s.contains("errors")) << e << ": the AUV's bag has no truth";
+      std::printf("replay of the AUV bag, %s: max difference %.3g m from the estimates at sea\n", e.c_str(),
+                  s["max_divergence_m"].get<double>());
+    }
+  }
   EXPECT_TRUE(fs::exists(out / "render" / "auv1" / "trajectory.png"));
   EXPECT_TRUE(fs::exists(out / "render" / "auv1" / "errors.png"));
   if (!::testing::Test::HasFailure()) fs::remove_all(out);  // kept for a look when it failed

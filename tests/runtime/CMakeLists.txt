@@ -48,6 +48,17 @@ add_test(NAME replay.paper_bag_replays_with_zero_divergence
 set_tests_properties(replay.paper_bag_replays_with_zero_divergence PROPERTIES
   FIXTURES_REQUIRED mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
 
+# sbnav replay with other estimators (--set, --estimators) on the same bag.
+add_executable(sbnav_replay_cli_tests test_replay_cli.cpp)
+target_link_libraries(sbnav_replay_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
+                      sbnav_warnings)
+target_include_directories(sbnav_replay_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(sbnav_replay_cli_tests PRIVATE SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SBNAV_BINARY="$<TARGET_FILE:sbnav>" MISSION_BAG_DIR="${mission_bag_dir}")
+add_dependencies(sbnav_replay_cli_tests sbnav)
+gtest_discover_tests(sbnav_replay_cli_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "replay."
+                     PROPERTIES FIXTURES_REQUIRED mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+
 add_test(NAME mission_bag.every_process_log_says_what_it_did
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/repo/process_logs_say_what_they_did.sh ${mission_bag_dir})
 set_tests_properties(mission_bag.every_process_log_says_what_it_did PROPERTIES
