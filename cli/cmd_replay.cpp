@@ -225,6 +225,18 @@ int cmd_replay(int argc, char** argv) {
   if (has_mission) {
     const fs::path mission_path = out / "mission.yaml";
     std::ofstream(mission_path) << md.at("sbnav").at("mission_yaml");
+    // The files the mission names (a sound speed profile), stored beside it by the recorder.
+    for (const auto& [key, text] : md.at("sbnav")) {
+      if (key.rfind("mission_file:", 0) != 0) continue;
+      const fs::path rel = fs::path(key.substr(13)).lexically_normal();
+      if (rel.empty() || rel.is_absolute() || *rel.begin() == "..") {
+        std::fprintf(stderr, "replay: ignored the stored file '%s' (outside the mission's folder)\n",
+                     rel.c_str());
+        continue;
+      }
+      fs::create_directories((out / rel).parent_path());
+      std::ofstream(out / rel) << text;
+    }
     auto loaded = load_mission_arg(mission_path.string());
     if (!loaded) return 2;
     mission = std::move(*loaded);

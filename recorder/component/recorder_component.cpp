@@ -10,6 +10,10 @@
 #include <sstream>
 #include <thread>
 
+#include <yaml-cpp/yaml.h>
+
+#include <map>
+
 #include "sbnav/bag/mcap.hpp"
 #include "sbnav/recorder/recorder.hpp"
 #include "sbnav/runtime/dds.hpp"
@@ -29,6 +33,27 @@ std::string next_free_path(const std::string& path) {
 }
 
 namespace {
+
+/// The files a mission names by a path relative to it (today: acoustic.sound_speed_profile),
+/// with their text. A file that cannot be read is left out: the mission loader reports it.
+std::map<std::string, std::string> referenced_files(const std::string& mission_path,
+                                                    const std::string& mission_text) {
+  std::map<std::string, std::string> out;
+  try {
+    const YAML::Node root = YAML::Load(mission_text);
+    const YAML::Node p = root["acoustic"] ? root["acoustic"]["sound_speed_profile"] : YAML::Node();
+    if (!p || !p.IsScalar()) return out;
+    const fs::path rel = p.Scalar();
+    if (rel.is_absolute()) return out;
+    std::ifstream in(fs::path(mission_path).parent_path() / rel);
+    if (!in) return out;
+    std::ostringstream s;
+    s << in.rdbuf();
+    out[rel.string()] = s.str();
+  } catch (const YAML::Exception&) {
+  }
+  return out;
+}
 
 std::vector<std::string> split_topics(const std::string& s) {
   std::vector<std::string> out;
@@ -74,6 +99,7 @@ class RecorderComponent : public rt::Component {
       std::ostringstream s;
       s << in.rdbuf();
       mission_text_ = s.str();
+      mission_files_ = referenced_files(mission_file_, mission_text_);
     }
     // Health on a participant of its own: the recorder's participant registers every type
     // name raw, Health's included, and one participant cannot hold two types of one name.
@@ -89,6 +115,8 @@ class RecorderComponent : public rt::Component {
     if (!mission_text_.empty()) {
       md["mission_file"] = mission_file_;
       md["mission_yaml"] = mission_text_;
+      // Files the mission names (a sound speed profile), so that replay can load it again.
+      for (const auto& [rel, text] : mission_files_) md["mission_file:" + rel] = text;
     }
     if (!seed_.empty()) md["seed"] = seed_;
     writer_->add_metadata("sbnav", md);
@@ -176,6 +204,7 @@ class RecorderComponent : public rt::Component {
   }
 
   std::string output_, path_, exclude_, stats_file_, mission_file_, mission_text_, seed_;
+  std::map<std::string, std::string> mission_files_;  // relative path -> text
   std::vector<std::string> topics_;
   bag::WriterOptions options_;
   std::int64_t chunk_mission_ns_ = 1'000'000'000;

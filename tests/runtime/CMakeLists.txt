@@ -48,6 +48,18 @@ add_test(NAME replay.paper_bag_replays_with_zero_divergence
 set_tests_properties(replay.paper_bag_replays_with_zero_divergence PROPERTIES
   FIXTURES_REQUIRED mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
 
+# A mission that names a file (a sound speed profile CSV) records it in the bag, and its bag
+# replays with zero divergence without the mission's folder.
+set(profile_bag_dir ${CMAKE_CURRENT_BINARY_DIR}/profile_bag)
+add_test(NAME profile_bag.sbnav_run_records_the_sound_speed_mission
+  COMMAND $<TARGET_FILE:sbnav> run ${PROJECT_SOURCE_DIR}/missions/sound_speed.yaml --out ${profile_bag_dir} -q --no-render)
+set_tests_properties(profile_bag.sbnav_run_records_the_sound_speed_mission PROPERTIES
+  FIXTURES_SETUP profile_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+add_test(NAME replay.a_bag_carries_the_files_its_mission_names
+  COMMAND $<TARGET_FILE:sbnav> replay ${profile_bag_dir}/mission.mcap --out ${profile_bag_dir}/replay)
+set_tests_properties(replay.a_bag_carries_the_files_its_mission_names PROPERTIES
+  FIXTURES_REQUIRED profile_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+
 # sbnav replay with other estimators (--set, --estimators) on the same bag.
 add_executable(sbnav_replay_cli_tests test_replay_cli.cpp)
 target_link_libraries(sbnav_replay_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
