@@ -1,5 +1,7 @@
 # The NMEA GNSS receiver emulator (Boost.Asio TCP server that gpsd reads) and its component,
 # fed by the simulator's GroundTruth.
+add_subdirectory(generator)
+
 find_library(SBNAV_EMU_GEOGRAPHICLIB GeographicLib REQUIRED)
 find_path(SBNAV_EMU_GEOGRAPHICLIB_INCLUDE GeographicLib/LocalCartesian.hpp REQUIRED)
 

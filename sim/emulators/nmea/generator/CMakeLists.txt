@@ -1,3 +1,5 @@
+# The NMEA 0183 generator (GGA, RMC, GST, GSA) the emulator writes and the splitter the tests
+# check its lines with; also used by the gpsd driver's tests to feed gpsfake.
 add_library(sbnav_nmea src/nmea.cpp)
 target_include_directories(sbnav_nmea PUBLIC include)
 target_link_libraries(sbnav_nmea PUBLIC sbnav_drivers_common PRIVATE sbnav_warnings)
