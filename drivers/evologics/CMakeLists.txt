@@ -12,7 +12,7 @@ add_library(sbnav_drivers_evologics_component component/evologics_component.cpp
             component/beacon_role.cpp)
 target_include_directories(sbnav_drivers_evologics_component PUBLIC component)
 target_link_libraries(sbnav_drivers_evologics_component PUBLIC sbnav_runtime
-                      PRIVATE sbnav_drivers_io sbnav_drivers_evologics_core sbnav_beacon_packet
+                      PRIVATE sbnav_drivers_io sbnav_drivers_evologics_core sbnav_drivers_beacon_packet
                       nlohmann_json::nlohmann_json sbnav_warnings)
 
 sbnav_add_fuzzer(NAME evologics SOURCES fuzz/fuzz_evologics.cpp LIBS sbnav_drivers_evologics_core

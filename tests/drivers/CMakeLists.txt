@@ -7,13 +7,13 @@ set(SBNAV_DRIVERS_TEST_DEFS
 
 add_executable(sbnav_evologics_tests test_evologics_decoder.cpp test_evologics_encoder.cpp
                test_evologics_ranging.cpp)
-target_link_libraries(sbnav_evologics_tests PRIVATE sbnav_drivers_evologics_core sbnav_beacon_packet
+target_link_libraries(sbnav_evologics_tests PRIVATE sbnav_drivers_evologics_core sbnav_drivers_beacon_packet
                       GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_evologics_tests PRIVATE ${SBNAV_DRIVERS_TEST_DEFS})
 gtest_discover_tests(sbnav_evologics_tests TEST_PREFIX "evologics." DISCOVERY_TIMEOUT 60)
 
 add_executable(sbnav_beacon_packet_tests test_beacon_packet.cpp)
-target_link_libraries(sbnav_beacon_packet_tests PRIVATE sbnav_beacon_packet GTest::gtest_main
+target_link_libraries(sbnav_beacon_packet_tests PRIVATE sbnav_drivers_beacon_packet GTest::gtest_main
                       sbnav_warnings)
 gtest_discover_tests(sbnav_beacon_packet_tests TEST_PREFIX "beacon_packet." DISCOVERY_TIMEOUT 60)
 

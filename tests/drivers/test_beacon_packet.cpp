@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "sbnav/beacon_packet/packet.hpp"
+#include "sbnav/drivers/beacon_packet/packet.hpp"
 
-namespace sbnav::beacon {
+namespace sbnav::drivers::beacon_packet {
 namespace {
 
 constexpr std::int64_t kT0 = 1'700'000'000'000'000'000;
@@ -299,4 +299,4 @@ TEST(BeaconPacket, counters_are_listed_by_name_for_health) {
 }
 
 }  // namespace
-}  // namespace sbnav::beacon
+}  // namespace sbnav::drivers::beacon_packet

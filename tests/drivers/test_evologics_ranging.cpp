@@ -6,7 +6,7 @@
 #include <string>
 
 #include "evologics_test_util.hpp"
-#include "sbnav/beacon_packet/packet.hpp"
+#include "sbnav/drivers/beacon_packet/packet.hpp"
 #include "sbnav/drivers/evologics/encoder.hpp"
 #include "sbnav/drivers/evologics/ranging.hpp"
 
@@ -17,8 +17,8 @@ constexpr std::int64_t kMs = 1'000'000;
 constexpr std::int64_t kT0 = 1'700'000'000'000'000'000;  // UTC ns
 constexpr int kBeacon = 1;
 
-const beacon::Key& key() {
-  static const beacon::Key k = beacon::Key::from_hex("00112233445566778899aabbccddeeff");
+const beacon_packet::Key& key() {
+  static const beacon_packet::Key k = beacon_packet::Key::from_hex("00112233445566778899aabbccddeeff");
   return k;
 }
 
@@ -58,10 +58,10 @@ std::string recvim_from(int source, std::string_view data) {
 }
 
 std::string beacon_reply(std::uint32_t seq, std::uint32_t ping_seq) {
-  beacon::Packet p;
-  p.type = beacon::MessageType::kReply;
+  beacon_packet::Packet p;
+  p.type = beacon_packet::MessageType::kReply;
   p.sender_id = kBeacon;
-  p.flags = beacon::flags::kPositionValid;
+  p.flags = beacon_packet::flags::kPositionValid;
   p.sequence = seq;
   p.ping_sequence = ping_seq;
   p.time_ns = kT0 + 666'667'000;
@@ -69,26 +69,26 @@ std::string beacon_reply(std::uint32_t seq, std::uint32_t ping_seq) {
   p.lon_deg = 5.9;
   p.depth_m = 0.5;
   p.accuracy_m = 0.02;
-  return std::string(beacon::encode(p, key()).view());
+  return std::string(beacon_packet::encode(p, key()).view());
 }
 
 TEST(EvologicsRanging, a_full_cycle_gives_the_one_way_range_paired_with_the_beacon_reply) {
   // Ping and reply are authenticated beacon packets; the filter accepts only a reply with a
   // good MAC answering this cycle's ping.
-  beacon::Sender auv(key(), 2, 100);
-  beacon::Receiver rx(key());
+  beacon_packet::Sender auv(key(), 2, 100);
+  beacon_packet::Receiver rx(key());
   std::uint32_t ping_seq = 0;
   Vehicle v(RangingConfig{}, [&](std::string_view data) {
-    beacon::Packet p;
-    return rx.accept(data, kT0, p) == beacon::Verdict::kAccepted &&
-           p.type == beacon::MessageType::kReply && p.ping_sequence == ping_seq;
+    beacon_packet::Packet p;
+    return rx.accept(data, kT0, p) == beacon_packet::Verdict::kAccepted &&
+           p.type == beacon_packet::MessageType::kReply && p.ping_sequence == ping_seq;
   });
 
-  beacon::Packet ping;
-  ping.type = beacon::MessageType::kPing;
+  beacon_packet::Packet ping;
+  ping.type = beacon_packet::MessageType::kPing;
   ping.time_ns = kT0;
   ping_seq = auv.next_sequence();
-  const beacon::Encoded ping_bytes = auv.send(ping);
+  const beacon_packet::Encoded ping_bytes = auv.send(ping);
   const std::string cmd = v.cycle().start(kT0, ping_bytes.view());
   EXPECT_EQ(cmd, "+++AT*SENDIM,24,1,ack," + std::string(ping_bytes.view()) + "\n");
   EXPECT_TRUE(v.cycle().busy());

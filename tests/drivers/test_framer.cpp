@@ -4,11 +4,11 @@
 #include <string>
 #include <vector>
 
-#include "sbnav/drivers/civil_time.hpp"
-#include "sbnav/drivers/sentence_framer.hpp"
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/civil_time.hpp"
+#include "sbnav/drivers/common/sentence_framer.hpp"
+#include "sbnav/drivers/common/text.hpp"
 
-namespace sbnav::drivers {
+namespace sbnav::drivers::common {
 namespace {
 
 TEST(Text, numbers_parse_only_when_the_whole_field_is_one) {
@@ -100,4 +100,4 @@ TEST(CivilTime, days_and_dates_agree_across_leap_years_and_centuries) {
 }
 
 }  // namespace
-}  // namespace sbnav::drivers
+}  // namespace sbnav::drivers::common

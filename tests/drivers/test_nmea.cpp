@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/text.hpp"
 #include "sbnav/nmea/nmea.hpp"
 
 namespace sbnav::nmea {
@@ -198,7 +198,7 @@ TEST(Nmea, sentence_fields_split_into_talker_type_and_fields) {
             got.emplace_back(s.talker);
             got.emplace_back(s.type);
             std::string_view f[8];
-            got.push_back(std::to_string(drivers::split(s.fields, ',', f, 8)));
+            got.push_back(std::to_string(drivers::common::split(s.fields, ',', f, 8)));
             got.emplace_back(f[0]);
           });
   EXPECT_EQ(got, (std::vector<std::string>{"GN", "GGA", "3", "123519.00", "P", "STI", "2", "030"}));

@@ -7,11 +7,11 @@
 #include <string>
 #include <string_view>
 
-#include "sbnav/beacon_packet/packet.hpp"
+#include "sbnav/drivers/beacon_packet/packet.hpp"
 
 namespace {
 
-using namespace sbnav::beacon;
+using namespace sbnav::drivers::beacon_packet;
 
 void require(bool ok) {
   if (!ok) std::abort();

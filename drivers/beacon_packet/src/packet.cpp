@@ -1,4 +1,4 @@
-#include "sbnav/beacon_packet/packet.hpp"
+#include "sbnav/drivers/beacon_packet/packet.hpp"
 
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace sbnav::beacon {
+namespace sbnav::drivers::beacon_packet {
 
 namespace {
 
@@ -343,4 +343,4 @@ Encoded Sender::send(Packet p) {
   return e;
 }
 
-}  // namespace sbnav::beacon
+}  // namespace sbnav::drivers::beacon_packet

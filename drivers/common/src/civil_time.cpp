@@ -1,6 +1,6 @@
-#include "sbnav/drivers/civil_time.hpp"
+#include "sbnav/drivers/common/civil_time.hpp"
 
-namespace sbnav::drivers {
+namespace sbnav::drivers::common {
 
 namespace {
 
@@ -58,4 +58,4 @@ CivilDate civil_from_days(std::int64_t days) {
   return d;
 }
 
-}  // namespace sbnav::drivers
+}  // namespace sbnav::drivers::common

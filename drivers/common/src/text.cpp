@@ -1,10 +1,10 @@
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/text.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <system_error>
 
-namespace sbnav::drivers {
+namespace sbnav::drivers::common {
 
 namespace {
 
@@ -105,4 +105,4 @@ bool printable(std::string_view s) {
   return true;
 }
 
-}  // namespace sbnav::drivers
+}  // namespace sbnav::drivers::common

@@ -78,29 +78,29 @@ class BeaconRole final : public ModemRole {
       ++counters_.foreign_messages;
       return;
     }
-    beacon::Packet ping;
-    if (receiver_->accept(ev.im.data, now_ns, ping) != beacon::Verdict::kAccepted) return;
-    if (ping.type != beacon::MessageType::kPing) {
+    beacon_packet::Packet ping;
+    if (receiver_->accept(ev.im.data, now_ns, ping) != beacon_packet::Verdict::kAccepted) return;
+    if (ping.type != beacon_packet::MessageType::kPing) {
       ++counters_.replies_wrong_type;
       return;
     }
     // The message is reported once received whole: its first sound arrived `duration` earlier.
     const std::int64_t arrival_ns = now_ns - ev.im.duration_us * 1000;
-    beacon::Packet reply;
-    reply.type = beacon::MessageType::kReply;
+    beacon_packet::Packet reply;
+    reply.type = beacon_packet::MessageType::kReply;
     reply.time_ns = arrival_ns;
     reply.ping_sequence = ping.sequence;
     if (const auto pos = history_->at(arrival_ns)) {
-      reply.flags = beacon::flags::kPositionValid;
-      if (pos->extrapolated) reply.flags |= beacon::flags::kExtrapolated;
-      if (pos->fix.differential) reply.flags |= beacon::flags::kDifferential;
+      reply.flags = beacon_packet::flags::kPositionValid;
+      if (pos->extrapolated) reply.flags |= beacon_packet::flags::kExtrapolated;
+      if (pos->fix.differential) reply.flags |= beacon_packet::flags::kDifferential;
       frame_->to_geodetic(pos->fix.x_m, pos->fix.y_m, reply.lat_deg, reply.lon_deg);
       reply.depth_m = pos->fix.z_m;
       reply.accuracy_m = std::isfinite(pos->fix.sigma_h_m) ? pos->fix.sigma_h_m : kNaN;
     } else {
       ++counters_.replies_no_position;  // answered anyway: the vehicle ends its cycle now
     }
-    const beacon::Encoded enc = sender_->send(reply);
+    const beacon_packet::Encoded enc = sender_->send(reply);
     write(evologics::encode_send_im(cfg_.peer_address, enc.view(), false, cfg_.framing), "AT*SENDIM");
     ++counters_.pings_answered;
     // After the reply: the vehicle's cycle waits for it, the surface does not.
@@ -112,7 +112,7 @@ class BeaconRole final : public ModemRole {
 
   /// The relayed estimate as NavEstimate in the local frame; the packet has no estimator name
   /// and no filter counters, so estimator is "relay" and the counters 0.
-  void publish_relay(const beacon::Estimate& e) {
+  void publish_relay(const beacon_packet::Estimate& e) {
     if (!relay_writer_) return;  // relay_vehicle empty: counted only
     msg::NavEstimate m;
     m.stamp_ns(e.stamp_ns);

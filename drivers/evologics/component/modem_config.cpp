@@ -61,7 +61,7 @@ ModemConfig read_modem_config(rt::Params& p) {
   const std::string psk = p.string(
       "psk_hex", "", "pre-shared key of the beacon packets, hex, at least 16 bytes", true);
   try {
-    c.key.emplace(beacon::Key::from_hex(psk));
+    c.key.emplace(beacon_packet::Key::from_hex(psk));
   } catch (const std::invalid_argument& e) {
     throw rt::ParamError(p.source() + ": psk_hex: " + e.what());
   }

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "sbnav/beacon_packet/packet.hpp"
+#include "sbnav/drivers/beacon_packet/packet.hpp"
 #include "sbnav/drivers/io/device_link.hpp"
 #include "sbnav/drivers/evologics/decoder.hpp"
 #include "sbnav/drivers/evologics/encoder.hpp"
@@ -36,7 +36,7 @@ struct ModemConfig {
   evologics::CommandFraming framing;
   evologics::DecoderConfig decoder;
   evologics::RangingConfig ranging;
-  std::optional<beacon::Key> key;
+  std::optional<beacon_packet::Key> key;
 };
 
 /// Declares and reads every parameter (both roles: one help text); throws rt::ParamError.

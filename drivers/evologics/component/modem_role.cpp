@@ -14,7 +14,7 @@ void ModemRole::activate(boost::asio::io_context& io, const std::atomic<bool>& s
   stopping_ = false;
   frame_.emplace(cfg_.datum);
   decoder_.emplace(cfg_.decoder);
-  beacon::ReceiverConfig rc;
+  beacon_packet::ReceiverConfig rc;
   rc.max_age_ns = to_ns(cfg_.max_packet_age_s);
   rc.max_future_ns = to_ns(cfg_.max_packet_age_s);
   receiver_.emplace(*cfg_.key, rc);

@@ -149,8 +149,8 @@ class ModemRole {
   std::unique_ptr<io::DeviceLink> link_;
   std::optional<LocalFrame> frame_;
   std::optional<evologics::Decoder> decoder_;
-  std::optional<beacon::Receiver> receiver_;
-  std::optional<beacon::Sender> sender_;
+  std::optional<beacon_packet::Receiver> receiver_;
+  std::optional<beacon_packet::Sender> sender_;
   RoleCounters counters_;
 
  private:

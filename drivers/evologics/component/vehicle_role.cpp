@@ -105,11 +105,11 @@ class VehicleRole final : public ModemRole {
     next_ping_ns_ = due_ns + period_ns;
     while (next_ping_ns_ <= transmit_ns) next_ping_ns_ += period_ns;  // late: skip slots
     if (link_->connected()) {
-      beacon::Packet ping;
-      ping.type = beacon::MessageType::kPing;
+      beacon_packet::Packet ping;
+      ping.type = beacon_packet::MessageType::kPing;
       ping.time_ns = transmit_ns;
       if (!cfg_.relay_estimator.empty()) ping.estimate = relay_estimate(transmit_ns);
-      beacon::Encoded enc;
+      beacon_packet::Encoded enc;
       if (ping.estimate) {
         try {
           current_ping_seq_ = sender_->next_sequence();
@@ -163,9 +163,9 @@ class VehicleRole final : public ModemRole {
   }
 
   bool accept_reply(std::string_view data) {
-    beacon::Packet pk;
-    if (receiver_->accept(data, utc_now_ns(), pk) != beacon::Verdict::kAccepted) return false;
-    if (pk.type != beacon::MessageType::kReply) {
+    beacon_packet::Packet pk;
+    if (receiver_->accept(data, utc_now_ns(), pk) != beacon_packet::Verdict::kAccepted) return false;
+    if (pk.type != beacon_packet::MessageType::kReply) {
       ++counters_.replies_wrong_type;
       return false;
     }
@@ -192,7 +192,7 @@ class VehicleRole final : public ModemRole {
 
   /// The held estimate as a packet block for a ping sent at `transmit_ns`, or nothing
   /// (counted: none yet, stale, uninitialised or not representable).
-  std::optional<beacon::Estimate> relay_estimate(std::int64_t transmit_ns) {
+  std::optional<beacon_packet::Estimate> relay_estimate(std::int64_t transmit_ns) {
     if (!relay_nav_) {
       ++counters_.relay_no_estimate;
       return std::nullopt;
@@ -204,7 +204,7 @@ class VehicleRole final : public ModemRole {
       ++counters_.relay_stale;
       return std::nullopt;
     }
-    beacon::Estimate e;
+    beacon_packet::Estimate e;
     e.stamp_ns = n.stamp_ns();
     // The estimator works in the local frame the ranges' beacon positions are given in (this
     // driver's datum); its own lat/lon only when it has no local position.
@@ -234,7 +234,7 @@ class VehicleRole final : public ModemRole {
         publish_failed(CycleFailure{r.transmit_ns}, next_ping_ns);
         continue;
       }
-      if (!reply_ || !(reply_->flags & beacon::flags::kPositionValid)) {
+      if (!reply_ || !(reply_->flags & beacon_packet::flags::kPositionValid)) {
         ++counters_.reply_position_invalid;
         publish_failed(CycleFailure{r.transmit_ns}, next_ping_ns);
         continue;
@@ -283,7 +283,7 @@ class VehicleRole final : public ModemRole {
   std::unique_ptr<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>> nav_reader_;
   std::unique_ptr<asio::system_timer> cycle_timer_, deadline_timer_;
   std::optional<evologics::RangingCycle> ranging_;
-  std::optional<beacon::Packet> reply_;
+  std::optional<beacon_packet::Packet> reply_;
   std::optional<msg::NavEstimate> relay_nav_;
   std::uint32_t current_ping_seq_ = 0;
   std::int64_t next_ping_ns_ = 0;

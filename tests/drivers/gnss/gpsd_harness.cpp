@@ -16,7 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/text.hpp"
 
 namespace sbnav::gnsstest {
 
@@ -169,8 +169,8 @@ LogScan scan_log(const std::string& path) {
     if (v.size() <= static_cast<std::size_t>(deg_digits)) return false;
     std::int64_t d = 0;
     double minutes = 0.0;
-    if (!drivers::parse_int(v.substr(0, static_cast<std::size_t>(deg_digits)), d) ||
-        !drivers::parse_double(v.substr(static_cast<std::size_t>(deg_digits)), minutes))
+    if (!drivers::common::parse_int(v.substr(0, static_cast<std::size_t>(deg_digits)), d) ||
+        !drivers::common::parse_double(v.substr(static_cast<std::size_t>(deg_digits)), minutes))
       return false;
     deg = static_cast<double>(d) + minutes / 60.0;
     if (hemi == "S" || hemi == "W") deg = -deg;
@@ -179,9 +179,9 @@ LogScan scan_log(const std::string& path) {
   auto on = [&](const nmea::Sentence& s) {
     if (s.type != "GGA") return;
     std::string_view fld[16];
-    const std::size_t n = drivers::split(s.fields, ',', fld, 16);
+    const std::size_t n = drivers::common::split(s.fields, ',', fld, 16);
     std::int64_t quality = 0;
-    if (n < 6 || !drivers::parse_int(fld[5], quality) || quality <= 0) return;
+    if (n < 6 || !drivers::common::parse_int(fld[5], quality) || quality <= 0) return;
     LogPosition p;
     if (angle(fld[1], fld[2], 2, p.lat_deg) && angle(fld[3], fld[4], 3, p.lon_deg))
       out.gga.push_back(p);

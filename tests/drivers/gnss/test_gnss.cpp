@@ -10,7 +10,7 @@
 
 #include "gpsd_component.hpp"
 #include "gpsd_harness.hpp"
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/text.hpp"
 #include "sbnav/drivers/gpsd/fix_conversion.hpp"
 #include "sbnav/nmea_emulator/emulator.hpp"
 #include "sbnav/nmea_emulator/epoch.hpp"

@@ -15,7 +15,7 @@
 #include "io_test_util.hpp"
 #include "evologics_component.hpp"
 #include "modem_emulator_component.hpp"
-#include "sbnav/beacon_packet/packet.hpp"
+#include "sbnav/drivers/beacon_packet/packet.hpp"
 #include "sbnav/emulators/modem_emulator.hpp"
 #include "sbnav/drivers/evologics/decoder.hpp"
 #include "sbnav/drivers/evologics/encoder.hpp"
@@ -172,8 +172,8 @@ TEST_F(ModemIo, evologics_forged_reply_is_rejected_and_counted_and_no_range_is_p
   asio::ip::tcp::socket s(io);
   s.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"),
                                     static_cast<unsigned short>(e->port(1))));
-  const beacon::Key good = beacon::Key::from_hex(kKey);
-  beacon::Sender forger(beacon::Key::from_hex(kOtherKey), 2, 1000);
+  const drivers::beacon_packet::Key good = drivers::beacon_packet::Key::from_hex(kKey);
+  drivers::beacon_packet::Sender forger(drivers::beacon_packet::Key::from_hex(kOtherKey), 2, 1000);
   drivers::evologics::Decoder dec;
   int forged = 0;
   const auto until = std::chrono::steady_clock::now() + 6s;
@@ -182,11 +182,11 @@ TEST_F(ModemIo, evologics_forged_reply_is_rejected_and_counted_and_no_range_is_p
     const std::size_t n = s.read_some(asio::buffer(buf));
     dec.feed(std::string_view(buf.data(), n), [&](const drivers::evologics::Event& ev) {
       if (ev.kind != drivers::evologics::EventKind::kRecvIm) return;
-      beacon::Packet ping;
-      ASSERT_EQ(beacon::decode(ev.im.data, good, ping), beacon::Verdict::kAccepted);
-      beacon::Packet reply;
-      reply.type = beacon::MessageType::kReply;
-      reply.flags = beacon::flags::kPositionValid;
+      drivers::beacon_packet::Packet ping;
+      ASSERT_EQ(drivers::beacon_packet::decode(ev.im.data, good, ping), drivers::beacon_packet::Verdict::kAccepted);
+      drivers::beacon_packet::Packet reply;
+      reply.type = drivers::beacon_packet::MessageType::kReply;
+      reply.flags = drivers::beacon_packet::flags::kPositionValid;
       reply.time_ns = utc_now_ns();
       reply.ping_sequence = ping.sequence;
       reply.lat_deg = 43.1;

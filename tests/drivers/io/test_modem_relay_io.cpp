@@ -10,7 +10,7 @@
 
 #include "io_test_util.hpp"
 #include "evologics_component.hpp"
-#include "sbnav/beacon_packet/packet.hpp"
+#include "sbnav/drivers/beacon_packet/packet.hpp"
 #include "sbnav/emulators/modem_emulator.hpp"
 #include "sbnav/drivers/evologics/encoder.hpp"
 #include "sbnav/drivers/evologics/local_frame.hpp"
@@ -289,19 +289,19 @@ TEST_F(ModemRelay, evologics_relay_forged_ping_with_estimate_is_rejected_and_not
   s.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"),
                                     static_cast<unsigned short>(e->port(0))));
   const drivers::evologics::LocalFrame frame(drivers::evologics::Datum{kDatumLatDeg, kDatumLonDeg});
-  beacon::Packet ping;
-  ping.type = beacon::MessageType::kPing;
-  beacon::Estimate est;
+  drivers::beacon_packet::Packet ping;
+  ping.type = drivers::beacon_packet::MessageType::kPing;
+  drivers::beacon_packet::Estimate est;
   est.stamp_ns = utc_now_ns() - 1'000'000'000;
   frame.to_geodetic(-250.0, 80.0, est.lat_deg, est.lon_deg);
   est.depth_m = 12.3;
   est.sigma_h_m = 0.8;
   ping.estimate = est;
-  const auto send_ping = [&](const beacon::Encoded& enc) {
+  const auto send_ping = [&](const drivers::beacon_packet::Encoded& enc) {
     asio::write(s, asio::buffer(drivers::evologics::encode_send_im(2, enc.view(), false, {})));
   };
 
-  beacon::Sender forger(beacon::Key::from_hex(kOtherKey), 1, 5000);
+  drivers::beacon_packet::Sender forger(drivers::beacon_packet::Key::from_hex(kOtherKey), 1, 5000);
   for (int i = 0; i < 3; ++i) {
     ping.time_ns = utc_now_ns();
     send_ping(forger.send(ping));
@@ -315,9 +315,9 @@ TEST_F(ModemRelay, evologics_relay_forged_ping_with_estimate_is_rejected_and_not
   EXPECT_EQ(bcount("estimates_published"), 0u);
   EXPECT_EQ(bcount("pings_answered"), 0u);
 
-  beacon::Sender auv_sender(beacon::Key::from_hex(kKey), 1, 7000);
+  drivers::beacon_packet::Sender auv_sender(drivers::beacon_packet::Key::from_hex(kKey), 1, 7000);
   ping.time_ns = utc_now_ns();
-  const beacon::Encoded good = auv_sender.send(ping);
+  const drivers::beacon_packet::Encoded good = auv_sender.send(ping);
   send_ping(good);
   ASSERT_TRUE(relayed_.wait([](const std::vector<Relayed>& v) { return !v.empty(); }, 5s));
   send_ping(good);  // replayed

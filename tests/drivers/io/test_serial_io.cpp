@@ -34,7 +34,7 @@
 #include "dvl_outputs.hpp"
 #include "io_test_util.hpp"
 #include "evologics_component.hpp"
-#include "sbnav/beacon_packet/packet.hpp"
+#include "sbnav/drivers/beacon_packet/packet.hpp"
 #include "sbnav/drivers/io/device_link.hpp"
 #include "sbnav/drivers/evologics/encoder.hpp"
 #include "sbnav/drivers/evologics/local_frame.hpp"
@@ -596,7 +596,7 @@ class ScriptedModem {
  public:
   explicit ScriptedModem(Pty& pty)
       : pty_(pty),
-        beacon_(beacon::Key::from_hex(kKey), 2,
+        beacon_(drivers::beacon_packet::Key::from_hex(kKey), 2,
                 static_cast<std::uint32_t>(utc_now_ns() / 1'000'000'000)),
         thread_([this] { run(); }) {}
   ~ScriptedModem() { stop(); }
@@ -607,7 +607,7 @@ class ScriptedModem {
 
   struct Ping {
     std::string data;  ///< the AT*SENDIM data bytes
-    beacon::Packet packet;
+    drivers::beacon_packet::Packet packet;
   };
   std::vector<Ping> pings() {
     std::lock_guard<std::mutex> lock(m_);
@@ -645,8 +645,8 @@ class ScriptedModem {
     if (c.name == "AT*SENDIM") {
       Ping p;
       p.data = std::string(c.data);
-      if (beacon::decode(c.data, beacon::Key::from_hex(kKey), p.packet) !=
-              beacon::Verdict::kAccepted ||
+      if (drivers::beacon_packet::decode(c.data, drivers::beacon_packet::Key::from_hex(kKey), p.packet) !=
+              drivers::beacon_packet::Verdict::kAccepted ||
           c.destination != 2 || !c.ack || !c.data_mode) {
         fail("bad ping command");
         return;
@@ -664,16 +664,16 @@ class ScriptedModem {
         ++time_queries_;
       }
       pty_.write("+++AT?T:6:" + std::to_string(kOneWayUs) + "\r\n");
-      beacon::Packet reply;
-      reply.type = beacon::MessageType::kReply;
-      reply.flags = beacon::flags::kPositionValid;
+      drivers::beacon_packet::Packet reply;
+      reply.type = drivers::beacon_packet::MessageType::kReply;
+      reply.flags = drivers::beacon_packet::flags::kPositionValid;
       reply.time_ns = utc_now_ns();
       reply.ping_sequence = last_ping_seq_;
       drivers::evologics::LocalFrame({kDatumLatDeg, kDatumLonDeg})
           .to_geodetic(kBeaconXm, kBeaconYm, reply.lat_deg, reply.lon_deg);
       reply.depth_m = 1.5;
       reply.accuracy_m = 0.3;
-      const beacon::Encoded enc = beacon_.send(reply);
+      const drivers::beacon_packet::Encoded enc = beacon_.send(reply);
       drivers::evologics::InstantMessage im;
       im.source = 2;
       im.destination = 1;
@@ -692,7 +692,7 @@ class ScriptedModem {
   }
 
   Pty& pty_;
-  beacon::Sender beacon_;
+  drivers::beacon_packet::Sender beacon_;
   std::uint32_t last_ping_seq_ = 0;
   std::atomic<bool> stop_{false};
   std::mutex m_;
@@ -758,8 +758,8 @@ TEST_F(SerialEvologics, evologics_vehicle_ranges_over_a_pty_against_a_scripted_m
     const std::string command = "+++AT*SENDIM,24,2,ack," + p.data + "\r";
     EXPECT_NE(raw.find(command), std::string::npos);
     EXPECT_EQ(raw.find(command + "\n"), std::string::npos);
-    EXPECT_EQ(p.data.size(), beacon::kPingBytes);
-    EXPECT_EQ(p.packet.type, beacon::MessageType::kPing);
+    EXPECT_EQ(p.data.size(), drivers::beacon_packet::kPingBytes);
+    EXPECT_EQ(p.packet.type, drivers::beacon_packet::MessageType::kPing);
     EXPECT_EQ(p.packet.sender_id, 1);
   }
   EXPECT_NE(raw.find("+++AT?T\r"), std::string::npos);

@@ -4,13 +4,13 @@
 #include <array>
 #include <cmath>
 
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/text.hpp"
 
 namespace sbnav::drivers::evologics {
 
-using drivers::parse_double;
-using drivers::parse_int;
-using drivers::trim;
+using drivers::common::parse_double;
+using drivers::common::parse_int;
+using drivers::common::trim;
 
 namespace {
 
@@ -314,7 +314,7 @@ Decoder::Step Decoder::line(Event& ev) {
   const std::string_view text(buf_.data() + pos_, end - pos_);
   const std::size_t line_bytes = nl + 1 - pos_;
   pos_ = nl + 1;
-  if (!drivers::printable(text)) {
+  if (!drivers::common::printable(text)) {
     ++counters_.bad_characters;
     counters_.discarded_bytes += line_bytes;
     return Step::kContinue;
@@ -464,7 +464,7 @@ bool Decoder::notification(std::string_view text, bool framed, Event& ev) {
     return accept(ev);
   }
   if (name == "DELIVEREDIM" || name == "FAILEDIM") {
-    const std::size_t count = drivers::split(text, ',', f.data(), f.size());
+    const std::size_t count = drivers::common::split(text, ',', f.data(), f.size());
     if (count != 2 || !to_int(f[1], ev.address)) {
       ++counters_.bad_fields;
       return false;
@@ -473,7 +473,7 @@ bool Decoder::notification(std::string_view text, bool framed, Event& ev) {
     return accept(ev);
   }
   if (name == "USBLLONG") {
-    const std::size_t count = drivers::split(text, ',', f.data(), f.size());
+    const std::size_t count = drivers::common::split(text, ',', f.data(), f.size());
     UsblLong& u = ev.usbl;
     double prop = 0.0;
     const bool ok =
@@ -497,7 +497,7 @@ bool Decoder::notification(std::string_view text, bool framed, Event& ev) {
     ev.kind = EventKind::kOtherNotification;
     return accept(ev);
   }
-  if (!framed && !drivers::printable(text)) {
+  if (!framed && !drivers::common::printable(text)) {
     ++counters_.bad_characters;
     return false;
   }

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/text.hpp"
 
 namespace sbnav::drivers::evologics {
 
@@ -98,7 +98,7 @@ std::string encode_send_im(int destination, std::string_view data, bool ack,
 }
 
 std::string encode_command(std::string_view command, const CommandFraming& framing) {
-  if (command.substr(0, 2) != "AT" || !drivers::printable(command)) {
+  if (command.substr(0, 2) != "AT" || !drivers::common::printable(command)) {
     throw std::invalid_argument("evologics: not an AT command: " + std::string(command));
   }
   std::string s = framing.data_mode ? "+++" : "";
@@ -240,7 +240,7 @@ CommandDecoder::Step CommandDecoder::step(Command& cmd) {
   cmd = Command{};
   cmd.data_mode = data_mode;
   cmd.name = std::string_view(buf_.data() + p, k - p);
-  if (cmd.name.substr(0, 2) != "AT" || !drivers::printable(cmd.name)) {
+  if (cmd.name.substr(0, 2) != "AT" || !drivers::common::printable(cmd.name)) {
     return skip(counters_.bad_command);
   }
   if (cmd.name == "AT*SENDIM" && buf_[k] == ',') {
@@ -261,7 +261,7 @@ CommandDecoder::Step CommandDecoder::step(Command& cmd) {
     const std::string_view len_s(buf_.data() + k + 1, comma[0] - k - 1);
     const std::string_view dst_s(buf_.data() + comma[0] + 1, comma[1] - comma[0] - 1);
     const std::string_view flag(buf_.data() + comma[1] + 1, comma[2] - comma[1] - 1);
-    if (!drivers::parse_int(len_s, len) || len < 0 || !drivers::parse_int(dst_s, dst) || dst < 1 ||
+    if (!drivers::common::parse_int(len_s, len) || len < 0 || !drivers::common::parse_int(dst_s, dst) || dst < 1 ||
         dst > 255 || (flag != "ack" && flag != "noack")) {
       return skip(counters_.bad_command);
     }
@@ -287,7 +287,7 @@ CommandDecoder::Step CommandDecoder::step(Command& cmd) {
     return skip(counters_.line_too_long);
   }
   const std::string_view line(buf_.data() + pos_, e - pos_);
-  if (!drivers::printable(line)) return skip(counters_.bad_command);
+  if (!drivers::common::printable(line)) return skip(counters_.bad_command);
   if (k < e) cmd.args = std::string_view(buf_.data() + k + 1, e - k - 1);
   pos_ = e + 1;
   ++counters_.commands;

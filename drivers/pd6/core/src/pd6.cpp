@@ -3,14 +3,14 @@
 #include <array>
 #include <cmath>
 
-#include "sbnav/drivers/civil_time.hpp"
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/civil_time.hpp"
+#include "sbnav/drivers/common/text.hpp"
 
 namespace sbnav::drivers::pd6 {
 
-using drivers::parse_double;
-using drivers::parse_int;
-using drivers::trim;
+using drivers::common::parse_double;
+using drivers::common::parse_int;
+using drivers::common::trim;
 
 namespace {
 
@@ -83,10 +83,10 @@ bool parse_time(std::string_view s, std::int64_t& out) {
     v[i] = (a - '0') * 10 + (b - '0');
   }
   const int year = 2000 + v[0];
-  if (!drivers::valid_date(year, v[1], v[2]) || v[3] > 23 || v[4] > 59 || v[5] > 59) {
+  if (!drivers::common::valid_date(year, v[1], v[2]) || v[3] > 23 || v[4] > 59 || v[5] > 59) {
     return false;
   }
-  const std::int64_t days = drivers::days_from_civil({year, v[1], v[2]});
+  const std::int64_t days = drivers::common::days_from_civil({year, v[1], v[2]});
   const std::int64_t s_of_day = v[3] * 3600 + v[4] * 60 + v[5];
   out = (days * 86400 + s_of_day) * 1'000'000'000 + std::int64_t{v[6]} * 10'000'000;
   return true;
@@ -151,7 +151,7 @@ bool parse_sentence(std::string_view text, Sentence& out, Counters& counters) {
   }
   std::array<std::string_view, kMaxFields> f{};
   const std::size_t n = text.size() > 3 && text[3] == ','
-                            ? drivers::split(text.substr(4), ',', f.data(), f.size())
+                            ? drivers::common::split(text.substr(4), ',', f.data(), f.size())
                             : 0;
   if (n != kind->fields) {
     ++counters.bad_field_count;
@@ -185,7 +185,7 @@ bool parse_sentence(std::string_view text, Sentence& out, Counters& counters) {
       p.range(t.sound_speed_mps, 1300.0, 1800.0);
       std::uint64_t bit = 0;
       const std::string_view b = trim(f[5]);
-      if (b.size() > 3 || !drivers::parse_hex(b, bit)) {
+      if (b.size() > 3 || !drivers::common::parse_hex(b, bit)) {
         p.set(Fail::kNumber);
       } else {
         t.bit_errors = static_cast<int>(bit >> 8);
@@ -255,10 +255,10 @@ bool parse_sentence(std::string_view text, Sentence& out, Counters& counters) {
 }
 
 Decoder::Decoder(DecoderConfig cfg)
-    : framer_(drivers::FramerConfig{':', cfg.max_line_bytes, '\0'}) {}
+    : framer_(drivers::common::FramerConfig{':', cfg.max_line_bytes, '\0'}) {}
 
-bool Decoder::accept(const drivers::Fragment& f, Sentence& s) {
-  if (f.kind == drivers::Fragment::Kind::kGarbage) {
+bool Decoder::accept(const drivers::common::Fragment& f, Sentence& s) {
+  if (f.kind == drivers::common::Fragment::Kind::kGarbage) {
     ++counters_.garbage;
     return false;
   }
@@ -279,7 +279,7 @@ bool Decoder::accept(const drivers::Fragment& f, Sentence& s) {
 }
 
 void Decoder::flush() {
-  framer_.flush([&](const drivers::Fragment& f) {
+  framer_.flush([&](const drivers::common::Fragment& f) {
     Sentence s;
     accept(f, s);
   });

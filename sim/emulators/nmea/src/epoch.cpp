@@ -2,8 +2,8 @@
 
 #include <stdexcept>
 
-#include "sbnav/drivers/civil_time.hpp"
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/civil_time.hpp"
+#include "sbnav/drivers/common/text.hpp"
 
 namespace sbnav::emulators {
 
@@ -20,12 +20,12 @@ std::int64_t parse_utc(std::string_view s) {
     const std::string_view f = s.substr(at, n);
     for (const char c : f)
       if (c < '0' || c > '9') bad();
-    if (!drivers::parse_int(f, v)) bad();
+    if (!drivers::common::parse_int(f, v)) bad();
     return v;
   };
   const auto year = field(0, 4), month = field(5, 2), day = field(8, 2);
   const auto hour = field(11, 2), minute = field(14, 2), second = field(17, 2);
-  if (!drivers::valid_date(static_cast<int>(year), static_cast<int>(month),
+  if (!drivers::common::valid_date(static_cast<int>(year), static_cast<int>(month),
                            static_cast<int>(day)) ||
       hour > 23 || minute > 59 || second > 59)
     return bad();
@@ -40,7 +40,7 @@ std::int64_t parse_utc(std::string_view s) {
       scale /= 10;
     }
   }
-  const std::int64_t days = drivers::days_from_civil(
+  const std::int64_t days = drivers::common::days_from_civil(
       {static_cast<int>(year), static_cast<int>(month), static_cast<int>(day)});
   return ((days * 24 + hour) * 60 + minute) * 60'000'000'000 + second * 1'000'000'000 + frac_ns;
 }

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "sbnav/drivers/civil_time.hpp"
-#include "sbnav/drivers/text.hpp"
+#include "sbnav/drivers/common/civil_time.hpp"
+#include "sbnav/drivers/common/text.hpp"
 
 namespace sbnav::nmea {
 
@@ -29,7 +29,7 @@ std::int64_t floor_div(std::int64_t a, std::int64_t b) {
 }
 
 void check(const GeneratorConfig& cfg) {
-  if (cfg.talker.size() != 2 || !drivers::printable(cfg.talker)) bad("talker must be 2 characters");
+  if (cfg.talker.size() != 2 || !drivers::common::printable(cfg.talker)) bad("talker must be 2 characters");
   if (cfg.minute_decimals < 4 || cfg.minute_decimals > 8) bad("minute_decimals outside 4..8");
   if (cfg.time_decimals < 0 || cfg.time_decimals > 3) bad("time_decimals outside 0..3");
 }
@@ -54,7 +54,7 @@ void digits(std::string& s, std::int64_t v, int width) {
 }
 
 struct Utc {
-  drivers::CivilDate date;
+  drivers::common::CivilDate date;
   std::int64_t units_of_day = 0;  // in 10^-decimals s
 };
 
@@ -63,7 +63,7 @@ Utc utc(std::int64_t time_ns, int decimals) {
   const std::int64_t units = floor_div(time_ns, per_unit);
   const std::int64_t per_day = 86400 * pow10(decimals);
   Utc u;
-  u.date = drivers::civil_from_days(floor_div(units, per_day));
+  u.date = drivers::common::civil_from_days(floor_div(units, per_day));
   u.units_of_day = units - floor_div(units, per_day) * per_day;
   return u;
 }
@@ -280,10 +280,10 @@ std::string gsa(const Fix& fix, const GeneratorConfig& cfg) {
 }
 
 Splitter::Splitter(SplitterConfig cfg)
-    : framer_(drivers::FramerConfig{'$', cfg.max_length, cfg.skip_comments ? '#' : '\0'}) {}
+    : framer_(drivers::common::FramerConfig{'$', cfg.max_length, cfg.skip_comments ? '#' : '\0'}) {}
 
-bool Splitter::check(const drivers::Fragment& f, Sentence& s) {
-  if (f.kind == drivers::Fragment::Kind::kGarbage) {
+bool Splitter::check(const drivers::common::Fragment& f, Sentence& s) {
+  if (f.kind == drivers::common::Fragment::Kind::kGarbage) {
     ++counters_.garbage;
     return false;
   }
@@ -303,7 +303,7 @@ bool Splitter::check(const drivers::Fragment& f, Sentence& s) {
   }
   const std::string_view tail = text.substr(star + 1);
   std::uint64_t sum = 0;
-  if (tail.size() != 2 || !drivers::parse_hex(tail, sum)) {
+  if (tail.size() != 2 || !drivers::common::parse_hex(tail, sum)) {
     ++counters_.bad_checksum_field;
     return false;
   }

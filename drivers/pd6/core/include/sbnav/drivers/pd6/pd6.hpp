@@ -27,7 +27,7 @@
 #include <optional>
 #include <string_view>
 
-#include "sbnav/drivers/sentence_framer.hpp"
+#include "sbnav/drivers/common/sentence_framer.hpp"
 
 namespace sbnav::drivers::pd6 {
 
@@ -128,7 +128,7 @@ class Decoder {
   template <typename F>
   void feed(std::string_view bytes, F&& on_sentence) {
     counters_.bytes += bytes.size();
-    framer_.feed(bytes, [&](const drivers::Fragment& f) {
+    framer_.feed(bytes, [&](const drivers::common::Fragment& f) {
       Sentence s;
       if (accept(f, s)) on_sentence(static_cast<const Sentence&>(s));
     });
@@ -141,9 +141,9 @@ class Decoder {
   const Counters& counters() const { return counters_; }
 
  private:
-  bool accept(const drivers::Fragment& f, Sentence& s);
+  bool accept(const drivers::common::Fragment& f, Sentence& s);
 
-  drivers::SentenceFramer framer_;
+  drivers::common::SentenceFramer framer_;
   Counters counters_;
 };
 

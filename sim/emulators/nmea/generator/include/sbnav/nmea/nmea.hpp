@@ -15,7 +15,7 @@
 #include <string>
 #include <string_view>
 
-#include "sbnav/drivers/sentence_framer.hpp"
+#include "sbnav/drivers/common/sentence_framer.hpp"
 
 namespace sbnav::nmea {
 
@@ -68,7 +68,7 @@ struct Sentence {
   std::string_view body;    ///< between '$' and '*'
   std::string_view talker;  ///< "GP", "GN", ...; "P" for proprietary ($PLCS: talker P)
   std::string_view type;    ///< "GGA", "RMC", ...; for proprietary the rest of the address
-  std::string_view fields;  ///< after the address and its comma (split with drivers::split)
+  std::string_view fields;  ///< after the address and its comma (split with drivers::common::split)
 };
 
 struct SplitterCounters {
@@ -117,7 +117,7 @@ class Splitter {
   template <typename F>
   void feed(std::string_view bytes, F&& on_sentence) {
     counters_.bytes += bytes.size();
-    framer_.feed(bytes, [&](const drivers::Fragment& f) {
+    framer_.feed(bytes, [&](const drivers::common::Fragment& f) {
       Sentence s;
       if (check(f, s)) on_sentence(static_cast<const Sentence&>(s));
     });
@@ -127,7 +127,7 @@ class Splitter {
   /// End of input: the last sentence may lack its line end (still checked).
   template <typename F>
   void flush(F&& on_sentence) {
-    framer_.flush([&](const drivers::Fragment& f) {
+    framer_.flush([&](const drivers::common::Fragment& f) {
       Sentence s;
       if (check(f, s)) on_sentence(static_cast<const Sentence&>(s));
     });
@@ -136,9 +136,9 @@ class Splitter {
   const SplitterCounters& counters() const { return counters_; }
 
  private:
-  bool check(const drivers::Fragment& f, Sentence& s);
+  bool check(const drivers::common::Fragment& f, Sentence& s);
 
-  drivers::SentenceFramer framer_;
+  drivers::common::SentenceFramer framer_;
   SplitterCounters counters_;
 };
 

@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-namespace sbnav::drivers {
+namespace sbnav::drivers::common {
 
 struct CivilDate {
   int year = 1970;
@@ -22,4 +22,4 @@ std::int64_t days_from_civil(const CivilDate& d);
 /// Inverse of days_from_civil(), for years 1..9999.
 CivilDate civil_from_days(std::int64_t days);
 
-}  // namespace sbnav::drivers
+}  // namespace sbnav::drivers::common

@@ -12,7 +12,7 @@
 #include <string>
 #include <string_view>
 
-namespace sbnav::drivers {
+namespace sbnav::drivers::common {
 
 struct FramerConfig {
   char start = '$';
@@ -133,4 +133,4 @@ class SentenceFramer {
   FramerCounters counters_;
 };
 
-}  // namespace sbnav::drivers
+}  // namespace sbnav::drivers::common

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string_view>
 
-namespace sbnav::drivers {
+namespace sbnav::drivers::common {
 
 /// The field without leading and trailing spaces and tabs.
 std::string_view trim(std::string_view s);
@@ -30,4 +30,4 @@ std::size_t split(std::string_view s, char sep, std::string_view* out, std::size
 /// True if every byte is printable ASCII (0x20..0x7E) or a tab.
 bool printable(std::string_view s);
 
-}  // namespace sbnav::drivers
+}  // namespace sbnav::drivers::common

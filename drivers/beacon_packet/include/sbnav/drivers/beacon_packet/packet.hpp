@@ -48,7 +48,7 @@
 #include <string_view>
 #include <vector>
 
-namespace sbnav::beacon {
+namespace sbnav::drivers::beacon_packet {
 
 inline constexpr std::size_t kMaxPacketBytes = 64;
 inline constexpr std::size_t kMacBytes = 8;
@@ -207,4 +207,4 @@ class Sender {
   std::uint32_t next_;
 };
 
-}  // namespace sbnav::beacon
+}  // namespace sbnav::drivers::beacon_packet
