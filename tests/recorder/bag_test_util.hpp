@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "mock_storage.hpp"
+#include "../support/mock_storage.hpp"
 #include "sbnav/bag/mcap.hpp"
 
 namespace sbnav::bag::testing {

@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "bag_test_util.hpp"
-#include "mock_storage.hpp"
+#include "../support/mock_storage.hpp"
 #include "sbnav/bag/bag_info.hpp"
 #include "sbnav/bag/mcap.hpp"
 #include "sbnav/bag/recover.hpp"

@@ -64,7 +64,6 @@ set_tests_properties(replay.a_bag_carries_the_files_its_mission_names PROPERTIES
 add_executable(sbnav_replay_cli_tests test_replay_cli.cpp)
 target_link_libraries(sbnav_replay_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
                       sbnav_warnings)
-target_include_directories(sbnav_replay_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(sbnav_replay_cli_tests PRIVATE SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SBNAV_BINARY="$<TARGET_FILE:sbnav>" MISSION_BAG_DIR="${mission_bag_dir}")
 add_dependencies(sbnav_replay_cli_tests sbnav)

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "../support/mock_storage.hpp"
 #include "sbnav/recorder/player.hpp"
 #include "sbnav/recorder/recorder.hpp"
 #include "sbnav/runtime/dds.hpp"
@@ -29,37 +30,16 @@ const bool kDomain = [] {
   return true;
 }();
 
-class MemoryWriter : public bag::Writer {
- public:
-  struct Stored {
-    bag::ChannelId channel;
-    uint32_t sequence;
-    uint64_t log_time_ns, publish_time_ns;
-    std::vector<uint8_t> data;
-  };
-  bag::ChannelId add_channel(const bag::Channel& c) override {
-    std::lock_guard<std::mutex> lock(m);
-    channels.push_back(c);
-    return static_cast<bag::ChannelId>(channels.size());
-  }
-  void write(const bag::MessageView& v) override {
-    std::lock_guard<std::mutex> lock(m);
-    if (fail_after && messages.size() >= *fail_after) throw bag::BagError("disk full (test)");
-    messages.push_back({v.channel, v.sequence, v.log_time_ns, v.publish_time_ns,
-                        std::vector<uint8_t>(v.data, v.data + v.size)});
-  }
-  void flush() override {
-    std::lock_guard<std::mutex> lock(m);
-    flush_after.push_back(messages.size());
-  }
-  void add_metadata(const std::string&, const std::map<std::string, std::string>&) override {}
-  void close() override {}
+using bag::testing::MockBag;
+using bag::testing::MockReader;
+using bag::testing::MockWriter;
+using Stored = bag::testing::StoredMessage;
 
-  std::mutex m;
-  std::vector<bag::Channel> channels;
-  std::vector<Stored> messages;
-  std::vector<std::size_t> flush_after;
-  std::optional<std::size_t> fail_after;
+/// The storage a recorder writes into in these tests: the shared in-memory mock. The recorder
+/// serialises its storage calls, so the mock needs no lock of its own.
+struct MemoryStorage {
+  std::shared_ptr<MockBag> bag = std::make_shared<MockBag>();
+  MockWriter writer{bag};
 };
 
 std::string unique_topic(const std::string& stream) {
@@ -83,10 +63,10 @@ TEST(Recorder, records_typed_writers_as_raw_cdr_with_schema_counts_and_times) {
   const std::string nav = unique_topic("nav"), truth = unique_topic("truth");
   rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType> w(pub, nav);
   rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType> wt(pub, truth);
-  MemoryWriter storage;
+  MemoryStorage storage;
   RecorderOptions o;
   o.topics = {nav, truth};
-  Recorder rec(o, storage);
+  Recorder rec(o, storage.writer);
   ASSERT_TRUE(rec.wait_for_topics(2, 10s));
   ASSERT_TRUE(w.wait_for_readers(1, 10s));
   ASSERT_TRUE(wt.wait_for_readers(1, 10s));
@@ -101,12 +81,12 @@ TEST(Recorder, records_typed_writers_as_raw_cdr_with_schema_counts_and_times) {
   ASSERT_TRUE(wt.wait_for_acknowledgments(10s));
   rec.stop();
 
-  ASSERT_EQ(storage.channels.size(), 2u);
+  ASSERT_EQ(storage.bag->channels.size(), 2u);
   const bag::Channel* nav_ch = nullptr;
   bag::ChannelId nav_id = 0;
-  for (std::size_t i = 0; i < storage.channels.size(); ++i)
-    if (storage.channels[i].topic == nav) {
-      nav_ch = &storage.channels[i];
+  for (std::size_t i = 0; i < storage.bag->channels.size(); ++i)
+    if (storage.bag->channels[i].topic == nav) {
+      nav_ch = &storage.bag->channels[i];
       nav_id = static_cast<bag::ChannelId>(i + 1);
     }
   ASSERT_NE(nav_ch, nullptr);
@@ -117,9 +97,9 @@ TEST(Recorder, records_typed_writers_as_raw_cdr_with_schema_counts_and_times) {
   EXPECT_EQ(nav_ch->metadata.at("reliability"), "reliable");
   EXPECT_EQ(nav_ch->metadata.at("durability"), "volatile");
 
-  ASSERT_EQ(storage.messages.size(), 51u);
+  ASSERT_EQ(storage.bag->messages.size(), 51u);
   int k = 0;
-  for (const auto& m : storage.messages) {
+  for (const auto& m : storage.bag->messages) {
     if (m.channel != nav_id) continue;
     // The bytes are the writer's serialization: the generated type decodes them.
     msg::NavEstimatePubSubType pst;
@@ -156,10 +136,10 @@ TEST(Recorder, samples_written_before_it_matched_are_counted_lost_from_the_seque
   const std::string nav = unique_topic("late_nav");
   rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType> w(pub, nav);
   for (int k = 0; k < 5; ++k) w.write(estimate(k));  // nobody listens: gone for a volatile reader
-  MemoryWriter storage;
+  MemoryStorage storage;
   RecorderOptions o;
   o.topics = {nav};
-  Recorder rec(o, storage);
+  Recorder rec(o, storage.writer);
   ASSERT_TRUE(rec.wait_for_topics(1, 10s));
   ASSERT_TRUE(w.wait_for_readers(1, 10s));
   for (int k = 5; k < 8; ++k) w.write(estimate(k));
@@ -178,11 +158,11 @@ TEST(Recorder, exclude_regex_refuses_a_topic_and_says_so) {
   const std::string keep = unique_topic("keep/nav"), drop = unique_topic("drop/nav");
   rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType> wk(pub, keep);
   rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType> wd(pub, drop);
-  MemoryWriter storage;
+  MemoryStorage storage;
   RecorderOptions o;
   o.topics = {keep, drop};
   o.exclude = "/drop/";
-  Recorder rec(o, storage);
+  Recorder rec(o, storage.writer);
   ASSERT_TRUE(rec.wait_for_topics(1, 10s));
   ASSERT_TRUE(wk.wait_for_readers(1, 10s));
   wk.write(estimate(1));
@@ -203,10 +183,10 @@ TEST(Recorder, chunks_are_flushed_every_second_of_mission_time) {
   rt::Participant pub("recorder_test_chunks");
   const std::string nav = unique_topic("chunk_nav");
   rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType> w(pub, nav);
-  MemoryWriter storage;
+  MemoryStorage storage;
   RecorderOptions o;
   o.topics = {nav};
-  Recorder rec(o, storage);
+  Recorder rec(o, storage.writer);
   ASSERT_TRUE(rec.wait_for_topics(1, 10s));
   ASSERT_TRUE(w.wait_for_readers(1, 10s));
   for (int k = 0; k <= 100; ++k) w.write(estimate(k));  // 0 .. 10 s at 10 Hz
@@ -215,28 +195,28 @@ TEST(Recorder, chunks_are_flushed_every_second_of_mission_time) {
   // A chunk holds the samples of [t0, t0 + 1 s): flushes before the samples at 1 s, 2 s...
   std::vector<std::size_t> expected;
   for (std::size_t s = 1; s <= 10; ++s) expected.push_back(10 * s);
-  EXPECT_EQ(storage.flush_after, expected);
+  EXPECT_EQ(storage.bag->flush_after, expected);
 }
 
 TEST(Recorder, a_storage_failure_stops_writing_is_reported_and_samples_are_still_counted) {
   rt::Participant pub("recorder_test_full");
   const std::string nav = unique_topic("full_nav");
   rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType> w(pub, nav);
-  MemoryWriter storage;
-  storage.fail_after = 3;
+  MemoryStorage storage;
+  storage.bag->fail_at_write = 3;
   RecorderOptions o;
   o.topics = {nav};
-  Recorder rec(o, storage);
+  Recorder rec(o, storage.writer);
   ASSERT_TRUE(rec.wait_for_topics(1, 10s));
   ASSERT_TRUE(w.wait_for_readers(1, 10s));
   for (int k = 0; k < 10; ++k) w.write(estimate(k));
   ASSERT_TRUE(w.wait_for_acknowledgments(10s));
   rec.stop();
-  EXPECT_EQ(storage.messages.size(), 3u);
-  EXPECT_NE(rec.failure().find("disk full"), std::string::npos);
+  EXPECT_EQ(storage.bag->messages.size(), 3u);
+  EXPECT_NE(rec.failure().find("No space left on device"), std::string::npos);
   const RecorderStats s = rec.stats();
   EXPECT_EQ(s.topics.at(0).received, 10u);
-  EXPECT_NE(s.storage_error.find("disk full"), std::string::npos);
+  EXPECT_NE(s.storage_error.find("No space left on device"), std::string::npos);
 }
 
 TEST(Recorder, leading_int64_reads_both_byte_orders_and_refuses_short_or_unknown_payloads) {
@@ -252,60 +232,26 @@ TEST(Recorder, leading_int64_reads_both_byte_orders_and_refuses_short_or_unknown
   EXPECT_FALSE(mission_stamped("geometry_msgs::msg::Pose"));
 }
 
-// A bag in memory: what MemoryWriter stored, read back in log-time order.
-class MemoryReader : public bag::Reader {
- public:
-  MemoryReader(std::vector<bag::Channel> ch, std::vector<MemoryWriter::Stored> msgs)
-      : channels_(std::move(ch)), messages_(std::move(msgs)) {
-    std::stable_sort(messages_.begin(), messages_.end(),
-                     [](const auto& a, const auto& b) { return a.log_time_ns < b.log_time_ns; });
-  }
-  std::vector<bag::ChannelStats> channels() const override {
-    std::vector<bag::ChannelStats> out;
-    for (std::size_t i = 0; i < channels_.size(); ++i) {
-      bag::ChannelStats c;
-      c.id = static_cast<bag::ChannelId>(i + 1);
-      c.channel = channels_[i];
-      for (const auto& m : messages_) {
-        if (m.channel != c.id) continue;
-        if (c.message_count++ == 0) c.first_log_time_ns = m.log_time_ns;
-        c.last_log_time_ns = m.log_time_ns;
-      }
-      out.push_back(c);
-    }
-    return out;
-  }
-  std::map<std::string, std::map<std::string, std::string>> metadata() const override { return {}; }
-  void read(const std::function<bool(const bag::MessageView&)>& f) override {
-    for (const auto& m : messages_) {
-      bag::MessageView v{m.channel, m.sequence, m.log_time_ns, m.publish_time_ns, m.data.data(), m.data.size()};
-      if (!f(v)) return;
-    }
-  }
-
- private:
-  std::vector<bag::Channel> channels_;
-  std::vector<MemoryWriter::Stored> messages_;
-};
-
 // A recorded bag of `n` NavEstimates 0.1 s apart in log time, on `topic`.
-MemoryReader nav_bag(const std::string& topic, int n) {
+MockReader nav_bag(const std::string& topic, int n) {
   bag::Channel c;
   c.topic = topic;
   c.message_encoding = "cdr";
   c.schema = *builtin_schema("sbnav::msg::NavEstimate");
   c.metadata = {{"dds_type", "sbnav::msg::NavEstimate"}, {"reliability", "reliable"},
                 {"durability", "volatile"}};
-  std::vector<MemoryWriter::Stored> msgs;
+  auto bag = std::make_shared<MockBag>();
+  bag->channels.push_back(c);
   msg::NavEstimatePubSubType pst;
   for (int k = 0; k < n; ++k) {
     msg::NavEstimate e = estimate(k);
     eprosima::fastrtps::rtps::SerializedPayload_t payload(pst.m_typeSize);
     EXPECT_TRUE(pst.serialize(&e, &payload));
-    msgs.push_back({1, static_cast<uint32_t>(k + 1), 1'000'000'000ull + 100'000'000ull * static_cast<uint64_t>(k), 0,
-                    std::vector<uint8_t>(payload.data, payload.data + payload.length)});
+    bag->messages.push_back({1, static_cast<uint32_t>(k + 1),
+                             1'000'000'000ull + 100'000'000ull * static_cast<uint64_t>(k), 0,
+                             std::vector<uint8_t>(payload.data, payload.data + payload.length)});
   }
-  return MemoryReader({c}, msgs);
+  return MockReader(bag);
 }
 
 struct Collector {
@@ -325,7 +271,7 @@ struct Collector {
 
 TEST(Player, fast_play_republishes_every_sample_unchanged_on_the_remapped_topic) {
   const std::string from = unique_topic("play_nav"), to = unique_topic("play_nav_remapped");
-  MemoryReader bag = nav_bag(from, 200);
+  MockReader bag = nav_bag(from, 200);
   rt::Participant sub("player_test_sub");
   Collector c(sub, to);
   PlayOptions o;
@@ -341,7 +287,7 @@ TEST(Player, fast_play_republishes_every_sample_unchanged_on_the_remapped_topic)
 
 TEST(Player, paced_play_follows_log_time_at_the_rate_and_start_skips) {
   const std::string topic = unique_topic("paced_nav");
-  MemoryReader bag = nav_bag(topic, 11);  // 1.0 s of log time
+  MockReader bag = nav_bag(topic, 11);  // 1.0 s of log time
   rt::Participant sub("player_test_paced");
   Collector c(sub, topic);
   PlayOptions o;
@@ -361,14 +307,14 @@ TEST(Player, paced_play_follows_log_time_at_the_rate_and_start_skips) {
 TEST(Player, topic_filters_loop_and_bad_arguments) {
   const std::string topic = unique_topic("filter_nav");
   {
-    MemoryReader bag = nav_bag(topic, 3);
+    MockReader bag = nav_bag(topic, 3);
     PlayOptions o;
     o.fast = true;
     o.exclude = "filter_";
     EXPECT_EQ(play(bag, o).published, 0u);
   }
   {
-    MemoryReader bag = nav_bag(topic, 3);
+    MockReader bag = nav_bag(topic, 3);
     rt::Participant sub("player_test_loop");
     Collector c(sub, topic);
     std::atomic<bool> stop{false};
@@ -385,7 +331,7 @@ TEST(Player, topic_filters_loop_and_bad_arguments) {
     EXPECT_GE(s.loops, 2u);
     EXPECT_GE(s.published, 9u);
   }
-  MemoryReader bag = nav_bag(topic, 3);
+  MockReader bag = nav_bag(topic, 3);
   PlayOptions o;
   o.topics = {"rt/nope"};
   EXPECT_THROW(play(bag, o), std::runtime_error);

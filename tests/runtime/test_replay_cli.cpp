@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "support/process.hpp"
+#include "../support/process.hpp"
 
 namespace {
 namespace fs = std::filesystem;

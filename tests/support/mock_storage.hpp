@@ -1,4 +1,5 @@
-// In-memory Writer and Reader for front-end tests (recorder, player): a MockBag is what a
+// The one in-memory storage of the tests. Writer and Reader for front-end tests (recorder,
+// player, bag tools): a MockBag is what a
 // MockWriter wrote and what a MockReader reads, with the same contracts as the MCAP storage
 // (dense channel ids from 1, schema-free checks, log-time order with ties in write order,
 // BagError on misuse) and an injectable write failure ("disk full").
@@ -30,6 +31,7 @@ struct MockBag {
   std::map<std::string, std::map<std::string, std::string>> metadata;
   bool closed = false;
   std::size_t flushes = 0;  // Writer::flush() calls
+  std::vector<std::size_t> flush_after;  // messages.size() at each flush() (chunk boundaries)
   // The write() (counting from 0) that throws BagError as a full disk would; later calls
   // throw too. Unset: never.
   std::optional<std::size_t> fail_at_write;
@@ -66,6 +68,7 @@ class MockWriter final : public Writer {
   void flush() override {
     check_open();
     ++bag_->flushes;
+    bag_->flush_after.push_back(bag_->messages.size());
   }
 
   void add_metadata(const std::string& name,
