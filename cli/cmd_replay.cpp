@@ -330,10 +330,12 @@ int cmd_replay(int argc, char** argv) {
       if (!e.empty()) throw std::runtime_error(e);
     recorder::PlayOptions po_;
     po_.fast = true;
-    for (const auto& t : targets)
-      for (const auto& s : topics.sensor_topics)
-        if (rt::parse_topic_name(s)->ns == t.ns && rt::parse_topic_name(s)->vehicle == t.vehicle)
-          po_.topics.push_back(s);
+    std::set<std::pair<std::string, std::string>> replayed_vehicles;
+    for (const auto& t : targets) replayed_vehicles.insert({t.ns, t.vehicle});
+    for (const auto& s : topics.sensor_topics) {
+      const auto name = rt::parse_topic_name(s);  // sensor topics are sbnav names
+      if (replayed_vehicles.count({name->ns, name->vehicle})) po_.topics.push_back(s);
+    }
     po_.wait_for_readers = 1;
     po_.wait_timeout = timeout;
     po_.participant_name = "replay_player";

@@ -128,8 +128,8 @@ std::vector<ReplayTarget> replay_targets(const BagTopics& topics, const sim::Mis
     std::string text;
     est::VehicleEstimators v;
     try {
-      v = est::load_vehicle_estimators(file);
       text = yaml::read_file(file, "estimators file");
+      v = est::parse_vehicle_estimators(text, file);
     } catch (const std::exception& e) {
       throw ReplayConfigError(e.what());
     }
