@@ -68,7 +68,9 @@ Displacement DeadReckoner::between(std::int64_t t0_ns, std::int64_t t1_ns) const
   Displacement out;
   out.d_m = b.pos - a.pos;
   out.dt_s = 1e-9 * static_cast<double>(t1_ns - t0_ns);
-  out.cov_m2 = covariance(b.white - a.white, b.jac - a.jac, out.dt_s);  // N_k
+  out.white_m2 = b.white - a.white;
+  out.jac_bias = b.jac - a.jac;
+  out.cov_m2 = covariance(out.white_m2, out.jac_bias, out.dt_s);  // N_k
   return out;
 }
 

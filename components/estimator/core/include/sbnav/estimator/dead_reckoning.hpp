@@ -34,6 +34,13 @@ struct Displacement {
   Eigen::Vector2d d_m = Eigen::Vector2d::Zero();
   Eigen::Matrix2d cov_m2 = Eigen::Matrix2d::Zero();
   double dt_s = 0.0;
+  /// The parts of N_k, for filters that carry the biases as states (aug_model.hpp):
+  /// `white_m2` is the white-noise part alone; `jac_bias` the sensitivity of `d_m` to an
+  /// additive error of the measured speed (column 0, m per m/s: the integral of
+  /// [cos phi, sin phi] dt, exact for the trapezoidal rule) and of the measured heading
+  /// (column 1, m per rad).
+  Eigen::Matrix2d white_m2 = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d jac_bias = Eigen::Matrix2d::Zero();
 };
 
 /// Integrates DR samples by eq. (1) with the trapezoidal rule on the velocity vector and keeps
