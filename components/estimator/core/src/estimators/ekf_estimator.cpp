@@ -36,6 +36,7 @@ EstimatorType ekf_estimator_type() {
     c.gate_nis = s.number("gate_nis", 25.0, yaml::kNonNegative);
     return make_settings(c);
   };
+  t.model = [](const EstimatorConfig&) { return AugModelConfig{}; };  // x, y
   t.make = [](const EstimatorConfig& c, const Prior& prior) -> std::unique_ptr<Estimator> {
     return std::make_unique<EkfEstimator>(c.settings_or_default<EkfConfig>(), prior);
   };

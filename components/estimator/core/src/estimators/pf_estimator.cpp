@@ -86,6 +86,7 @@ EstimatorType pf_estimator_type() {
   EstimatorType t;
   t.name = "pf";
   t.read = [](yaml::Section& s) { return make_settings(read_pf(s)); };
+  t.model = [](const EstimatorConfig&) { return AugModelConfig{}; };  // x, y
   t.make = [](const EstimatorConfig& c, const Prior& prior) -> std::unique_ptr<Estimator> {
     return std::make_unique<PfEstimator>(c.settings_or_default<PfConfig>(), c.seed, prior);
   };

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sbnav/common/yaml_schema.hpp"
+#include "sbnav/estimator/aug_model.hpp"
 #include "sbnav/estimator/estimator.hpp"
 
 namespace sbnav::est {
@@ -25,6 +26,10 @@ struct EstimatorType {
   /// models, are taken already); unknown keys are left for the caller's done().
   std::function<std::shared_ptr<const EstimatorSettings>(yaml::Section&)> read;
   std::function<std::unique_ptr<Estimator>(const EstimatorConfig&, const Prior&)> make;
+  /// The state model an estimator of this type assumes, for the posterior Cramer-Rao bound:
+  /// the paper's filters carry x, y only (every state off: AugModel's process noise is then N_k);
+  /// the augmented filters their `states:`. Unset for a type with no bound (plain DR).
+  std::function<AugModelConfig(const EstimatorConfig&)> model;
 };
 
 class UnknownEstimatorType : public std::invalid_argument {
