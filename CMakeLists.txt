@@ -66,6 +66,6 @@ file(WRITE ${CMAKE_BINARY_DIR}/fuzzers.txt "${sbnav_fuzzers}\n")
 # The layer map of docs/architecture.md: a target linking a layer it may not depend on fails here.
 include(cmake/Layers.cmake)
 if(SBNAV_LAYER_SELFTEST)  # tests/repo: a core linking the runtime must fail the configuration
-  target_link_libraries(sbnav_estimator_core PRIVATE sbnav_runtime)
+  target_link_libraries(sbnav_estimator_core PRIVATE sbnav_runtime_dds)
 endif()
 sbnav_check_layers()

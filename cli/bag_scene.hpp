@@ -10,14 +10,14 @@
 
 #include <string>
 
-#include "sbnav/bag/storage.hpp"
+#include "sbnav/recorder/storage/storage.hpp"
 #include "sbnav/render/render.hpp"
 
 namespace sbnav::cli {
 
 /// Reads every track of `reader` (decoding nav, truth, gnss and range topics only). Topics
 /// that are missing or empty become warnings in the scene.
-render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_name);
+render::Scene scene_from_bag(recorder::storage::Reader& reader, const std::string& fallback_name);
 
 /// Adds `more` (another host's bag of the same mission) to `into`: per vehicle, the truth,
 /// estimates, GNSS fixes and ranges that `into` lacks; beacons it does not have. What both

@@ -14,12 +14,12 @@
 
 #include "commands.hpp"
 #include "options.hpp"
-#include "sbnav/bag/bag_info.hpp"
-#include "sbnav/bag/mcap.hpp"
-#include "sbnav/bag/recover.hpp"
-#include "sbnav/recorder/player.hpp"
-#include "sbnav/recorder/recorder.hpp"
-#include "sbnav/schema/cdr.hpp"
+#include "sbnav/recorder/mcap/bag_info.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
+#include "sbnav/recorder/mcap/recover.hpp"
+#include "sbnav/recorder/dds/player.hpp"
+#include "sbnav/recorder/dds/recorder.hpp"
+#include "sbnav/recorder/schema/cdr.hpp"
 
 namespace sbnav::cli {
 namespace {
@@ -69,25 +69,25 @@ int bag_record(int argc, char** argv) {
     std::cerr << "sbnav bag record: --duration must be >= 0\n";
     return 2;
   }
-  recorder::RecorderOptions o;
+  recorder::dds::RecorderOptions o;
   if (p.vm.count("topics")) o.topics = p.vm["topics"].as<std::vector<std::string>>();
   if (p.vm["all"].as<bool>() && !o.topics.empty()) {
     std::cerr << "sbnav bag record: --all and TOPIC... exclude each other\n";
     return 2;
   }
   o.exclude = p.vm["exclude"].as<std::string>();
-  bag::WriterOptions wo;
+  recorder::mcap::WriterOptions wo;
   try {
     std::regex check(o.exclude, std::regex::ECMAScript);
-    wo.compression = bag::parse_compression(p.vm["compression"].as<std::string>());
+    wo.compression = recorder::mcap::parse_compression(p.vm["compression"].as<std::string>());
   } catch (const std::exception& e) {
     std::cerr << "sbnav bag record: " << e.what() << "\n";
     return 2;
   }
   install_stop_handlers();
-  auto writer = bag::open_mcap_writer(p.vm["output"].as<std::string>(), wo);
+  auto writer = recorder::mcap::open_mcap_writer(p.vm["output"].as<std::string>(), wo);
   writer->add_metadata("sbnav", {{"version", SBNAV_VERSION}, {"recorded_by", "sbnav bag record"}});
-  recorder::Recorder rec(o, *writer);
+  recorder::dds::Recorder rec(o, *writer);
   const auto t0 = std::chrono::steady_clock::now();
   while (!g_bag_stop && rec.failure().empty() &&
          (duration <= 0.0 ||
@@ -127,7 +127,7 @@ int bag_play(int argc, char** argv) {
                          "are lossless: a slow reader slows the player down. Exit status: 0 ok, 1 failure,\n"
                          "2 bad usage or a bag that cannot be read.");
   if (p.exit_status) return *p.exit_status;
-  recorder::PlayOptions o;
+  recorder::dds::PlayOptions o;
   o.rate = p.vm["rate"].as<double>();
   o.fast = p.vm["fast"].as<bool>();
   o.start_s = p.vm["start"].as<double>();
@@ -136,7 +136,7 @@ int bag_play(int argc, char** argv) {
   o.wait_for_readers = p.vm["wait-readers"].as<int>();
   if (p.vm.count("topics")) o.topics = p.vm["topics"].as<std::vector<std::string>>();
   try {
-    if (p.vm.count("remap")) o.remap = recorder::parse_remaps(p.vm["remap"].as<std::vector<std::string>>());
+    if (p.vm.count("remap")) o.remap = recorder::dds::parse_remaps(p.vm["remap"].as<std::vector<std::string>>());
     std::regex check(o.exclude, std::regex::ECMAScript);
     if (!(o.rate > 0.0) || o.start_s < 0.0 || o.wait_for_readers < 0)
       throw std::invalid_argument("--rate must be > 0, --start and --wait-readers >= 0");
@@ -144,15 +144,15 @@ int bag_play(int argc, char** argv) {
     std::cerr << "sbnav bag play: " << e.what() << "\n";
     return 2;
   }
-  std::unique_ptr<bag::Reader> reader;
+  std::unique_ptr<recorder::storage::Reader> reader;
   try {
-    reader = bag::open_mcap_reader(p.vm["file"].as<std::string>());
-  } catch (const bag::BagError& e) {
+    reader = recorder::mcap::open_mcap_reader(p.vm["file"].as<std::string>());
+  } catch (const recorder::storage::BagError& e) {
     std::cerr << "sbnav bag play: " << e.what() << "\n";
     return 2;
   }
   install_stop_handlers();
-  const auto s = recorder::play(*reader, o, &g_bag_stop);
+  const auto s = recorder::dds::play(*reader, o, &g_bag_stop);
   for (const auto& [t, n] : s.per_topic) std::printf("%-48s %10llu\n", t.c_str(), static_cast<unsigned long long>(n));
   std::printf("published %llu messages in %.2f s%s\n", static_cast<unsigned long long>(s.published), s.wall_s,
               s.loops ? (" (" + std::to_string(s.loops) + " loops)").c_str() : "");
@@ -169,12 +169,12 @@ int bag_info(int argc, char** argv) {
                          "truncated file: an error with the byte offset, exit status 1.");
   if (p.exit_status) return *p.exit_status;
   try {
-    const auto info = bag::bag_info(p.vm["file"].as<std::string>());
+    const auto info = recorder::mcap::bag_info(p.vm["file"].as<std::string>());
     if (p.vm["json"].as<bool>())
-      std::cout << bag::to_json(info).dump(2) << "\n";
+      std::cout << recorder::mcap::to_json(info).dump(2) << "\n";
     else
-      std::cout << bag::format_bag_info(info);
-  } catch (const bag::BagError& e) {
+      std::cout << recorder::mcap::format_bag_info(info);
+  } catch (const recorder::storage::BagError& e) {
     std::cerr << "sbnav bag info: " << e.what() << "\n";
     return 1;
   }
@@ -202,13 +202,13 @@ int bag_cat(int argc, char** argv) {
   const std::uint64_t limit = p.vm["limit"].as<std::uint64_t>();
   std::uint64_t printed = 0, undecoded = 0;
   try {
-    auto reader = bag::open_mcap_reader(p.vm["file"].as<std::string>());
+    auto reader = recorder::mcap::open_mcap_reader(p.vm["file"].as<std::string>());
     struct Route {
       std::string topic, type;
-      std::unique_ptr<schema::MessageDecoder> decoder;
+      std::unique_ptr<recorder::schema::MessageDecoder> decoder;
       std::string why_not;
     };
-    std::map<bag::ChannelId, Route> routes;
+    std::map<recorder::storage::ChannelId, Route> routes;
     std::set<std::string> present;
     for (const auto& c : reader->channels()) {
       present.insert(c.channel.topic);
@@ -220,7 +220,7 @@ int bag_cat(int argc, char** argv) {
         r.why_not = "message encoding " + c.channel.message_encoding;
       } else {
         try {
-          r.decoder = std::make_unique<schema::MessageDecoder>(c.channel.schema.data, c.channel.schema.name);
+          r.decoder = std::make_unique<recorder::schema::MessageDecoder>(c.channel.schema.data, c.channel.schema.name);
         } catch (const std::exception& e) {
           r.why_not = std::string("schema: ") + e.what();
         }
@@ -229,7 +229,7 @@ int bag_cat(int argc, char** argv) {
     }
     for (const auto& t : topics)
       if (!present.count(t)) std::cerr << "sbnav bag cat: warning: no topic " << t << " in the bag\n";
-    reader->read([&](const bag::MessageView& m) {
+    reader->read([&](const recorder::storage::MessageView& m) {
       auto it = routes.find(m.channel);
       if (it == routes.end()) return true;
       const Route& r = it->second;
@@ -260,7 +260,7 @@ int bag_cat(int argc, char** argv) {
       if (json) {
         std::cout << line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
       } else {
-        std::cout << bag::iso_utc(m.log_time_ns) << " " << r.topic << " ";
+        std::cout << recorder::mcap::iso_utc(m.log_time_ns) << " " << r.topic << " ";
         if (line.contains("message"))
           std::cout << line["message"].dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
         else
@@ -269,7 +269,7 @@ int bag_cat(int argc, char** argv) {
       }
       return limit == 0 || ++printed < limit;
     });
-  } catch (const bag::BagError& e) {
+  } catch (const recorder::storage::BagError& e) {
     std::cout.flush();
     std::cerr << "sbnav bag cat: " << e.what() << "\n";
     return 1;
@@ -297,12 +297,12 @@ int bag_recover(int argc, char** argv) {
     return 2;
   }
   try {
-    const auto r = bag::recover(p.vm["input"].as<std::string>(), p.vm["output"].as<std::string>());
+    const auto r = recorder::mcap::recover(p.vm["input"].as<std::string>(), p.vm["output"].as<std::string>());
     if (p.vm["json"].as<bool>())
-      std::cout << bag::to_json(r).dump(2) << "\n";
+      std::cout << recorder::mcap::to_json(r).dump(2) << "\n";
     else
-      std::cout << bag::format_recover_report(r);
-  } catch (const bag::BagError& e) {
+      std::cout << recorder::mcap::format_recover_report(r);
+  } catch (const recorder::storage::BagError& e) {
     std::cerr << "sbnav bag recover: " << e.what() << "\n";
     return 1;
   }
@@ -327,10 +327,10 @@ int bag_filter(int argc, char** argv) {
   if (p.vm.count("topics"))
     for (const auto& t : p.vm["topics"].as<std::vector<std::string>>()) keep.insert(t);
   std::optional<std::regex> exclude;
-  bag::WriterOptions wo;
+  recorder::mcap::WriterOptions wo;
   try {
     if (!p.vm["exclude"].as<std::string>().empty()) exclude = std::regex(p.vm["exclude"].as<std::string>());
-    wo.compression = bag::parse_compression(p.vm["compression"].as<std::string>());
+    wo.compression = recorder::mcap::parse_compression(p.vm["compression"].as<std::string>());
   } catch (const std::exception& e) {
     std::cerr << "sbnav bag filter: " << e.what() << "\n";
     return 2;
@@ -340,20 +340,20 @@ int bag_filter(int argc, char** argv) {
     return 2;
   }
   try {
-    auto reader = bag::open_mcap_reader(p.vm["input"].as<std::string>());
-    auto writer = bag::open_mcap_writer(p.vm["output"].as<std::string>(), wo);
+    auto reader = recorder::mcap::open_mcap_reader(p.vm["input"].as<std::string>());
+    auto writer = recorder::mcap::open_mcap_writer(p.vm["output"].as<std::string>(), wo);
     for (const auto& [name, values] : reader->metadata()) writer->add_metadata(name, values);
-    std::map<bag::ChannelId, bag::ChannelId> ids;
+    std::map<recorder::storage::ChannelId, recorder::storage::ChannelId> ids;
     for (const auto& c : reader->channels()) {
       if (!keep.empty() && !keep.count(c.channel.topic)) continue;
       if (exclude && std::regex_search(c.channel.topic, *exclude)) continue;
       ids[c.id] = writer->add_channel(c.channel);
     }
     std::uint64_t kept = 0;
-    reader->read([&](const bag::MessageView& m) {
+    reader->read([&](const recorder::storage::MessageView& m) {
       auto it = ids.find(m.channel);
       if (it == ids.end()) return true;
-      bag::MessageView out = m;
+      recorder::storage::MessageView out = m;
       out.channel = it->second;
       writer->write(out);
       ++kept;
@@ -361,7 +361,7 @@ int bag_filter(int argc, char** argv) {
     });
     writer->close();
     std::printf("kept %zu channels, %llu messages\n", ids.size(), static_cast<unsigned long long>(kept));
-  } catch (const bag::BagError& e) {
+  } catch (const recorder::storage::BagError& e) {
     std::cerr << "sbnav bag filter: " << e.what() << "\n";
     return 1;
   }

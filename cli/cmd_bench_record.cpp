@@ -15,10 +15,10 @@
 
 #include "commands.hpp"
 #include "options.hpp"
-#include "sbnav/bag/mcap.hpp"
-#include "sbnav/recorder/recorder.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/raw.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
+#include "sbnav/recorder/dds/recorder.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/raw.hpp"
 
 namespace sbnav::cli {
 
@@ -39,11 +39,11 @@ struct Result {
     std::mutex m;
     std::condition_variable cv;
     if (record) {
-      bag::WriterOptions wo;
-      auto writer = bag::open_mcap_writer(bag, wo);
-      recorder::RecorderOptions o;
+      recorder::mcap::WriterOptions wo;
+      auto writer = recorder::mcap::open_mcap_writer(bag, wo);
+      recorder::dds::RecorderOptions o;
       o.topics = {topic};
-      recorder::Recorder rec(o, *writer);
+      recorder::dds::Recorder rec(o, *writer);
       std::chrono::steady_clock::time_point first{};
       for (;;) {
         const auto s = rec.stats();
@@ -59,11 +59,11 @@ struct Result {
       r.lost = static_cast<long>(s.lost);
       r.bag_bytes = static_cast<long>(std::filesystem::file_size(bag));
     } else {
-      rt::Participant part("bench_bare_reader");
+      runtime::dds::Participant part("bench_bare_reader");
       long got = 0;
       std::vector<std::uint8_t> bytes;
-      rt::RawSampleInfo info;
-      rt::RawReader rd(part, topic, "sbnav::bench::Blob", rt::RawQos{}, [&](rt::RawReader& reader) {
+      runtime::dds::RawSampleInfo info;
+      runtime::dds::RawReader rd(part, topic, "sbnav::bench::Blob", runtime::dds::RawQos{}, [&](runtime::dds::RawReader& reader) {
         while (reader.take(bytes, info)) {
           std::lock_guard<std::mutex> lock(m);
           ++got;
@@ -87,12 +87,12 @@ struct Result {
   Result r;
   bool ok = false;
   {
-    rt::Participant part("bench_blob_writer");
-    rt::RawQos q;
+    runtime::dds::Participant part("bench_blob_writer");
+    runtime::dds::RawQos q;
     q.max_sample_bytes = static_cast<std::uint32_t>(size_bytes + 64);
     // Large samples: a shorter history keeps the writer's memory bounded.
     if (size_bytes > 65536) q.history_samples = 64;
-    rt::RawWriter w(part, topic, "sbnav::bench::Blob", q);
+    runtime::dds::RawWriter w(part, topic, "sbnav::bench::Blob", q);
     w.wait_for_readers(1, std::chrono::seconds(30));
     if (w.matched() > 0) {
       // Incompressible and different every time: each sample is a window of a 64 MiB random

@@ -23,7 +23,7 @@ void usage(std::FILE* to) {
                "usage or parameters. --set: override one parameter of the file before it (the\n"
                "value is YAML: 9201, true, 10.0.0.1). --check: configure and release them\n"
                "(validates parameter files, nothing runs).\n\ncomponents:\n");
-  const rt::Registry reg = component_registry();
+  const runtime::dds::Registry reg = component_registry();
   for (const auto& [n, s] : reg.list()) std::fprintf(to, "  %-10s %s\n", n.c_str(), s.c_str());
   for (const auto& [old_name, n] : reg.aliases())
     std::fprintf(to, "  %-10s old name of %s (still accepted, with a warning)\n", old_name.c_str(), n.c_str());
@@ -31,7 +31,7 @@ void usage(std::FILE* to) {
 }  // namespace
 
 int cmd_component(int argc, char** argv) {
-  const rt::Registry reg = component_registry();
+  const runtime::dds::Registry reg = component_registry();
   if (argc < 2) {
     usage(stderr);
     return 2;
@@ -48,7 +48,7 @@ int cmd_component(int argc, char** argv) {
     check = true;
     --argc;
   }
-  std::vector<std::pair<std::unique_ptr<rt::Component>, rt::Params>> comps;
+  std::vector<std::pair<std::unique_ptr<runtime::dds::Component>, runtime::dds::Params>> comps;
   try {
     for (int i = 1; i < argc;) {
       const std::string name = argv[i];
@@ -56,7 +56,7 @@ int cmd_component(int argc, char** argv) {
         std::fprintf(stderr, "sbnav component: expected '%s --params FILE'\n", name.c_str());
         return 2;
       }
-      comps.emplace_back(reg.make(name), rt::Params::from_file(argv[i + 2]));
+      comps.emplace_back(reg.make(name), runtime::dds::Params::from_file(argv[i + 2]));
       i += 3;
       while (i < argc && std::string(argv[i]) == "--set") {
         const std::string kv = i + 1 < argc ? argv[i + 1] : "";
@@ -69,7 +69,7 @@ int cmd_component(int argc, char** argv) {
         i += 2;
       }
     }
-  } catch (const rt::ParamError& e) {
+  } catch (const runtime::dds::ParamError& e) {
     std::fprintf(stderr, "sbnav component: %s\n", e.what());
     return 2;
   }
@@ -98,7 +98,7 @@ int cmd_component(int argc, char** argv) {
   }
   std::signal(SIGINT, on_component_signal);
   std::signal(SIGTERM, on_component_signal);
-  const std::string failure = rt::run_container(comps, g_stop);
+  const std::string failure = runtime::dds::run_container(comps, g_stop);
   if (!failure.empty()) {
     std::fprintf(stderr, "sbnav component: %s\n", failure.c_str());
     return 1;

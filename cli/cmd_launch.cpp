@@ -5,8 +5,8 @@
 
 #include "commands.hpp"
 #include "options.hpp"
-#include "sbnav/launch/spec.hpp"
-#include "sbnav/launch/supervisor.hpp"
+#include "sbnav/runtime/launch/spec.hpp"
+#include "sbnav/runtime/launch/supervisor.hpp"
 
 namespace sbnav::cli {
 namespace {
@@ -23,32 +23,32 @@ std::string quoted(const std::string& w) {
 }
 
 /// --dry-run: what would be started. Returns 0, or 1 when a command cannot be found.
-int dry_run(const launch::LaunchSpec& spec, const launch::SupervisorOptions& opts) {
+int dry_run(const runtime::launch::LaunchSpec& spec, const runtime::launch::SupervisorOptions& opts) {
   int status = 0;
   std::printf("launch %s: %zu process%s, grace %g s\n", spec.name.c_str(), spec.processes.size(),
               spec.processes.size() == 1 ? "" : "es", spec.grace_s);
-  const auto base = launch::current_environment();
+  const auto base = runtime::launch::current_environment();
   std::string exe = opts.sbnav_executable;
-  if (exe.empty()) exe = launch::self_executable();
+  if (exe.empty()) exe = runtime::launch::self_executable();
   for (const auto& p : spec.processes) {
-    const auto env = launch::process_environment(spec, p, base);
+    const auto env = runtime::launch::process_environment(spec, p, base);
     const auto path = env.find("PATH");
     std::string cmd;
     try {
-      for (const auto& w : launch::resolve_command(
+      for (const auto& w : runtime::launch::resolve_command(
                p, exe, path == env.end() ? "/usr/local/bin:/usr/bin:/bin" : path->second))
         cmd += (cmd.empty() ? "" : " ") + quoted(w);
-    } catch (const launch::LaunchError& e) {
+    } catch (const runtime::launch::LaunchError& e) {
       cmd = std::string("<") + e.what() + ">";
       status = 1;
     }
     std::printf("  %-16s %-7s %s\n", p.name.c_str(),
-                p.role == launch::Role::kMain ? "main" : "service", cmd.c_str());
+                p.role == runtime::launch::Role::kMain ? "main" : "service", cmd.c_str());
     std::string vars;
     for (const auto& [k, v] : spec.env) vars += " " + k + "=" + quoted(v);
     for (const auto& [k, v] : p.env) vars += " " + k + "=" + quoted(v);
-    const std::string out = p.output == launch::Output::kInherit   ? "inherit"
-                            : p.output == launch::Output::kDiscard ? "discard"
+    const std::string out = p.output == runtime::launch::Output::kInherit   ? "inherit"
+                            : p.output == runtime::launch::Output::kDiscard ? "discard"
                                                                    : "append to " + p.output_path;
     char delay[48] = "";
     if (p.start_delay_s > 0.0) std::snprintf(delay, sizeof delay, "starts after %g s, ", p.start_delay_s);
@@ -81,21 +81,21 @@ int cmd_launch(int argc, char** argv) {
       "Exit status: 0 completed, 1 a process gave up or could not start, 2 bad usage or launch\n"
       "file, 130 SIGINT, 143 SIGTERM.");
   if (p.exit_status) return *p.exit_status;
-  launch::LaunchSpec spec;
+  runtime::launch::LaunchSpec spec;
   try {
-    spec = launch::load_launch(p.vm["file"].as<std::string>());
-  } catch (const launch::LaunchError& e) {
+    spec = runtime::launch::load_launch(p.vm["file"].as<std::string>());
+  } catch (const runtime::launch::LaunchError& e) {
     std::cerr << "sbnav: invalid launch file: " << e.what() << "\n";
     return 2;
   }
   const bool quiet = p.vm["quiet"].as<bool>();
-  launch::SupervisorOptions opts;
+  runtime::launch::SupervisorOptions opts;
   opts.shm.dir = p.vm["shm-dir"].as<std::string>();
   opts.shm.enabled = !p.vm["no-shm-clean"].as<bool>();
   opts.log = quiet ? nullptr : &std::cerr;
   if (p.vm["dry-run"].as<bool>()) return dry_run(spec, opts);
-  launch::Supervisor sup(std::move(spec), opts);
-  const launch::LaunchReport report = sup.run();
+  runtime::launch::Supervisor sup(std::move(spec), opts);
+  const runtime::launch::LaunchReport report = sup.run();
   if (!quiet) std::cout << report.table() << std::flush;
   if (quiet && !report.ok()) std::cerr << "sbnav launch: " << report.message << "\n";
   return report.exit_status();

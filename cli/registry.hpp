@@ -9,15 +9,15 @@
 #include "pd6_emulator_component.hpp"
 #include "nmea_emulator_component.hpp"
 #include "recorder_component.hpp"
-#include "sbnav/runtime/component.hpp"
+#include "sbnav/runtime/dds/component.hpp"
 #include "sim_component.hpp"
 
 namespace sbnav::cli {
 
-inline rt::Registry component_registry() {
-  rt::Registry r;
+inline runtime::dds::Registry component_registry() {
+  runtime::dds::Registry r;
   r.add("sim", "simulator: AUVs, beacons, sensors and acoustic channel of a mission",
-        simc::make_sim_component);
+        sim::make_sim_component);
   r.add("estimator", "DR, EKF and PF of one vehicle", estimator::make_estimator_component);
   r.add("recorder", "every topic (or a list) into an MCAP bag", recorder::make_recorder_component);
   r.add("evologics", "EvoLogics S2C modem driver: vehicle role ranges, beacon role answers pings",
@@ -25,11 +25,11 @@ inline rt::Registry component_registry() {
   r.add("pd6", "Teledyne RDI PD6 DVL driver: DvlVelocity, Attitude, Depth",
         drivers::pd6::make_component);
   r.add("modem_emulator", "emulated EvoLogics modems (TCP) linked by an acoustic channel",
-        emu::make_modem_emulator_component);
+        sim::emulators::modem::make_modem_emulator_component);
   r.add("pd6_emulator", "emulated PD6 DVL (TCP) fed by GroundTruth",
-        emu::make_pd6_emulator_component);
+        sim::emulators::pd6::make_pd6_emulator_component);
   r.add("gpsd", "gpsd client (libgps): GnssFix and Health of one vehicle", drivers::gpsd::make_component);
-  r.add("nmea_emulator", "GNSS receiver on TCP (NMEA) from a vehicle's GroundTruth, for gpsd", emulators::make_nmea_emulator_component);
+  r.add("nmea_emulator", "GNSS receiver on TCP (NMEA) from a vehicle's GroundTruth, for gpsd", sim::emulators::nmea::make_nmea_emulator_component);
   // Names before the drivers got one folder per device (drivers/<device>/): still accepted,
   // with a warning.
   r.alias("modem", "evologics");

@@ -12,3 +12,12 @@ find_package(spdlog REQUIRED)
 add_library(sbnav_log src/log.cpp)
 target_include_directories(sbnav_log PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sbnav_log PUBLIC spdlog::spdlog PRIVATE sbnav_warnings)
+
+# The local frame (x north, y east, z down about a datum) on GeographicLib's LocalCartesian:
+# every latitude/longitude conversion of sbnav goes through it.
+find_library(SBNAV_GEOGRAPHICLIB GeographicLib REQUIRED)
+find_path(SBNAV_GEOGRAPHICLIB_INCLUDE GeographicLib/LocalCartesian.hpp REQUIRED)
+add_library(sbnav_geodesy src/local_frame.cpp)
+target_include_directories(sbnav_geodesy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${SBNAV_GEOGRAPHICLIB_INCLUDE})
+target_link_libraries(sbnav_geodesy PUBLIC Eigen3::Eigen PRIVATE ${SBNAV_GEOGRAPHICLIB} sbnav_warnings)

@@ -25,7 +25,7 @@ set_target_properties(sbnav_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The same files as text, for the omgidl schemas of bags: sbnav_idl_embed (recorder/schema)
 # inlines any #include, checks every file with sbnav's own IDL parser (an error fails the
 # build with file:line:column) and writes the type name -> IDL text table behind
-# sbnav::schema::builtin_idl(), compiled into sbnav_schemas (recorder/schema).
+# sbnav::recorder::schema::builtin_idl(), compiled into sbnav_recorder_schema_builtin (recorder/schema).
 set(builtin_cpp ${CMAKE_CURRENT_BINARY_DIR}/gen/sbnav_builtin_idl.cpp)
 add_custom_command(
   OUTPUT ${builtin_cpp}

@@ -1,53 +1,33 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Tests mirror the source tree: tests/<folder>/ tests <folder>/ (tests/components/estimator/core
+# the estimator core, tests/drivers/pd6 the PD6 driver, ...). tests/cli runs the sbnav executable,
+# tests/system the whole system (statistical acceptance, golden outputs, network namespaces),
+# tests/repo checks the tree, tests/support holds what several tests share. Every test includes
+# shared helpers from here: "support/process.hpp".
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+
 # Unit tests of the pure cores (no DDS, no files beyond the missions folder).
+# One binary for the cores of every folder; each file sits in the folder of what it tests.
 add_executable(sbnav_core_tests
-  test_rng.cpp
-  test_dead_reckoning.cpp
-  test_ekf.cpp
-  test_particle_filter.cpp
-  test_bank.cpp
-  test_planner.cpp
-  test_mission_loader.cpp
-  test_sim_models.cpp
-  test_simulator.cpp
-  test_sim_realism.cpp
-  test_fusion.cpp
-  test_estimators.cpp)
-target_link_libraries(sbnav_core_tests PRIVATE sbnav_sim_core GTest::gtest_main sbnav_warnings)
+  common/test_rng.cpp
+  common/test_local_frame.cpp
+  components/estimator/core/test_dead_reckoning.cpp
+  components/estimator/core/test_ekf.cpp
+  components/estimator/core/test_particle_filter.cpp
+  components/estimator/core/test_bank.cpp
+  components/estimator/core/test_fusion.cpp
+  components/estimator/core/test_estimators.cpp
+  components/beacon_planner/core/test_planner.cpp
+  sim/core/test_mission_loader.cpp
+  sim/core/test_sim_models.cpp
+  sim/core/test_simulator.cpp
+  sim/core/test_sim_realism.cpp)
+target_link_libraries(sbnav_core_tests PRIVATE sbnav_sim_core sbnav_geodesy GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_core_tests PRIVATE
   SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sbnav_core_tests DISCOVERY_TIMEOUT 60)
-
-# Statistical acceptance: Monte Carlo over seeds, the numbers the issues ask for.
-add_executable(sbnav_acceptance_tests test_consistency.cpp test_acceptance.cpp)
-target_link_libraries(sbnav_acceptance_tests PRIVATE sbnav_sim_core GTest::gtest_main
-                      sbnav_warnings)
-target_compile_definitions(sbnav_acceptance_tests PRIVATE
-  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(sbnav_acceptance_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS acceptance)
-
-# The sbnav executable, as a user runs it.
-add_executable(sbnav_cli_tests test_cli.cpp)
-target_link_libraries(sbnav_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
-                      sbnav_warnings)
-target_compile_definitions(sbnav_cli_tests PRIVATE
-  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SBNAV_BINARY="$<TARGET_FILE:sbnav>")
-add_dependencies(sbnav_cli_tests sbnav)
-gtest_discover_tests(sbnav_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
-
-# Golden outputs: sbnav sim of every mission, seeds 1-3, byte for byte against tests/data/golden.
-add_executable(sbnav_golden_tests test_golden.cpp)
-target_link_libraries(sbnav_golden_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
-                      sbnav_warnings)
-target_compile_definitions(sbnav_golden_tests PRIVATE
-  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SBNAV_BINARY="$<TARGET_FILE:sbnav>")
-add_dependencies(sbnav_golden_tests sbnav)
-gtest_discover_tests(sbnav_golden_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "golden."
-                     PROPERTIES LABELS golden TIMEOUT 900)
 
 # A vehicle's estimator reads its own estimators file (issue 16): the estimator component must
 # not link the simulator. Its link closure as CMake sees it at configure time, then checked.
@@ -91,22 +71,13 @@ add_test(NAME repo.source_length_check_names_the_files_over_its_limit
           -P ${PROJECT_SOURCE_DIR}/cmake/CheckSourceLength.cmake)
 set_tests_properties(repo.source_length_check_names_the_files_over_its_limit PROPERTIES
   PASS_REGULAR_EXPRESSION "longer than 1 lines.*  [0-9]+ cli/main.cpp")
-add_subdirectory(runtime)
-add_subdirectory(launch)
-add_subdirectory(security)
-add_subdirectory(schema)
 
-# sbnav run end to end over Fast DDS (several processes; RUN_SERIAL so that its /dev/shm check
-# sees no other test's participants).
-add_executable(sbnav_run_tests test_run.cpp)
-target_link_libraries(sbnav_run_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
-                      sbnav_warnings)
-target_compile_definitions(sbnav_run_tests PRIVATE
-  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SBNAV_BINARY="$<TARGET_FILE:sbnav>")
-add_dependencies(sbnav_run_tests sbnav)
-gtest_discover_tests(sbnav_run_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds RUN_SERIAL TRUE)
+add_subdirectory(common)
+add_subdirectory(components)
+add_subdirectory(sim)
+add_subdirectory(cli)
+add_subdirectory(system)
 add_subdirectory(render)
 add_subdirectory(drivers)
 add_subdirectory(recorder)
-add_subdirectory(netns)
+

@@ -11,7 +11,7 @@ add_library(sbnav_drivers_evologics_component component/evologics_component.cpp
             component/modem_config.cpp component/modem_role.cpp component/vehicle_role.cpp
             component/beacon_role.cpp)
 target_include_directories(sbnav_drivers_evologics_component PUBLIC component)
-target_link_libraries(sbnav_drivers_evologics_component PUBLIC sbnav_runtime
+target_link_libraries(sbnav_drivers_evologics_component PUBLIC sbnav_runtime_dds sbnav_geodesy
                       PRIVATE sbnav_drivers_io sbnav_drivers_evologics_core sbnav_drivers_beacon_packet
                       nlohmann_json::nlohmann_json sbnav_warnings)
 

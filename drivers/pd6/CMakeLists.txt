@@ -6,7 +6,7 @@ target_link_libraries(sbnav_drivers_pd6_core PUBLIC sbnav_drivers_common PRIVATE
 
 add_library(sbnav_drivers_pd6_component component/pd6_component.cpp)
 target_include_directories(sbnav_drivers_pd6_component PUBLIC component)
-target_link_libraries(sbnav_drivers_pd6_component PUBLIC sbnav_runtime
+target_link_libraries(sbnav_drivers_pd6_component PUBLIC sbnav_runtime_dds
                       PRIVATE sbnav_drivers_io sbnav_drivers_pd6_core nlohmann_json::nlohmann_json
                       sbnav_warnings)
 

@@ -4,11 +4,11 @@
 
 #include <memory>
 
-#include "sbnav/runtime/component.hpp"
+#include "sbnav/runtime/dds/component.hpp"
 
 namespace sbnav::recorder {
 
-std::unique_ptr<rt::Component> make_recorder_component();
+std::unique_ptr<runtime::dds::Component> make_recorder_component();
 
 /// `path` if it does not exist, else the first free `<stem>.<k><ext>` (k = 1, 2, ...): a
 /// restarted recorder continues in a second file and never overwrites the first.

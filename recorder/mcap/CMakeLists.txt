@@ -4,7 +4,7 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(ZLIB REQUIRED)
 
 # MCAP writer, reader, bag info and recover (no DDS).
-add_library(sbnav_mcap STATIC
+add_library(sbnav_recorder_mcap STATIC
   src/records.cpp
   src/io.cpp
   src/compression.cpp
@@ -16,12 +16,12 @@ add_library(sbnav_mcap STATIC
   src/reader_chunks.cpp
   src/info.cpp
   src/recover.cpp)
-target_include_directories(sbnav_mcap PUBLIC include)
-target_link_libraries(sbnav_mcap
-  PUBLIC sbnav_bag_storage nlohmann_json::nlohmann_json
+target_include_directories(sbnav_recorder_mcap PUBLIC include)
+target_link_libraries(sbnav_recorder_mcap
+  PUBLIC sbnav_recorder_storage nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB sbnav_warnings)
-target_compile_definitions(sbnav_mcap PRIVATE SBNAV_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(sbnav_recorder_mcap PRIVATE SBNAV_VERSION="${PROJECT_VERSION}")
 
 # Reader and recover on arbitrary bytes.
-sbnav_add_fuzzer(NAME mcap_reader SOURCES fuzz/fuzz_mcap_reader.cpp LIBS sbnav_mcap
+sbnav_add_fuzzer(NAME mcap_reader SOURCES fuzz/fuzz_mcap_reader.cpp LIBS sbnav_recorder_mcap
                  CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)

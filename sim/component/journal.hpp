@@ -25,7 +25,7 @@
 
 #include "sbnav/estimator/bank.hpp"
 
-namespace sbnav::simc {
+namespace sbnav::sim {
 
 class JournalError : public std::runtime_error {
  public:
@@ -36,7 +36,7 @@ struct JournalRecord {
   std::size_t auv = 0;
   std::string estimator;
   std::int64_t t_ns = 0;  ///< mission time
-  std::optional<est::Estimate> estimate;  ///< empty: skipped
+  std::optional<estimator::Estimate> estimate;  ///< empty: skipped
   bool restart = false;  ///< skipped because a new estimator process matched
 };
 
@@ -66,4 +66,4 @@ class Journal {
   int fd_ = -1;
 };
 
-}  // namespace sbnav::simc
+}  // namespace sbnav::sim

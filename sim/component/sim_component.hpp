@@ -4,10 +4,10 @@
 
 #include <memory>
 
-#include "sbnav/runtime/component.hpp"
+#include "sbnav/runtime/dds/component.hpp"
 
-namespace sbnav::simc {
+namespace sbnav::sim {
 
-std::unique_ptr<rt::Component> make_sim_component();
+std::unique_ptr<runtime::dds::Component> make_sim_component();
 
-}  // namespace sbnav::simc
+}  // namespace sbnav::sim

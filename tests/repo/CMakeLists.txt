@@ -8,4 +8,9 @@ add_test(NAME repo.a_core_linking_the_runtime_fails_the_configuration
           -DSBNAV_LAYER_SELFTEST=ON -DSBNAV_BUILD_TESTS=OFF
           -DSBNAV_FASTDDS_PREFIX=${SBNAV_FASTDDS_PREFIX})
 set_tests_properties(repo.a_core_linking_the_runtime_fails_the_configuration PROPERTIES
-  PASS_REGULAR_EXPRESSION "sbnav_estimator_core \\(cores[^\n]*links sbnav_runtime \\(runtime")
+  PASS_REGULAR_EXPRESSION "sbnav_estimator_core \\(cores[^\n]*links sbnav_runtime_dds \\(runtime")
+
+# The layout convention (docs/architecture.md, Layout): include prefixes and namespaces name
+# their folders.
+add_test(NAME repo.include_prefixes_and_namespaces_follow_the_folders
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout_convention.sh ${PROJECT_SOURCE_DIR})

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "sbnav/bag/storage.hpp"
+#include "sbnav/recorder/storage/storage.hpp"
 
-namespace sbnav::bag::testing {
+namespace sbnav::recorder::storage::testing {
 
 struct StoredMessage {
   ChannelId channel = 0;
@@ -137,4 +137,4 @@ class MockReader final : public Reader {
   std::shared_ptr<const MockBag> bag_;
 };
 
-}  // namespace sbnav::bag::testing
+}  // namespace sbnav::recorder::storage::testing

@@ -4,10 +4,10 @@
 
 #include <memory>
 
-#include "sbnav/runtime/component.hpp"
+#include "sbnav/runtime/dds/component.hpp"
 
 namespace sbnav::estimator {
 
-std::unique_ptr<rt::Component> make_estimator_component();
+std::unique_ptr<runtime::dds::Component> make_estimator_component();
 
 }  // namespace sbnav::estimator

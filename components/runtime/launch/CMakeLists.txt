@@ -1,5 +1,5 @@
 # Launch and supervision: starts, supervises and stops processes (POSIX + /proc, no DDS).
-add_library(sbnav_launch
+add_library(sbnav_runtime_launch
   src/spec.cpp
   src/shm_cleaner.cpp
   src/signals.cpp
@@ -7,5 +7,5 @@ add_library(sbnav_launch
   src/supervisor.cpp
   src/spawn.cpp
   src/report.cpp)
-target_include_directories(sbnav_launch PUBLIC include)
-target_link_libraries(sbnav_launch PRIVATE sbnav_yaml yaml-cpp sbnav_warnings)
+target_include_directories(sbnav_runtime_launch PUBLIC include)
+target_link_libraries(sbnav_runtime_launch PRIVATE sbnav_yaml yaml-cpp sbnav_warnings)

@@ -19,11 +19,11 @@ namespace asio = boost::asio;
 
 class BeaconRole final : public ModemRole {
  public:
-  BeaconRole(const ModemConfig& cfg, rt::Participant& participant, ReportFailure report)
+  BeaconRole(const ModemConfig& cfg, runtime::dds::Participant& participant, ReportFailure report)
       : ModemRole(cfg, participant, std::move(report)) {
     if (!cfg.relay_vehicle.empty())
-      relay_writer_ = std::make_unique<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>>(
-          participant, rt::topic_name(cfg.ns, cfg.relay_vehicle, "nav_relay"));
+      relay_writer_ = std::make_unique<runtime::dds::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>>(
+          participant, runtime::dds::topic_name(cfg.ns, cfg.relay_vehicle, "nav_relay"));
   }
 
   void drop_readers() override { gnss_reader_.reset(); }
@@ -38,8 +38,8 @@ class BeaconRole final : public ModemRole {
  protected:
   void on_activate() override {
     history_.emplace(256, to_ns(cfg_.max_extrapolation_s));
-    gnss_reader_ = std::make_unique<rt::Reader<msg::GnssFix, msg::GnssFixPubSubType>>(
-        participant_, rt::topic_name(cfg_.ns, cfg_.beacon_vehicle, "gnss"),
+    gnss_reader_ = std::make_unique<runtime::dds::Reader<msg::GnssFix, msg::GnssFixPubSubType>>(
+        participant_, runtime::dds::topic_name(cfg_.ns, cfg_.beacon_vehicle, "gnss"),
         [this](const msg::GnssFix& f) { asio::post(*io_, [this, f] { on_gnss(f); }); });
   }
 
@@ -50,7 +50,9 @@ class BeaconRole final : public ModemRole {
     Fix fix;
     fix.stamp_ns = f.stamp_ns();
     if (std::isfinite(f.lat_deg()) && std::isfinite(f.lon_deg())) {
-      frame_->to_local(f.lat_deg(), f.lon_deg(), fix.x_m, fix.y_m);
+      const Eigen::Vector2d xy = frame_->to_local_2d(f.lat_deg(), f.lon_deg());
+      fix.x_m = xy.x();
+      fix.y_m = xy.y();
     } else {
       fix.x_m = f.x_m();  // simulated fixes have no geodetic datum: local NED only
       fix.y_m = f.y_m();
@@ -94,7 +96,9 @@ class BeaconRole final : public ModemRole {
       reply.flags = beacon_packet::flags::kPositionValid;
       if (pos->extrapolated) reply.flags |= beacon_packet::flags::kExtrapolated;
       if (pos->fix.differential) reply.flags |= beacon_packet::flags::kDifferential;
-      frame_->to_geodetic(pos->fix.x_m, pos->fix.y_m, reply.lat_deg, reply.lon_deg);
+      const Geodetic g = frame_->to_geodetic_2d({pos->fix.x_m, pos->fix.y_m});
+      reply.lat_deg = g.lat_deg;
+      reply.lon_deg = g.lon_deg;
       reply.depth_m = pos->fix.z_m;
       reply.accuracy_m = std::isfinite(pos->fix.sigma_h_m) ? pos->fix.sigma_h_m : kNaN;
     } else {
@@ -117,10 +121,9 @@ class BeaconRole final : public ModemRole {
     msg::NavEstimate m;
     m.stamp_ns(e.stamp_ns);
     m.estimator("relay");
-    double x_m = 0.0, y_m = 0.0;
-    frame_->to_local(e.lat_deg, e.lon_deg, x_m, y_m);
-    m.x_m(x_m);
-    m.y_m(y_m);
+    const Eigen::Vector2d xy = frame_->to_local_2d(e.lat_deg, e.lon_deg);
+    m.x_m(xy.x());
+    m.y_m(xy.y());
     m.lat_deg(e.lat_deg);
     m.lon_deg(e.lon_deg);
     m.depth_m(e.depth_m);
@@ -135,14 +138,14 @@ class BeaconRole final : public ModemRole {
     if (send(*relay_writer_, m)) ++counters_.estimates_published;
   }
 
-  std::unique_ptr<rt::Reader<msg::GnssFix, msg::GnssFixPubSubType>> gnss_reader_;
-  std::unique_ptr<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>> relay_writer_;
+  std::unique_ptr<runtime::dds::Reader<msg::GnssFix, msg::GnssFixPubSubType>> gnss_reader_;
+  std::unique_ptr<runtime::dds::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>> relay_writer_;
   std::optional<PositionHistory> history_;
 };
 
 }  // namespace
 
-std::unique_ptr<ModemRole> make_beacon_role(const ModemConfig& cfg, rt::Participant& participant,
+std::unique_ptr<ModemRole> make_beacon_role(const ModemConfig& cfg, runtime::dds::Participant& participant,
                                             ModemRole::ReportFailure report) {
   return std::make_unique<BeaconRole>(cfg, participant, std::move(report));
 }

@@ -17,24 +17,24 @@
 
 #include "modem_config.hpp"
 #include "modem_role.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/health.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 
 namespace sbnav::drivers::evologics {
 namespace {
 
 namespace asio = boost::asio;
 
-class ModemComponent : public rt::Component {
+class ModemComponent : public runtime::dds::Component {
  public:
   ModemComponent() : Component("evologics") {}
 
  protected:
-  void on_configure(rt::Params& p) override {
+  void on_configure(runtime::dds::Params& p) override {
     cfg_ = read_modem_config(p);
     const std::string who = (cfg_.ns.empty() ? "" : cfg_.ns + "/") + cfg_.vehicle;
-    participant_ = std::make_unique<rt::Participant>("modem_" + cfg_.role + "_" + who);
-    health_ = std::make_unique<rt::HealthPublisher>(*participant_, "modem/" + who);
+    participant_ = std::make_unique<runtime::dds::Participant>("modem_" + cfg_.role + "_" + who);
+    health_ = std::make_unique<runtime::dds::HealthPublisher>(*participant_, "modem/" + who);
     auto report = [this](const std::string& what) {
       std::lock_guard<std::mutex> lock(failure_mutex_);
       if (!stop_flag_) failure_ = what;
@@ -106,7 +106,7 @@ class ModemComponent : public rt::Component {
 
   void publish_health() {
     const auto c = role_->all_counters();
-    rt::HealthState state = rt::HealthState::kNormal;
+    runtime::dds::HealthState state = runtime::dds::HealthState::kNormal;
     std::string why;
     role_->health(state, why);
     try {
@@ -129,8 +129,8 @@ class ModemComponent : public rt::Component {
   }
 
   ModemConfig cfg_;
-  std::unique_ptr<rt::Participant> participant_;
-  std::unique_ptr<rt::HealthPublisher> health_;
+  std::unique_ptr<runtime::dds::Participant> participant_;
+  std::unique_ptr<runtime::dds::HealthPublisher> health_;
   std::unique_ptr<ModemRole> role_;
 
   // I/O thread and everything it alone touches
@@ -147,6 +147,6 @@ class ModemComponent : public rt::Component {
 
 }  // namespace
 
-std::unique_ptr<rt::Component> make_component() { return std::make_unique<ModemComponent>(); }
+std::unique_ptr<runtime::dds::Component> make_component() { return std::make_unique<ModemComponent>(); }
 
 }  // namespace sbnav::drivers::evologics

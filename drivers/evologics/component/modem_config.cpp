@@ -7,13 +7,13 @@
 
 namespace sbnav::drivers::evologics {
 
-ModemConfig read_modem_config(rt::Params& p) {
+ModemConfig read_modem_config(runtime::dds::Params& p) {
   ModemConfig c;
   c.role = p.string("role", "vehicle",
                    "vehicle (AUV: pings every period_s, publishes AcousticRange) or beacon "
                    "(ASV: answers pings with its position from GnssFix)");
   if (c.role != "vehicle" && c.role != "beacon")
-    throw rt::ParamError(p.source() + ": role must be vehicle or beacon, not '" + c.role + "'");
+    throw runtime::dds::ParamError(p.source() + ": role must be vehicle or beacon, not '" + c.role + "'");
   c.vehicle_role = c.role == "vehicle";
   c.link.host = p.string("host", "127.0.0.1", "modem TCP host (ignored with device)");
   c.link.port = static_cast<int>(p.integer("port", 9200, 1, 65535, "modem TCP port"));
@@ -31,16 +31,16 @@ ModemConfig read_modem_config(rt::Params& p) {
                "TCP: drop and reconnect a connection whose bytes stay unacknowledged (or "
                "whose keepalive probes go unanswered) this long; 0: off, else at least 1");
   if (c.link.dead_peer_timeout_s > 0.0 && c.link.dead_peer_timeout_s < 1.0)
-    throw rt::ParamError(p.source() + ": dead_peer_timeout_s must be 0 (off) or at least 1 s");
+    throw runtime::dds::ParamError(p.source() + ": dead_peer_timeout_s must be 0 (off) or at least 1 s");
   if (c.link.backoff_max_s < c.link.backoff_initial_s)
-    throw rt::ParamError(p.source() + ": backoff_max_s < backoff_initial_s");
+    throw runtime::dds::ParamError(p.source() + ": backoff_max_s < backoff_initial_s");
   c.vehicle = p.string("vehicle", "", "own vehicle name (topic prefix)", true);
   c.ns = p.string("ns", "", "topic namespace");
   c.own_address = static_cast<int>(p.integer("own_address", 1, 1, 254, "own acoustic address"));
   c.peer_address = static_cast<int>(
       p.integer("peer_address", 2, 1, 254, "acoustic address of the other modem"));
   if (c.own_address == c.peer_address)
-    throw rt::ParamError(p.source() + ": own_address equals peer_address");
+    throw runtime::dds::ParamError(p.source() + ": own_address equals peer_address");
   c.beacon_id = static_cast<int>(
       p.integer("beacon_id", 1, 0, 1'000'000, "AcousticRange.beacon_id of the ranges"));
   c.period_s = p.number("period_s", 10.0, "s", 0.05, 3600.0, "ranging cycle (vehicle role)");
@@ -49,11 +49,11 @@ ModemConfig read_modem_config(rt::Params& p) {
   const std::string unit =
       p.string("time_unit", "us", "unit of the modem's AT?T answer: us or ms");
   if (unit != "us" && unit != "ms")
-    throw rt::ParamError(p.source() + ": time_unit must be us or ms, not '" + unit + "'");
+    throw runtime::dds::ParamError(p.source() + ": time_unit must be us or ms, not '" + unit + "'");
   c.reply_timeout_s = p.number("reply_timeout_s", 5.0, "s", 0.01, 3600.0,
                               "from the ping to the beacon's reply; at most period_s");
   if (c.vehicle_role && c.reply_timeout_s > c.period_s)
-    throw rt::ParamError(p.source() + ": reply_timeout_s must not exceed period_s");
+    throw runtime::dds::ParamError(p.source() + ": reply_timeout_s must not exceed period_s");
   const double query_timeout_s =
       p.number("query_timeout_s", 2.0, "s", 0.01, 600.0, "from AT?T to its answer");
   const double max_range_m =
@@ -63,7 +63,7 @@ ModemConfig read_modem_config(rt::Params& p) {
   try {
     c.key.emplace(beacon_packet::Key::from_hex(psk));
   } catch (const std::invalid_argument& e) {
-    throw rt::ParamError(p.source() + ": psk_hex: " + e.what());
+    throw runtime::dds::ParamError(p.source() + ": psk_hex: " + e.what());
   }
   c.beacon_vehicle =
       p.string("beacon_vehicle", "", "beacon role: the vehicle whose GnssFix gives the position",
@@ -90,15 +90,15 @@ ModemConfig read_modem_config(rt::Params& p) {
                             "beacon role: the AUV whose relayed estimates are published on "
                             "rt/sbnav/[ns/]<relay_vehicle>/nav_relay; empty: only counted");
   if (!c.vehicle_role && !c.relay_estimator.empty())
-    throw rt::ParamError(p.source() +
+    throw runtime::dds::ParamError(p.source() +
                          ": relay_estimator is a vehicle-role parameter (the beacon relays with "
                          "relay_vehicle)");
   if (c.vehicle_role && !c.relay_vehicle.empty())
-    throw rt::ParamError(p.source() +
+    throw runtime::dds::ParamError(p.source() +
                          ": relay_vehicle is a beacon-role parameter (the vehicle sends with "
                          "relay_estimator)");
   if (c.relay_estimator.size() > kEstimatorNameMax)
-    throw rt::ParamError(p.source() + ": relay_estimator longer than " +
+    throw runtime::dds::ParamError(p.source() + ": relay_estimator longer than " +
                          std::to_string(kEstimatorNameMax) +
                          " characters (NavEstimate.estimator is string<32>)");
   c.data_mode = p.boolean("data_mode", true, "the modem is in data mode (+++ framing)");

@@ -12,8 +12,8 @@
 #include "sbnav/drivers/evologics/decoder.hpp"
 #include "sbnav/drivers/evologics/encoder.hpp"
 #include "sbnav/drivers/evologics/ranging.hpp"
-#include "sbnav/drivers/evologics/local_frame.hpp"
-#include "sbnav/runtime/component.hpp"
+#include "sbnav/common/local_frame.hpp"
+#include "sbnav/runtime/dds/component.hpp"
 
 namespace sbnav::drivers::evologics {
 
@@ -31,7 +31,7 @@ struct ModemConfig {
   double period_s = 10.0, sound_speed_mps = 1500.0, reply_timeout_s = 5.0;
   double transducer_depth_m = 0.0, max_extrapolation_s = 2.0, max_packet_age_s = 60.0;
   double health_period_s = 1.0;
-  Datum datum;
+  Geodetic datum;  ///< height 0: the modems work on the horizontal pair
   io::LinkConfig link;
   evologics::CommandFraming framing;
   evologics::DecoderConfig decoder;
@@ -39,7 +39,7 @@ struct ModemConfig {
   std::optional<beacon_packet::Key> key;
 };
 
-/// Declares and reads every parameter (both roles: one help text); throws rt::ParamError.
-ModemConfig read_modem_config(rt::Params& p);
+/// Declares and reads every parameter (both roles: one help text); throws runtime::dds::ParamError.
+ModemConfig read_modem_config(runtime::dds::Params& p);
 
 }  // namespace sbnav::drivers::evologics

@@ -5,7 +5,7 @@
 
 namespace sbnav::drivers::evologics {
 
-ModemRole::ModemRole(const ModemConfig& cfg, rt::Participant& participant, ReportFailure report)
+ModemRole::ModemRole(const ModemConfig& cfg, runtime::dds::Participant& participant, ReportFailure report)
     : cfg_(cfg), participant_(participant), report_(std::move(report)) {}
 
 void ModemRole::activate(boost::asio::io_context& io, const std::atomic<bool>& stop_flag) {
@@ -72,7 +72,7 @@ std::map<std::string, std::uint64_t> ModemRole::all_counters() const {
   return c;
 }
 
-void ModemRole::health(rt::HealthState& state, std::string& why) const {
+void ModemRole::health(runtime::dds::HealthState& state, std::string& why) const {
   const auto& d = decoder_->counters();
   const auto& k = receiver_->counters();
   const std::uint64_t rejected =
@@ -80,17 +80,17 @@ void ModemRole::health(rt::HealthState& state, std::string& why) const {
       k.bad_type + k.bad_field + k.replayed + k.stale + k.future + counters_.replies_wrong_type +
       counters_.replies_wrong_sender + counters_.replies_wrong_ping + counters_.gnss_rejected +
       counters_.relay_nav_older + counters_.relay_stale + counters_.relay_invalid;
-  state = rt::HealthState::kNormal;
+  state = runtime::dds::HealthState::kNormal;
   why.clear();
   if (!link_->connected()) {
     state = link_->counters().connects == 0 && link_->last_error().empty()
-                ? rt::HealthState::kBoot
-                : rt::HealthState::kError;
+                ? runtime::dds::HealthState::kBoot
+                : runtime::dds::HealthState::kError;
     why = "modem " + link_->endpoint() + " not connected" +
           (link_->last_error().empty() ? "" : ": " + link_->last_error()) + "; retry in " +
           std::to_string(link_->backoff_s()) + " s";
   } else if (rejected > 0 || faulty()) {
-    state = rt::HealthState::kDegraded;
+    state = runtime::dds::HealthState::kDegraded;
     why = "rejected input or faulty cycles, see counters";
   }
 }

@@ -16,8 +16,8 @@
 #include <string_view>
 
 #include "modem_config.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/health.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 
 namespace sbnav::drivers::evologics {
 
@@ -92,7 +92,7 @@ class ModemRole {
   /// Records a failure the component reports (ignored once stopping).
   using ReportFailure = std::function<void(const std::string&)>;
 
-  ModemRole(const ModemConfig& cfg, rt::Participant& participant, ReportFailure report);
+  ModemRole(const ModemConfig& cfg, runtime::dds::Participant& participant, ReportFailure report);
   virtual ~ModemRole() = default;
   ModemRole(const ModemRole&) = delete;
   ModemRole& operator=(const ModemRole&) = delete;
@@ -114,7 +114,7 @@ class ModemRole {
   bool activated() const { return decoder_.has_value(); }
   std::map<std::string, std::uint64_t> all_counters() const;
   /// Health state, counters and reason from the link, the parsers and the counters.
-  void health(rt::HealthState& state, std::string& why) const;
+  void health(runtime::dds::HealthState& state, std::string& why) const;
   /// Adds the role's writers' published counts to `published` (stats file).
   virtual void add_published(nlohmann::json& published) const = 0;
 
@@ -142,7 +142,7 @@ class ModemRole {
   }
 
   const ModemConfig& cfg_;
-  rt::Participant& participant_;
+  runtime::dds::Participant& participant_;
   boost::asio::io_context* io_ = nullptr;
   const std::atomic<bool>* stop_flag_ = nullptr;
   bool stopping_ = false;  // io thread only
@@ -161,9 +161,9 @@ class ModemRole {
   std::uint64_t link_ups_ = 0;
 };
 
-std::unique_ptr<ModemRole> make_vehicle_role(const ModemConfig& cfg, rt::Participant& participant,
+std::unique_ptr<ModemRole> make_vehicle_role(const ModemConfig& cfg, runtime::dds::Participant& participant,
                                              ModemRole::ReportFailure report);
-std::unique_ptr<ModemRole> make_beacon_role(const ModemConfig& cfg, rt::Participant& participant,
+std::unique_ptr<ModemRole> make_beacon_role(const ModemConfig& cfg, runtime::dds::Participant& participant,
                                             ModemRole::ReportFailure report);
 
 }  // namespace sbnav::drivers::evologics

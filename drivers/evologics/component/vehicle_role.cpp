@@ -33,10 +33,10 @@ double worst_sigma_m(double xx_m2, double xy_m2, double yy_m2) {
 
 class VehicleRole final : public ModemRole {
  public:
-  VehicleRole(const ModemConfig& cfg, rt::Participant& participant, ReportFailure report)
+  VehicleRole(const ModemConfig& cfg, runtime::dds::Participant& participant, ReportFailure report)
       : ModemRole(cfg, participant, std::move(report)),
-        range_writer_(std::make_unique<rt::Writer<msg::AcousticRange, msg::AcousticRangePubSubType>>(
-            participant, rt::topic_name(cfg.ns, cfg.vehicle, "range"))) {}
+        range_writer_(std::make_unique<runtime::dds::Writer<msg::AcousticRange, msg::AcousticRangePubSubType>>(
+            participant, runtime::dds::topic_name(cfg.ns, cfg.vehicle, "range"))) {}
 
   void drop_readers() override { nav_reader_.reset(); }
   void release() override {
@@ -54,8 +54,8 @@ class VehicleRole final : public ModemRole {
     cycle_timer_ = std::make_unique<asio::system_timer>(*io_);
     deadline_timer_ = std::make_unique<asio::system_timer>(*io_);
     if (!cfg_.relay_estimator.empty()) {
-      nav_reader_ = std::make_unique<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
-          participant_, rt::topic_name(cfg_.ns, cfg_.vehicle, "nav"),
+      nav_reader_ = std::make_unique<runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
+          participant_, runtime::dds::topic_name(cfg_.ns, cfg_.vehicle, "nav"),
           [this](const msg::NavEstimate& n) {
             // Several estimators share the topic; only the named one is relayed.
             if (n.estimator().to_string() != cfg_.relay_estimator) return;
@@ -209,7 +209,9 @@ class VehicleRole final : public ModemRole {
     // The estimator works in the local frame the ranges' beacon positions are given in (this
     // driver's datum); its own lat/lon only when it has no local position.
     if (std::isfinite(n.x_m()) && std::isfinite(n.y_m())) {
-      frame_->to_geodetic(n.x_m(), n.y_m(), e.lat_deg, e.lon_deg);
+      const Geodetic g = frame_->to_geodetic_2d({n.x_m(), n.y_m()});
+      e.lat_deg = g.lat_deg;
+      e.lon_deg = g.lon_deg;
     } else {
       e.lat_deg = n.lat_deg();
       e.lon_deg = n.lon_deg();
@@ -245,10 +247,9 @@ class VehicleRole final : public ModemRole {
       m.next_ping_ns(next_ping_ns);
       m.beacon_id(cfg_.beacon_id);
       m.status(0);
-      double x_m = 0.0, y_m = 0.0;
-      frame_->to_local(reply_->lat_deg, reply_->lon_deg, x_m, y_m);
-      m.beacon_x_m(x_m);
-      m.beacon_y_m(y_m);
+      const Eigen::Vector2d xy = frame_->to_local_2d(reply_->lat_deg, reply_->lon_deg);
+      m.beacon_x_m(xy.x());
+      m.beacon_y_m(xy.y());
       m.beacon_z_m(std::isfinite(reply_->depth_m) ? reply_->depth_m : 0.0);
       m.beacon_sigma_m(reply_->accuracy_m);
       m.travel_time_s(r.travel_time_s);
@@ -279,8 +280,8 @@ class VehicleRole final : public ModemRole {
     if (send(*range_writer_, m)) ++counters_.failed_published;
   }
 
-  std::unique_ptr<rt::Writer<msg::AcousticRange, msg::AcousticRangePubSubType>> range_writer_;
-  std::unique_ptr<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>> nav_reader_;
+  std::unique_ptr<runtime::dds::Writer<msg::AcousticRange, msg::AcousticRangePubSubType>> range_writer_;
+  std::unique_ptr<runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>> nav_reader_;
   std::unique_ptr<asio::system_timer> cycle_timer_, deadline_timer_;
   std::optional<evologics::RangingCycle> ranging_;
   std::optional<beacon_packet::Packet> reply_;
@@ -291,7 +292,7 @@ class VehicleRole final : public ModemRole {
 
 }  // namespace
 
-std::unique_ptr<ModemRole> make_vehicle_role(const ModemConfig& cfg, rt::Participant& participant,
+std::unique_ptr<ModemRole> make_vehicle_role(const ModemConfig& cfg, runtime::dds::Participant& participant,
                                              ModemRole::ReportFailure report) {
   return std::make_unique<VehicleRole>(cfg, participant, std::move(report));
 }

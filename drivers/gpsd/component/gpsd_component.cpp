@@ -16,8 +16,8 @@
 #include <thread>
 
 #include "sbnav/drivers/gpsd/fix_conversion.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/health.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 
 namespace sbnav::drivers::gpsd {
 namespace {
@@ -38,12 +38,12 @@ std::string errno_text(const char* what) {
   return std::string(what) + ": " + (e != 0 ? gps_errstr(e) : "connection closed");
 }
 
-class GnssComponent : public rt::Component {
+class GnssComponent : public runtime::dds::Component {
  public:
   GnssComponent() : Component("gpsd") {}
 
  protected:
-  void on_configure(rt::Params& p) override {
+  void on_configure(runtime::dds::Params& p) override {
     host_ = p.string("host", "127.0.0.1", "gpsd host");
     port_ = p.integer("port", 2947, 1, 65535, "gpsd TCP port");
     vehicle_ = p.string("vehicle", "", "vehicle name (topic rt/sbnav/[ns/]<vehicle>/gnss)", true);
@@ -69,7 +69,7 @@ class GnssComponent : public rt::Component {
     reconnect_max_s_ = p.number("reconnect_max_s", 8.0, "s", 0.01, 3600.0,
                                 "longest reconnect delay (doubling from reconnect_min_s)");
     if (reconnect_max_s_ < reconnect_min_s_)
-      throw rt::ParamError("reconnect_max_s must be >= reconnect_min_s");
+      throw runtime::dds::ParamError("reconnect_max_s must be >= reconnect_min_s");
     fix_timeout_s_ = p.number("fix_timeout_s", 5.0, "s", 0.1, 3600.0,
                               "Health is degraded when no fix came for this long");
     health_period_s_ = p.number("health_period_s", 1.0, "s", 0.01, 3600.0,
@@ -85,19 +85,19 @@ class GnssComponent : public rt::Component {
     try {
       converter_ = std::make_unique<gpsd::FixConverter>(c);
     } catch (const std::invalid_argument& e) {
-      throw rt::ParamError(p.source() + ": " + e.what());
+      throw runtime::dds::ParamError(p.source() + ": " + e.what());
     }
     const std::string id = (ns_.empty() ? "" : ns_ + "/") + vehicle_;
     participant_ =
-        std::make_unique<rt::Participant>("gnss_" + (ns_.empty() ? "" : ns_ + "_") + vehicle_);
-    writer_ = std::make_unique<rt::Writer<msg::GnssFix, msg::GnssFixPubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "gnss"));
-    health_ = std::make_unique<rt::HealthPublisher>(*participant_, "gnss/" + id);
+        std::make_unique<runtime::dds::Participant>("gnss_" + (ns_.empty() ? "" : ns_ + "_") + vehicle_);
+    writer_ = std::make_unique<runtime::dds::Writer<msg::GnssFix, msg::GnssFixPubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "gnss"));
+    health_ = std::make_unique<runtime::dds::HealthPublisher>(*participant_, "gnss/" + id);
   }
 
   void on_activate() override {
     if (fix_readers_ > 0 && !writer_->wait_for_readers(fix_readers_, match_timeout_))
-      throw rt::DdsError("fewer than " + std::to_string(fix_readers_) + " readers on " +
+      throw runtime::dds::DdsError("fewer than " + std::to_string(fix_readers_) + " readers on " +
                          writer_->topic() + " within match_timeout_s");
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -365,7 +365,7 @@ class GnssComponent : public rt::Component {
   }
 
   void publish_health() {
-    rt::HealthState state = rt::HealthState::kNormal;
+    runtime::dds::HealthState state = runtime::dds::HealthState::kNormal;
     std::map<std::string, std::uint64_t> c;
     std::string error;
     {
@@ -373,13 +373,13 @@ class GnssComponent : public rt::Component {
       c = counters_locked();
       const double since_fix_s = std::chrono::duration<double>(Clock::now() - last_fix_).count();
       if (!connected_) {
-        state = rt::HealthState::kDegraded;
+        state = runtime::dds::HealthState::kDegraded;
         error = last_error_.empty() ? "not connected to gpsd" : last_error_;
       } else if (published_ == 0) {
-        state = rt::HealthState::kBoot;
+        state = runtime::dds::HealthState::kBoot;
         error = last_error_;
       } else if (since_fix_s > fix_timeout_s_) {
-        state = rt::HealthState::kDegraded;
+        state = runtime::dds::HealthState::kDegraded;
         error = "no fix for " + std::to_string(static_cast<int>(since_fix_s)) + " s";
       }
     }
@@ -413,9 +413,9 @@ class GnssComponent : public rt::Component {
          health_period_s_ = 1.0;
   int fix_readers_ = 0;
   std::chrono::milliseconds match_timeout_{10000};
-  std::unique_ptr<rt::Participant> participant_;
-  std::unique_ptr<rt::Writer<msg::GnssFix, msg::GnssFixPubSubType>> writer_;
-  std::unique_ptr<rt::HealthPublisher> health_;
+  std::unique_ptr<runtime::dds::Participant> participant_;
+  std::unique_ptr<runtime::dds::Writer<msg::GnssFix, msg::GnssFixPubSubType>> writer_;
+  std::unique_ptr<runtime::dds::HealthPublisher> health_;
 
   mutable std::mutex mutex_;  // guards everything below
   std::condition_variable cv_;
@@ -436,6 +436,6 @@ class GnssComponent : public rt::Component {
 
 }  // namespace
 
-std::unique_ptr<rt::Component> make_component() { return std::make_unique<GnssComponent>(); }
+std::unique_ptr<runtime::dds::Component> make_component() { return std::make_unique<GnssComponent>(); }
 
 }  // namespace sbnav::drivers::gpsd

@@ -20,8 +20,8 @@
 
 #include "sbnav/drivers/io/device_link.hpp"
 #include "sbnav/drivers/pd6/pd6.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/health.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 
 namespace sbnav::drivers::pd6 {
 namespace {
@@ -59,12 +59,12 @@ struct EnsembleCounters {
   }
 };
 
-class DvlComponent : public rt::Component {
+class DvlComponent : public runtime::dds::Component {
  public:
   DvlComponent() : Component("pd6") {}
 
  protected:
-  void on_configure(rt::Params& p) override {
+  void on_configure(runtime::dds::Params& p) override {
     link_cfg_.host = p.string("host", "127.0.0.1", "DVL TCP host (ignored with device)");
     link_cfg_.port = static_cast<int>(p.integer("port", 9002, 1, 65535, "DVL TCP port"));
     link_cfg_.device = p.string("device", "", "serial device instead of TCP (e.g. /dev/ttyUSB1)");
@@ -77,7 +77,7 @@ class DvlComponent : public rt::Component {
     link_cfg_.connect_timeout_s =
         p.number("connect_timeout_s", 5.0, "s", 0.01, 600.0, "TCP connect timeout");
     if (link_cfg_.backoff_max_s < link_cfg_.backoff_initial_s)
-      throw rt::ParamError(p.source() + ": backoff_max_s < backoff_initial_s");
+      throw runtime::dds::ParamError(p.source() + ": backoff_max_s < backoff_initial_s");
     vehicle_ = p.string("vehicle", "", "own vehicle name (topic prefix)", true);
     ns_ = p.string("ns", "", "topic namespace");
     const std::string src =
@@ -85,7 +85,7 @@ class DvlComponent : public rt::Component {
                  "receive: the host's UTC clock when the ensemble's last line arrived; "
                  "device: the :TS time (DVL clock, 10 ms steps)");
     if (src != "receive" && src != "device")
-      throw rt::ParamError(p.source() + ": stamp_source must be receive or device, not '" + src +
+      throw runtime::dds::ParamError(p.source() + ": stamp_source must be receive or device, not '" + src +
                            "'");
     device_stamps_ = src == "device";
     max_clock_offset_ns_ =
@@ -97,14 +97,14 @@ class DvlComponent : public rt::Component {
         p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period");
     const std::string who = (ns_.empty() ? "" : ns_ + "/") + vehicle_;
     participant_ =
-        std::make_unique<rt::Participant>("dvl_" + (ns_.empty() ? "" : ns_ + "_") + vehicle_);
-    health_ = std::make_unique<rt::HealthPublisher>(*participant_, "dvl/" + who);
-    dvl_ = std::make_unique<rt::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "dvl"));
-    attitude_ = std::make_unique<rt::Writer<msg::Attitude, msg::AttitudePubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "attitude"));
-    depth_ = std::make_unique<rt::Writer<msg::Depth, msg::DepthPubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "depth"));
+        std::make_unique<runtime::dds::Participant>("dvl_" + (ns_.empty() ? "" : ns_ + "_") + vehicle_);
+    health_ = std::make_unique<runtime::dds::HealthPublisher>(*participant_, "dvl/" + who);
+    dvl_ = std::make_unique<runtime::dds::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "dvl"));
+    attitude_ = std::make_unique<runtime::dds::Writer<msg::Attitude, msg::AttitudePubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "attitude"));
+    depth_ = std::make_unique<runtime::dds::Writer<msg::Depth, msg::DepthPubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "depth"));
   }
 
   void on_activate() override {
@@ -261,17 +261,17 @@ class DvlComponent : public rt::Component {
                                    k.bad_status + k.out_of_range + counters_.missing_attitude +
                                    counters_.missing_timing + counters_.missing_velocity +
                                    counters_.bad_device_time + counters_.not_newer;
-    rt::HealthState state = rt::HealthState::kNormal;
+    runtime::dds::HealthState state = runtime::dds::HealthState::kNormal;
     std::string why;
     if (!link_->connected()) {
       state = link_->counters().connects == 0 && link_->last_error().empty()
-                  ? rt::HealthState::kBoot
-                  : rt::HealthState::kError;
+                  ? runtime::dds::HealthState::kBoot
+                  : runtime::dds::HealthState::kError;
       why = "DVL " + link_->endpoint() + " not connected" +
             (link_->last_error().empty() ? "" : ": " + link_->last_error()) + "; retry in " +
             std::to_string(link_->backoff_s()) + " s";
     } else if (rejected > 0) {
-      state = rt::HealthState::kDegraded;
+      state = runtime::dds::HealthState::kDegraded;
       why = "rejected input, see counters";
     }
     try {
@@ -297,11 +297,11 @@ class DvlComponent : public rt::Component {
   double health_period_s_ = 1.0;
   io::LinkConfig link_cfg_;
 
-  std::unique_ptr<rt::Participant> participant_;
-  std::unique_ptr<rt::HealthPublisher> health_;
-  std::unique_ptr<rt::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType>> dvl_;
-  std::unique_ptr<rt::Writer<msg::Attitude, msg::AttitudePubSubType>> attitude_;
-  std::unique_ptr<rt::Writer<msg::Depth, msg::DepthPubSubType>> depth_;
+  std::unique_ptr<runtime::dds::Participant> participant_;
+  std::unique_ptr<runtime::dds::HealthPublisher> health_;
+  std::unique_ptr<runtime::dds::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType>> dvl_;
+  std::unique_ptr<runtime::dds::Writer<msg::Attitude, msg::AttitudePubSubType>> attitude_;
+  std::unique_ptr<runtime::dds::Writer<msg::Depth, msg::DepthPubSubType>> depth_;
 
   std::unique_ptr<asio::io_context> io_;
   std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work_;
@@ -320,6 +320,6 @@ class DvlComponent : public rt::Component {
 
 }  // namespace
 
-std::unique_ptr<rt::Component> make_component() { return std::make_unique<DvlComponent>(); }
+std::unique_ptr<runtime::dds::Component> make_component() { return std::make_unique<DvlComponent>(); }
 
 }  // namespace sbnav::drivers::pd6

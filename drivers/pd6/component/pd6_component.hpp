@@ -4,10 +4,10 @@
 
 #include <memory>
 
-#include "sbnav/runtime/component.hpp"
+#include "sbnav/runtime/dds/component.hpp"
 
 namespace sbnav::drivers::pd6 {
 
-std::unique_ptr<rt::Component> make_component();
+std::unique_ptr<runtime::dds::Component> make_component();
 
 }  // namespace sbnav::drivers::pd6

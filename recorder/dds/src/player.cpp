@@ -1,4 +1,4 @@
-#include "sbnav/recorder/player.hpp"
+#include "sbnav/recorder/dds/player.hpp"
 
 #include <algorithm>
 #include <condition_variable>
@@ -10,10 +10,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/raw.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/raw.hpp"
 
-namespace sbnav::recorder {
+namespace sbnav::recorder::dds {
 using Clock = std::chrono::steady_clock;
 
 std::map<std::string, std::string> parse_remaps(const std::vector<std::string>& args) {
@@ -33,24 +33,24 @@ namespace {
 
 struct Output {
   std::string topic;
-  std::unique_ptr<rt::RawWriter> writer;
+  std::unique_ptr<runtime::dds::RawWriter> writer;
   std::uint64_t published = 0;
   bool reliable = true;
 };
 
 }  // namespace
 
-PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool>* stop) {
+PlayStats play(recorder::storage::Reader& reader, const PlayOptions& o, const std::atomic<bool>* stop) {
   if (!(o.rate > 0.0) && !o.fast) throw std::invalid_argument("play: rate must be > 0");
   if (o.start_s < 0.0) throw std::invalid_argument("play: start must be >= 0");
   std::optional<std::regex> exclude;
   if (!o.exclude.empty()) exclude = std::regex(o.exclude, std::regex::ECMAScript);
   const std::set<std::string> wanted(o.topics.begin(), o.topics.end());
 
-  rt::Participant participant(o.participant_name);
+  runtime::dds::Participant participant(o.participant_name);
   const auto channels = reader.channels();
   std::vector<std::unique_ptr<Output>> owned;
-  std::map<bag::ChannelId, Output*> route;
+  std::map<recorder::storage::ChannelId, Output*> route;
   std::map<std::string, Output*> by_topic;
   uint64_t first_log_ns = std::numeric_limits<uint64_t>::max();
   std::set<std::string> found;
@@ -78,15 +78,15 @@ PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool
     by_topic[out_topic] = out;
     route[c.id] = out;
     out->reliable = !(md.count("reliability") && md.at("reliability") == "best_effort");
-    rt::RawQos q;
-    q.reliability = out->reliable ? rt::Reliability::kReliable : rt::Reliability::kBestEffort;
+    runtime::dds::RawQos q;
+    q.reliability = out->reliable ? runtime::dds::Reliability::kReliable : runtime::dds::Reliability::kBestEffort;
     q.durability = md.count("durability") && md.at("durability") == "transient_local"
-                       ? rt::Durability::kTransientLocal
-                       : rt::Durability::kVolatile;
+                       ? runtime::dds::Durability::kTransientLocal
+                       : runtime::dds::Durability::kVolatile;
     q.max_sample_bytes = 64u << 20;
     try {
-      out->writer = std::make_unique<rt::RawWriter>(participant, out_topic, type, q);
-    } catch (const rt::DdsError& e) {
+      out->writer = std::make_unique<runtime::dds::RawWriter>(participant, out_topic, type, q);
+    } catch (const runtime::dds::DdsError& e) {
       throw std::runtime_error(std::string(e.what()) + " (" + type + ")");
     }
   }
@@ -110,7 +110,7 @@ PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool
   for (;;) {
     const auto loop_wall0 = Clock::now();
     std::optional<uint64_t> t0;
-    reader.read([&](const bag::MessageView& m) {
+    reader.read([&](const recorder::storage::MessageView& m) {
       if (stop && stop->load()) {
         stopped = true;
         return false;
@@ -161,4 +161,4 @@ PlayStats play(bag::Reader& reader, const PlayOptions& o, const std::atomic<bool
   return stats;
 }
 
-}  // namespace sbnav::recorder
+}  // namespace sbnav::recorder::dds

@@ -1,4 +1,4 @@
-#include "sbnav/recorder/recorder.hpp"
+#include "sbnav/recorder/dds/recorder.hpp"
 
 #include <algorithm>
 #include <condition_variable>
@@ -11,13 +11,13 @@
 #include <sstream>
 #include <thread>
 
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/raw.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/raw.hpp"
 
-namespace sbnav::recorder {
+namespace sbnav::recorder::dds {
 using Clock = std::chrono::steady_clock;
-using rt::Durability;
-using rt::Reliability;
+using runtime::dds::Durability;
+using runtime::dds::Reliability;
 
 namespace {
 
@@ -74,23 +74,23 @@ struct Recorder::Impl {
   };
   struct Topic {
     std::string name, type;
-    bag::ChannelId channel = 0;
+    recorder::storage::ChannelId channel = 0;
     bool stamped = false;
     Reliability reliability = Reliability::kReliable;
     Durability durability = Durability::kVolatile;
-    std::unique_ptr<rt::RawReader> reader;
+    std::unique_ptr<runtime::dds::RawReader> reader;
     int matched = 0;
     std::uint64_t received = 0, bytes = 0;
-    std::map<rt::Guid, Writer> writers;
+    std::map<runtime::dds::Guid, Writer> writers;
     std::vector<std::uint8_t> sample;  // reused buffer
   };
 
-  Impl(RecorderOptions o, bag::Writer& s) : opts(std::move(o)), storage(s) {
+  Impl(RecorderOptions o, recorder::storage::Writer& s) : opts(std::move(o)), storage(s) {
     if (!opts.schema_for) opts.schema_for = builtin_schema;
     if (!opts.exclude.empty()) exclude = std::regex(opts.exclude, std::regex::ECMAScript);
     wanted.insert(opts.topics.begin(), opts.topics.end());
-    participant = std::make_unique<rt::Participant>(
-        opts.participant_name, [this](const rt::WriterDiscovery& d) { on_writer(d); });
+    participant = std::make_unique<runtime::dds::Participant>(
+        opts.participant_name, [this](const runtime::dds::WriterDiscovery& d) { on_writer(d); });
     worker = std::thread([this] { subscribe_loop(); });
   }
 
@@ -98,7 +98,7 @@ struct Recorder::Impl {
 
   // Discovery runs on Fast DDS's threads; creating entities there can deadlock, so the
   // subscriptions are made on the worker thread.
-  void on_writer(const rt::WriterDiscovery& d) {
+  void on_writer(const runtime::dds::WriterDiscovery& d) {
     if (d.removed) return;
     std::lock_guard<std::mutex> lock(mutex);
     pending.push_back(d);
@@ -110,7 +110,7 @@ struct Recorder::Impl {
     for (;;) {
       cv.wait(lock, [&] { return stopping || !pending.empty(); });
       if (stopping) return;
-      rt::WriterDiscovery d = std::move(pending.front());
+      runtime::dds::WriterDiscovery d = std::move(pending.front());
       pending.pop_front();
       lock.unlock();
       try {
@@ -123,18 +123,18 @@ struct Recorder::Impl {
     }
   }
 
-  void subscribe(const rt::WriterDiscovery& d) {
+  void subscribe(const runtime::dds::WriterDiscovery& d) {
     {
       std::lock_guard<std::mutex> lock(mutex);
       if (stopping) return;
       auto it = topics.find(d.topic);
       if (it != topics.end()) {
         if (it->second->type != d.type)
-          refused[d.topic + " (writer " + rt::guid_string(d.guid) + ")"] =
+          refused[d.topic + " (writer " + runtime::dds::guid_string(d.guid) + ")"] =
               "type " + d.type + " differs from the recorded " + it->second->type;
         else if (it->second->reliability == Reliability::kReliable &&
                  d.reliability != Reliability::kReliable)
-          refused[d.topic + " (writer " + rt::guid_string(d.guid) + ")"] =
+          refused[d.topic + " (writer " + runtime::dds::guid_string(d.guid) + ")"] =
               "best-effort writer on a topic recorded reliably: not matched";
         return;
       }
@@ -156,7 +156,7 @@ struct Recorder::Impl {
     t->durability = d.durability == Durability::kVolatile ? Durability::kVolatile
                                                           : Durability::kTransientLocal;
     t->stamped = opts.chunk_mission_ns > 0 && mission_stamped(d.type);
-    bag::Channel ch;
+    recorder::storage::Channel ch;
     ch.topic = d.topic;
     ch.message_encoding = "cdr";
     if (auto s = opts.schema_for(d.type)) {
@@ -165,13 +165,13 @@ struct Recorder::Impl {
       ch.schema.name = d.type;  // schemaless: the type name is kept, the IDL is unknown
     }
     ch.metadata["dds_type"] = d.type;
-    ch.metadata["reliability"] = rt::to_string(t->reliability);
-    ch.metadata["durability"] = rt::to_string(t->durability);
+    ch.metadata["reliability"] = runtime::dds::to_string(t->reliability);
+    ch.metadata["durability"] = runtime::dds::to_string(t->durability);
     {
       std::lock_guard<std::mutex> lock(storage_mutex);
       t->channel = storage.add_channel(ch);
     }
-    rt::RawQos q;
+    runtime::dds::RawQos q;
     q.reliability = t->reliability;
     q.durability = t->durability;
     Topic* raw = t.get();
@@ -180,8 +180,8 @@ struct Recorder::Impl {
       topics[d.topic] = std::move(t);
       order.push_back(raw);
     }
-    auto reader = std::make_unique<rt::RawReader>(
-        *participant, d.topic, d.type, q, [this, raw](rt::RawReader& r) { take(*raw, r); },
+    auto reader = std::make_unique<runtime::dds::RawReader>(
+        *participant, d.topic, d.type, q, [this, raw](runtime::dds::RawReader& r) { take(*raw, r); },
         [this, raw](int matched) {
           std::lock_guard<std::mutex> lock(mutex);
           raw->matched = matched;
@@ -191,9 +191,9 @@ struct Recorder::Impl {
     raw->reader = std::move(reader);
   }
 
-  void take(Topic& t, rt::RawReader& r) {
+  void take(Topic& t, runtime::dds::RawReader& r) {
     std::lock_guard<std::mutex> lock(storage_mutex);
-    rt::RawSampleInfo info;
+    runtime::dds::RawSampleInfo info;
     while (r.take(t.sample, info)) {
       const auto& bytes = t.sample;
       const auto& guid = info.writer;
@@ -204,7 +204,7 @@ struct Recorder::Impl {
         Writer& w = t.writers[guid];
         if (!w.seen) {
           w.seen = true;
-          w.count.guid = rt::guid_string(guid);
+          w.count.guid = runtime::dds::guid_string(guid);
           w.count.first_sequence = seq;
           // A volatile reader that matched late misses the writer's earlier samples by design;
           // sbnav's writers wait for their readers, so the first sequence is 1 when nothing
@@ -221,7 +221,7 @@ struct Recorder::Impl {
         last_sample = Clock::now();
       }
       if (!failure.empty()) continue;  // counted above, but the storage is gone
-      bag::MessageView m;
+      recorder::storage::MessageView m;
       m.channel = t.channel;
       m.sequence = static_cast<uint32_t>(seq);
       m.log_time_ns = wall_ns();
@@ -270,15 +270,15 @@ struct Recorder::Impl {
   }
 
   RecorderOptions opts;
-  bag::Writer& storage;
+  recorder::storage::Writer& storage;
   std::optional<std::regex> exclude;
   std::set<std::string> wanted;
-  std::unique_ptr<rt::Participant> participant;
+  std::unique_ptr<runtime::dds::Participant> participant;
 
   mutable std::mutex mutex;  // topics, counters, pending, refused
   mutable std::condition_variable cv;
   std::mutex storage_mutex;  // storage writes and chunk clock
-  std::deque<rt::WriterDiscovery> pending;
+  std::deque<runtime::dds::WriterDiscovery> pending;
   std::map<std::string, std::unique_ptr<Topic>> topics;
   std::vector<Topic*> order;
   std::map<std::string, std::string> refused;
@@ -289,7 +289,7 @@ struct Recorder::Impl {
   std::thread worker;
 };
 
-Recorder::Recorder(RecorderOptions options, bag::Writer& storage)
+Recorder::Recorder(RecorderOptions options, recorder::storage::Writer& storage)
     : impl_(std::make_unique<Impl>(std::move(options), storage)) {}
 
 Recorder::~Recorder() { impl_->stop(); }
@@ -303,8 +303,8 @@ RecorderStats Recorder::stats() const {
     TopicCount c;
     c.topic = t->name;
     c.type = t->type;
-    c.reliability = rt::to_string(t->reliability);
-    c.durability = rt::to_string(t->durability);
+    c.reliability = runtime::dds::to_string(t->reliability);
+    c.durability = runtime::dds::to_string(t->durability);
     c.received = t->received;
     c.bytes = t->bytes;
     for (const auto& [g, w] : t->writers) {
@@ -352,4 +352,4 @@ std::string Recorder::failure() const {
   return impl_->failure;
 }
 
-}  // namespace sbnav::recorder
+}  // namespace sbnav::recorder::dds

@@ -1,12 +1,12 @@
-#include "sbnav/recorder/recorder.hpp"
-#include "sbnav/schema/builtin.hpp"
+#include "sbnav/recorder/dds/recorder.hpp"
+#include "sbnav/recorder/schema/builtin.hpp"
 
-namespace sbnav::recorder {
+namespace sbnav::recorder::dds {
 
-std::optional<bag::Schema> builtin_schema(const std::string& type_name) {
-  const std::string* idl = schema::find_builtin_idl(type_name);
+std::optional<recorder::storage::Schema> builtin_schema(const std::string& type_name) {
+  const std::string* idl = recorder::schema::find_builtin_idl(type_name);
   if (!idl) return std::nullopt;
-  return bag::Schema{type_name, "omgidl", *idl};
+  return recorder::storage::Schema{type_name, "omgidl", *idl};
 }
 
-}  // namespace sbnav::recorder
+}  // namespace sbnav::recorder::dds

@@ -5,17 +5,17 @@
 #include <cstdlib>
 #include <vector>
 
-#include "sbnav/bag/mcap.hpp"
-#include "sbnav/bag/recover.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
+#include "sbnav/recorder/mcap/recover.hpp"
 
 namespace {
 constexpr uint64_t kLimit = uint64_t{16} << 20;  // libFuzzer's memory budget
 
-uint64_t read_all(sbnav::bag::McapReader& r) {
+uint64_t read_all(sbnav::recorder::mcap::McapReader& r) {
   uint64_t n = 0;
   r.channels();
   r.metadata();
-  r.read([&](const sbnav::bag::MessageView& m) {
+  r.read([&](const sbnav::recorder::mcap::MessageView& m) {
     n += 1 + (m.size > 0 ? m.data[m.size - 1] & 0u : 0u);
     return true;
   });
@@ -24,27 +24,27 @@ uint64_t read_all(sbnav::bag::McapReader& r) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  sbnav::bag::ReaderOptions options;
+  sbnav::recorder::mcap::ReaderOptions options;
   options.max_chunk_bytes = kLimit;
   try {
-    auto r = sbnav::bag::McapReader::open_memory(data, size, options);
+    auto r = sbnav::recorder::mcap::McapReader::open_memory(data, size, options);
     read_all(*r);
     r->verify();
-  } catch (const sbnav::bag::BagError&) {
+  } catch (const sbnav::recorder::mcap::BagError&) {
   }
   std::vector<uint8_t> out;
-  sbnav::bag::RecoverReport report;
+  sbnav::recorder::mcap::RecoverReport report;
   try {
-    report = sbnav::bag::recover_memory(data, size, out, kLimit);
-  } catch (const sbnav::bag::BagError&) {
+    report = sbnav::recorder::mcap::recover_memory(data, size, out, kLimit);
+  } catch (const sbnav::recorder::mcap::BagError&) {
     return 0;  // not MCAP at all
   }
   try {
-    auto r = sbnav::bag::McapReader::open_memory(out.data(), out.size(), options);
+    auto r = sbnav::recorder::mcap::McapReader::open_memory(out.data(), out.size(), options);
     if (!r->summary().summary_used) std::abort();
     if (read_all(*r) != report.messages_kept) std::abort();
     r->verify();
-  } catch (const sbnav::bag::BagError&) {
+  } catch (const sbnav::recorder::mcap::BagError&) {
     std::abort();  // recover wrote a bag that does not read
   }
   return 0;

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cstring>
 
-namespace sbnav::bag::mcap {
+namespace sbnav::recorder::mcap::detail {
 
 const char* mcap_compression_name(Compression c) {
   switch (c) {
@@ -135,4 +135,4 @@ void Decompressor::decompress(const std::string& compression, const uint8_t* p, 
   throw BagError(where + "unsupported compression \"" + compression + "\"", offset);
 }
 
-}  // namespace sbnav::bag::mcap
+}  // namespace sbnav::recorder::mcap::detail

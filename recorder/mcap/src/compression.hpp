@@ -8,13 +8,13 @@
 #include <vector>
 
 #include "io.hpp"
-#include "sbnav/bag/mcap.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
 
 struct ZSTD_CCtx_s;
 struct ZSTD_DCtx_s;
 struct LZ4F_dctx_s;
 
-namespace sbnav::bag::mcap {
+namespace sbnav::recorder::mcap::detail {
 
 // The MCAP compression string of a chunk ("" for none).
 const char* mcap_compression_name(Compression c);
@@ -51,4 +51,4 @@ class Decompressor {
   LZ4F_dctx_s* lz4_ = nullptr;
 };
 
-}  // namespace sbnav::bag::mcap
+}  // namespace sbnav::recorder::mcap::detail

@@ -1,6 +1,6 @@
 #include "file_writer.hpp"
 
-namespace sbnav::bag::mcap {
+namespace sbnav::recorder::mcap::detail {
 
 FileWriter::FileWriter(std::unique_ptr<Sink> sink, const HeaderRecord& header)
     : sink_(std::move(sink)) {
@@ -251,4 +251,4 @@ void FileWriter::finish() {
   sink_->close();
 }
 
-}  // namespace sbnav::bag::mcap
+}  // namespace sbnav::recorder::mcap::detail

@@ -13,7 +13,7 @@
 #include "io.hpp"
 #include "records.hpp"
 
-namespace sbnav::bag::mcap {
+namespace sbnav::recorder::mcap::detail {
 
 struct IndexEntry {
   uint64_t log_time;
@@ -90,4 +90,4 @@ class FileWriter {
   uint64_t end_time_ = 0;
 };
 
-}  // namespace sbnav::bag::mcap
+}  // namespace sbnav::recorder::mcap::detail

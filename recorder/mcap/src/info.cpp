@@ -3,9 +3,9 @@
 #include <cstdio>
 #include <ctime>
 
-#include "sbnav/bag/bag_info.hpp"
+#include "sbnav/recorder/mcap/bag_info.hpp"
 
-namespace sbnav::bag {
+namespace sbnav::recorder::mcap {
 
 std::string iso_utc(uint64_t time_ns) {
   const auto secs = static_cast<std::time_t>(time_ns / 1'000'000'000u);
@@ -189,4 +189,4 @@ nlohmann::json to_json(const BagInfo& info) {
   return j;
 }
 
-}  // namespace sbnav::bag
+}  // namespace sbnav::recorder::mcap

@@ -10,7 +10,7 @@
 
 #include "records.hpp"
 
-namespace sbnav::bag::mcap {
+namespace sbnav::recorder::mcap::detail {
 namespace {
 
 std::string errno_text(int err) { return std::strerror(err); }
@@ -214,4 +214,4 @@ void Sink::abandon() noexcept {
   }
 }
 
-}  // namespace sbnav::bag::mcap
+}  // namespace sbnav::recorder::mcap::detail

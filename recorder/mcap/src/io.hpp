@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace sbnav::bag::mcap {
+namespace sbnav::recorder::mcap::detail {
 
 class Source {
  public:
@@ -107,4 +107,4 @@ class Sink {
   bool closed_ = false;
 };
 
-}  // namespace sbnav::bag::mcap
+}  // namespace sbnav::recorder::mcap::detail

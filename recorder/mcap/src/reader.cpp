@@ -6,9 +6,9 @@
 
 #include "reader_impl.hpp"
 
-namespace sbnav::bag {
+namespace sbnav::recorder::mcap {
 
-using namespace mcap;
+using namespace detail;
 
 void McapReader::Impl::read(const std::function<bool(const MessageView&)>& on_message) {
   std::vector<const ChunkRef*> order;
@@ -120,20 +120,20 @@ void McapReader::Impl::read(const std::function<bool(const MessageView&)>& on_me
 }
 
 namespace {
-class AliasSource final : public mcap::Source {
+class AliasSource final : public detail::Source {
  public:
-  explicit AliasSource(const mcap::Source& s) : s_(s) {}
+  explicit AliasSource(const detail::Source& s) : s_(s) {}
   uint64_t size() const override { return s_.size(); }
   void read(uint64_t offset, void* dst, std::size_t n) const override { s_.read(offset, dst, n); }
   const uint8_t* view(uint64_t offset, std::size_t n) const override { return s_.view(offset, n); }
   const std::string& name() const override { return s_.name(); }
 
  private:
-  const mcap::Source& s_;
+  const detail::Source& s_;
 };
 }  // namespace
 
-std::unique_ptr<mcap::Source> McapReader::Impl::memory_alias() const {
+std::unique_ptr<detail::Source> McapReader::Impl::memory_alias() const {
   return std::make_unique<AliasSource>(*src);
 }
 
@@ -143,7 +143,7 @@ McapReader::~McapReader() = default;
 std::unique_ptr<McapReader> McapReader::open(const std::string& path,
                                              const ReaderOptions& options) {
   auto impl = std::make_unique<Impl>();
-  impl->src = mcap::open_file_source(path);
+  impl->src = detail::open_file_source(path);
   impl->options = options;
   impl->open();
   return std::unique_ptr<McapReader>(new McapReader(std::move(impl)));
@@ -152,7 +152,7 @@ std::unique_ptr<McapReader> McapReader::open(const std::string& path,
 std::unique_ptr<McapReader> McapReader::open_memory(const uint8_t* data, std::size_t size,
                                                     const ReaderOptions& options) {
   auto impl = std::make_unique<Impl>();
-  impl->src = mcap::memory_source(data, size);
+  impl->src = detail::memory_source(data, size);
   impl->options = options;
   impl->open();
   return std::unique_ptr<McapReader>(new McapReader(std::move(impl)));
@@ -204,4 +204,4 @@ void McapReader::verify() { impl_->verify(); }
 
 std::unique_ptr<Reader> open_mcap_reader(const std::string& path) { return McapReader::open(path); }
 
-}  // namespace sbnav::bag
+}  // namespace sbnav::recorder::mcap

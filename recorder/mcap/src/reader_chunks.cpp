@@ -5,9 +5,9 @@
 
 #include "reader_impl.hpp"
 
-namespace sbnav::bag {
+namespace sbnav::recorder::mcap {
 
-using namespace mcap;
+using namespace detail;
 
 void McapReader::Impl::load_chunk(const ChunkRef& r, Slot& slot, bool learn) {
   if (r.length > (uint64_t{1} << 40)) fail("implausible Chunk length", r.offset);
@@ -119,4 +119,4 @@ void McapReader::Impl::decode_chunk(const ChunkRef& r, const uint8_t* p, std::si
                    [](const Entry& a, const Entry& b) { return a.log_time < b.log_time; });
 }
 
-}  // namespace sbnav::bag
+}  // namespace sbnav::recorder::mcap

@@ -16,10 +16,10 @@
 #include "compression.hpp"
 #include "io.hpp"
 #include "records.hpp"
-#include "sbnav/bag/mcap.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
 
-namespace sbnav::bag {
-namespace mcap {
+namespace sbnav::recorder::mcap {
+namespace detail {
 
 inline std::string at(uint64_t offset) { return " at offset " + std::to_string(offset); }
 
@@ -71,23 +71,23 @@ struct Slot {
   uint64_t chunk_offset = 0;
 };
 
-}  // namespace mcap
+}  // namespace detail
 
 struct McapReader::Impl {
-  using ChunkRef = mcap::ChunkRef;
-  using LooseRef = mcap::LooseRef;
-  using ChannelAcc = mcap::ChannelAcc;
-  using Entry = mcap::Entry;
-  using Slot = mcap::Slot;
-  using Source = mcap::Source;
-  using ByteBlock = mcap::ByteBlock;
-  using Cursor = mcap::Cursor;
-  using Decompressor = mcap::Decompressor;
-  using ChunkHeader = mcap::ChunkHeader;
-  using SchemaRecord = mcap::SchemaRecord;
-  using ChannelRecord = mcap::ChannelRecord;
-  using MetadataRecord = mcap::MetadataRecord;
-  using StatisticsRecord = mcap::StatisticsRecord;
+  using ChunkRef = detail::ChunkRef;
+  using LooseRef = detail::LooseRef;
+  using ChannelAcc = detail::ChannelAcc;
+  using Entry = detail::Entry;
+  using Slot = detail::Slot;
+  using Source = detail::Source;
+  using ByteBlock = detail::ByteBlock;
+  using Cursor = detail::Cursor;
+  using Decompressor = detail::Decompressor;
+  using ChunkHeader = detail::ChunkHeader;
+  using SchemaRecord = detail::SchemaRecord;
+  using ChannelRecord = detail::ChannelRecord;
+  using MetadataRecord = detail::MetadataRecord;
+  using StatisticsRecord = detail::StatisticsRecord;
 
   std::unique_ptr<Source> src;
   ReaderOptions options;
@@ -106,7 +106,7 @@ struct McapReader::Impl {
   const std::string& name() const { return src->name(); }
 
   [[noreturn]] void fail(const std::string& what, uint64_t offset) const {
-    throw BagError(name() + ": " + what + mcap::at(offset), offset);
+    throw BagError(name() + ": " + what + detail::at(offset), offset);
   }
 
   // ---- opening ----------------------------------------------------------------------------
@@ -177,4 +177,4 @@ struct McapReader::Impl {
   std::unique_ptr<Source> memory_alias() const;
 };
 
-}  // namespace sbnav::bag
+}  // namespace sbnav::recorder::mcap

@@ -12,9 +12,9 @@
 
 #include "reader_impl.hpp"
 
-namespace sbnav::bag {
+namespace sbnav::recorder::mcap {
 
-using namespace mcap;
+using namespace detail;
 
 void McapReader::Impl::open() {
   const uint64_t size = src->size();
@@ -419,4 +419,4 @@ void McapReader::Impl::verify() {
   }
 }
 
-}  // namespace sbnav::bag
+}  // namespace sbnav::recorder::mcap

@@ -5,9 +5,9 @@
 
 #include "reader_impl.hpp"
 
-namespace sbnav::bag {
+namespace sbnav::recorder::mcap {
 
-using namespace mcap;
+using namespace detail;
 
 uint64_t McapReader::Impl::walk(uint64_t begin, uint64_t end, bool full, bool to_data_end) {
   ReadAhead ra(*src);
@@ -186,4 +186,4 @@ void McapReader::Impl::check_attachment(const uint8_t* p, std::size_t n, uint64_
   }
 }
 
-}  // namespace sbnav::bag
+}  // namespace sbnav::recorder::mcap

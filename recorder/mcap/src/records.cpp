@@ -2,7 +2,7 @@
 
 #include <zlib.h>
 
-namespace sbnav::bag::mcap {
+namespace sbnav::recorder::mcap::detail {
 
 std::string op_name(uint8_t op) {
   switch (static_cast<Op>(op)) {
@@ -230,4 +230,4 @@ uint32_t crc32_update(uint32_t crc, const uint8_t* p, std::size_t n) {
   return static_cast<uint32_t>(::crc32_z(crc, p, n));
 }
 
-}  // namespace sbnav::bag::mcap
+}  // namespace sbnav::recorder::mcap::detail

@@ -11,13 +11,13 @@
 #include <utility>
 #include <vector>
 
-#include "sbnav/bag/storage.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"  // the storage types, as this library names them
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "sbnav's MCAP code assumes a little-endian host"
 #endif
 
-namespace sbnav::bag::mcap {
+namespace sbnav::recorder::mcap::detail {
 
 enum class Op : uint8_t {
   header = 0x01,
@@ -254,4 +254,4 @@ void encode_metadata(Encoder& e, const std::string& name,
 
 uint32_t crc32_update(uint32_t crc, const uint8_t* p, std::size_t n);
 
-}  // namespace sbnav::bag::mcap
+}  // namespace sbnav::recorder::mcap::detail

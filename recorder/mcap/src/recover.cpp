@@ -2,7 +2,7 @@
 // verbatim, after checking their CRC and records) and rebuilds message indexes, DataEnd and
 // the summary. It stops at the first record that does not fit the file or does not parse:
 // past that point nothing can be trusted to be framed.
-#include "sbnav/bag/recover.hpp"
+#include "sbnav/recorder/mcap/recover.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -16,10 +16,10 @@
 #include "io.hpp"
 #include "records.hpp"
 
-namespace sbnav::bag {
+namespace sbnav::recorder::mcap {
 namespace {
 
-using namespace mcap;
+using namespace detail;
 
 class Recoverer {
  public:
@@ -479,4 +479,4 @@ nlohmann::json to_json(const RecoverReport& r) {
   return j;
 }
 
-}  // namespace sbnav::bag
+}  // namespace sbnav::recorder::mcap

@@ -7,9 +7,9 @@
 
 #include "compression.hpp"
 #include "file_writer.hpp"
-#include "sbnav/bag/mcap.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
 
-namespace sbnav::bag {
+namespace sbnav::recorder::mcap {
 
 std::string to_string(Compression compression) {
   switch (compression) {
@@ -32,7 +32,7 @@ Compression parse_compression(const std::string& name) {
 
 std::string default_library() { return std::string("sbnav ") + SBNAV_VERSION; }
 
-namespace mcap {
+namespace detail {
 namespace {
 
 class McapWriter final : public Writer {
@@ -73,7 +73,7 @@ class McapWriter final : public Writer {
       if (it == schema_ids_.end()) {
         if (schema_ids_.size() >= UINT16_MAX) throw BagError("a bag holds at most 65535 schemas");
         schema_id = static_cast<uint16_t>(schema_ids_.size() + 1);
-        file_.write_schema(mcap::SchemaRecord{schema_id, s.name, s.encoding, s.data});
+        file_.write_schema(detail::SchemaRecord{schema_id, s.name, s.encoding, s.data});
         schema_ids_.emplace(std::move(key), schema_id);
       } else {
         schema_id = it->second;
@@ -203,15 +203,15 @@ class McapWriter final : public Writer {
 };
 
 }  // namespace
-}  // namespace mcap
+}  // namespace detail
 
 std::unique_ptr<Writer> open_mcap_writer(const std::string& path, const WriterOptions& options) {
-  return std::make_unique<mcap::McapWriter>(mcap::Sink::create_file(path), options);
+  return std::make_unique<detail::McapWriter>(detail::Sink::create_file(path), options);
 }
 
 std::unique_ptr<Writer> open_mcap_memory_writer(std::vector<uint8_t>& out,
                                                 const WriterOptions& options) {
-  return std::make_unique<mcap::McapWriter>(mcap::Sink::memory(out), options);
+  return std::make_unique<detail::McapWriter>(detail::Sink::memory(out), options);
 }
 
-}  // namespace sbnav::bag
+}  // namespace sbnav::recorder::mcap

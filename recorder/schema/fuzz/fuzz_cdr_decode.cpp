@@ -8,10 +8,10 @@
 #include <utility>
 #include <vector>
 
-#include "sbnav/schema/builtin.hpp"
-#include "sbnav/schema/cdr.hpp"
+#include "sbnav/recorder/schema/builtin.hpp"
+#include "sbnav/recorder/schema/cdr.hpp"
 
-namespace sch = sbnav::schema;
+namespace sch = sbnav::recorder::schema;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::vector<std::pair<std::string, sch::TypeRegistry>> types = [] {

@@ -6,9 +6,9 @@
 #include <string_view>
 #include <vector>
 
-#include "sbnav/schema/cdr.hpp"
+#include "sbnav/recorder/schema/cdr.hpp"
 
-namespace sch = sbnav::schema;
+namespace sch = sbnav::recorder::schema;
 
 namespace {
 void exercise(const sch::TypeRegistry& registry, const std::string& name,

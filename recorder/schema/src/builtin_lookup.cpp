@@ -1,7 +1,7 @@
-#include "sbnav/schema/builtin.hpp"
-#include "sbnav/schema/types.hpp"
+#include "sbnav/recorder/schema/builtin.hpp"
+#include "sbnav/recorder/schema/types.hpp"
 
-namespace sbnav::schema {
+namespace sbnav::recorder::schema {
 
 const std::string* find_builtin_idl(std::string_view dds_type_name) {
   const auto& table = builtin_idl();
@@ -9,4 +9,4 @@ const std::string* find_builtin_idl(std::string_view dds_type_name) {
   return it == table.end() ? nullptr : &it->second;
 }
 
-}  // namespace sbnav::schema
+}  // namespace sbnav::recorder::schema

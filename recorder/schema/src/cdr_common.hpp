@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-namespace sbnav::schema {
+namespace sbnav::recorder::schema {
 
 constexpr bool kHostLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
 
@@ -20,4 +20,4 @@ inline std::string hex16(unsigned v) {
   return s;
 }
 
-}  // namespace sbnav::schema
+}  // namespace sbnav::recorder::schema

@@ -4,10 +4,10 @@
 
 #include "cdr_common.hpp"
 #include "registry_impl.hpp"
-#include "sbnav/schema/cdr.hpp"
+#include "sbnav/recorder/schema/cdr.hpp"
 #include "utf8.hpp"
 
-namespace sbnav::schema {
+namespace sbnav::recorder::schema {
 
 CdrError::CdrError(const std::string& what, std::size_t offset, std::string field_path)
     : SchemaError(what), offset_(offset), field_path_(std::move(field_path)) {}
@@ -465,4 +465,4 @@ const nlohmann::ordered_json* find_field(const nlohmann::ordered_json& message,
   return find_field_in(message, path);
 }
 
-}  // namespace sbnav::schema
+}  // namespace sbnav::recorder::schema

@@ -6,10 +6,10 @@
 
 #include "cdr_common.hpp"
 #include "registry_impl.hpp"
-#include "sbnav/schema/cdr.hpp"
+#include "sbnav/recorder/schema/cdr.hpp"
 #include "utf8.hpp"
 
-namespace sbnav::schema {
+namespace sbnav::recorder::schema {
 namespace {
 
 using Json = nlohmann::json;
@@ -339,4 +339,4 @@ std::vector<uint8_t> encode_cdr(const TypeRegistry& registry, std::string_view t
   return encoder.run(*type, value);
 }
 
-}  // namespace sbnav::schema
+}  // namespace sbnav::recorder::schema

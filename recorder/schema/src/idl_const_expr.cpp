@@ -7,7 +7,7 @@
 #include "idl_parser.hpp"
 #include "utf8.hpp"
 
-namespace sbnav::schema::idl {
+namespace sbnav::recorder::schema::idl {
 
 std::string int_text(Int v) {
   if (v == 0) return "0";
@@ -259,4 +259,4 @@ Value Parser::primary() {
   fail("expected a constant expression, found " + describe(t), t);
 }
 
-}  // namespace sbnav::schema::idl
+}  // namespace sbnav::recorder::schema::idl

@@ -9,10 +9,10 @@
 #include <cstring>
 #include <limits>
 
-#include "sbnav/schema/types.hpp"
+#include "sbnav/recorder/schema/types.hpp"
 #include "utf8.hpp"
 
-namespace sbnav::schema::idl {
+namespace sbnav::recorder::schema::idl {
 
 [[noreturn]] void fail_at(const std::string& message, uint32_t line, uint32_t column) {
   throw IdlError(message, line, column);
@@ -307,4 +307,4 @@ class Lexer {
 
 std::vector<Token> lex(std::string_view text) { return Lexer(text).run(); }
 
-}  // namespace sbnav::schema::idl
+}  // namespace sbnav::recorder::schema::idl

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-namespace sbnav::schema::idl {
+namespace sbnav::recorder::schema::idl {
 
 __extension__ typedef __int128 Int;
 __extension__ typedef unsigned __int128 UInt;
@@ -30,4 +30,4 @@ struct Token {
 /// The tokens of `text`, ending with one Tok::end. Throws IdlError.
 std::vector<Token> lex(std::string_view text);
 
-}  // namespace sbnav::schema::idl
+}  // namespace sbnav::recorder::schema::idl

@@ -10,7 +10,7 @@
 
 #include "idl_parser.hpp"
 
-namespace sbnav::schema {
+namespace sbnav::recorder::schema {
 namespace idl {
 
 const std::unordered_set<std::string>& reserved_words() {
@@ -512,4 +512,4 @@ void parse_idl(std::string_view text, TypeRegistry::Impl& impl) {
   parser.run();
 }
 
-}  // namespace sbnav::schema
+}  // namespace sbnav::recorder::schema

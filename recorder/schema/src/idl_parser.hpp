@@ -14,7 +14,7 @@
 #include "idl_lexer.hpp"
 #include "registry_impl.hpp"
 
-namespace sbnav::schema::idl {
+namespace sbnav::recorder::schema::idl {
 
 constexpr int kMaxNesting = 100;
 constexpr Int kIntMin = static_cast<Int>(std::numeric_limits<int64_t>::min());
@@ -151,4 +151,4 @@ class Parser {
   std::map<std::string, UnionDef*> mutable_unions_;
 };
 
-}  // namespace sbnav::schema::idl
+}  // namespace sbnav::recorder::schema::idl

@@ -5,7 +5,7 @@
 
 #include "idl_parser.hpp"
 
-namespace sbnav::schema::idl {
+namespace sbnav::recorder::schema::idl {
 
 TypePtr Parser::type_spec(bool allow_incomplete) {
   const Token& t = peek();
@@ -129,4 +129,4 @@ uint32_t Parser::positive_int(bool in_angle, const char* what) {
   return static_cast<uint32_t>(v.i);
 }
 
-}  // namespace sbnav::schema::idl
+}  // namespace sbnav::recorder::schema::idl

@@ -2,7 +2,7 @@
 
 #include "registry_impl.hpp"
 
-namespace sbnav::schema {
+namespace sbnav::recorder::schema {
 
 IdlError::IdlError(const std::string& message, uint32_t line, uint32_t column)
     : SchemaError(std::to_string(line) + ":" + std::to_string(column) + ": " + message),
@@ -187,4 +187,4 @@ const std::map<std::string, nlohmann::json, std::less<>>& TypeRegistry::constant
   return impl_->constants;
 }
 
-}  // namespace sbnav::schema
+}  // namespace sbnav::recorder::schema

@@ -7,9 +7,9 @@
 #include <string_view>
 #include <vector>
 
-#include "sbnav/schema/types.hpp"
+#include "sbnav/recorder/schema/types.hpp"
 
-namespace sbnav::schema {
+namespace sbnav::recorder::schema {
 
 struct TypeRegistry::Impl {
   enum class DeclKind { structure, union_type, enumeration, alias, constant };
@@ -51,4 +51,4 @@ inline std::size_t saturating_mul(std::size_t a, std::size_t b) {
 // Wire size of a primitive kind (1, 2, 4 or 8), 0 for the others.
 std::size_t primitive_size(TypeKind kind);
 
-}  // namespace sbnav::schema
+}  // namespace sbnav::recorder::schema

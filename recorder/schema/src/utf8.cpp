@@ -1,6 +1,6 @@
 #include "utf8.hpp"
 
-namespace sbnav::schema {
+namespace sbnav::recorder::schema {
 
 void append_utf8(std::string& out, uint32_t code) {
   if ((code >= 0xD800 && code <= 0xDFFF) || code > 0x10FFFF) code = 0xFFFD;
@@ -80,4 +80,4 @@ int64_t single_code_point(const std::string& s) {
   return code;
 }
 
-}  // namespace sbnav::schema
+}  // namespace sbnav::recorder::schema

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-namespace sbnav::schema {
+namespace sbnav::recorder::schema {
 
 // Appends `code` as UTF-8; surrogates and values above U+10FFFF become U+FFFD.
 void append_utf8(std::string& out, uint32_t code);
@@ -17,4 +17,4 @@ std::string sanitize_utf8(const char* bytes, std::size_t size);
 // The code point of a string holding exactly one UTF-8 character, or -1.
 int64_t single_code_point(const std::string& s);
 
-}  // namespace sbnav::schema
+}  // namespace sbnav::recorder::schema

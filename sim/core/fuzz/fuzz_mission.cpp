@@ -125,8 +125,8 @@ void check_beacon(const BeaconSpec& b, const Mission& m) {
     require(found, "beacon serves an unknown AUV");
   }
   if (b.adaptive) {
-    require(b.planner.pattern == sbnav::planner::Pattern::kCircle ||
-                b.planner.pattern == sbnav::planner::Pattern::kZigzag,
+    require(b.planner.pattern == sbnav::beacon_planner::Pattern::kCircle ||
+                b.planner.pattern == sbnav::beacon_planner::Pattern::kZigzag,
             "planner pattern");
     require(open_in(b.planner.radius_m, 0.0, kMaxCoord_m), "planner radius");
     require(open_in(b.planner.step_rad, 0.0, sbnav::kPi), "planner step");
@@ -157,18 +157,18 @@ void check_beacon(const BeaconSpec& b, const Mission& m) {
   require(b.start_m == b.rigid.front().xy_m, "rigid beacon starts on its table");
 }
 
-void check_estimator(const sbnav::est::EstimatorEntry& e, std::set<std::string>& names) {
+void check_estimator(const sbnav::estimator::EstimatorEntry& e, std::set<std::string>& names) {
   require(valid_name(e.name), "estimator name");
   require(names.insert(e.name).second, "duplicate estimator name");
-  require(sbnav::est::find_estimator_type(e.type) != nullptr, "estimator type");
-  if (const auto* k = dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::EkfConfig>*>(e.settings.get()))
+  require(sbnav::estimator::find_estimator_type(e.type) != nullptr, "estimator type");
+  if (const auto* k = dynamic_cast<const sbnav::estimator::SettingsOf<sbnav::estimator::EkfConfig>*>(e.settings.get()))
     require(non_negative(k->config.gate_nis), "gate nis");
-  if (const auto* p = dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::PfConfig>*>(e.settings.get())) {
+  if (const auto* p = dynamic_cast<const sbnav::estimator::SettingsOf<sbnav::estimator::PfConfig>*>(e.settings.get())) {
     const auto& c = p->config;
     require(c.particles >= 1 && c.particles <= 10'000'000, "particles");
-    require(c.init == sbnav::est::PfInit::kDisc || c.init == sbnav::est::PfInit::kRing, "pf init");
-    require(c.estimate == sbnav::est::PfEstimate::kMean ||
-                c.estimate == sbnav::est::PfEstimate::kMaxWeight,
+    require(c.init == sbnav::estimator::PfInit::kDisc || c.init == sbnav::estimator::PfInit::kRing, "pf init");
+    require(c.estimate == sbnav::estimator::PfEstimate::kMean ||
+                c.estimate == sbnav::estimator::PfEstimate::kMaxWeight,
             "pf estimate");
     require(non_negative(c.disc_radius_m) && non_negative(c.ring_width_m), "pf init sizes");
     require(open_in(c.resample_threshold, 0.0, 1.0), "resample threshold");
@@ -177,8 +177,8 @@ void check_estimator(const sbnav::est::EstimatorEntry& e, std::set<std::string>&
     require(in(c.outlier_prob, 0.0, 0.999) && positive(c.outlier_span_m), "outliers");
     require(non_negative(c.sigma_floor_m), "sigma floor");
   }
-  if (e.type == "ekf") require(dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::EkfConfig>*>(e.settings.get()), "ekf settings");
-  if (e.type == "pf") require(dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::PfConfig>*>(e.settings.get()), "pf settings");
+  if (e.type == "ekf") require(dynamic_cast<const sbnav::estimator::SettingsOf<sbnav::estimator::EkfConfig>*>(e.settings.get()), "ekf settings");
+  if (e.type == "pf") require(dynamic_cast<const sbnav::estimator::SettingsOf<sbnav::estimator::PfConfig>*>(e.settings.get()), "pf settings");
   if (e.dr_model) {
     const auto& d = *e.dr_model;
     require(non_negative(d.speed_sigma_mps) && non_negative(d.speed_bias_sigma_mps) &&

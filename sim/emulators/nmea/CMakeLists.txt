@@ -2,16 +2,12 @@
 # fed by the simulator's GroundTruth.
 add_subdirectory(generator)
 
-find_library(SBNAV_EMU_GEOGRAPHICLIB GeographicLib REQUIRED)
-find_path(SBNAV_EMU_GEOGRAPHICLIB_INCLUDE GeographicLib/LocalCartesian.hpp REQUIRED)
-
-add_library(sbnav_nmea_emulator src/emulator.cpp src/epoch.cpp)
-target_include_directories(sbnav_nmea_emulator PUBLIC include)
-target_link_libraries(sbnav_nmea_emulator PUBLIC sbnav_nmea PRIVATE Boost::boost Threads::Threads
+add_library(sbnav_sim_emulators_nmea_core core/src/emulator.cpp core/src/epoch.cpp)
+target_include_directories(sbnav_sim_emulators_nmea_core PUBLIC core/include)
+target_link_libraries(sbnav_sim_emulators_nmea_core PUBLIC sbnav_sim_emulators_nmea_generator PRIVATE Boost::boost Threads::Threads
                       sbnav_warnings)
 
-add_library(sbnav_nmea_emulator_component src/nmea_emulator_component.cpp)
-target_include_directories(sbnav_nmea_emulator_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                           PRIVATE ${SBNAV_EMU_GEOGRAPHICLIB_INCLUDE})
-target_link_libraries(sbnav_nmea_emulator_component PUBLIC sbnav_runtime
-                      PRIVATE sbnav_nmea_emulator ${SBNAV_EMU_GEOGRAPHICLIB} sbnav_warnings)
+add_library(sbnav_sim_emulators_nmea_component component/nmea_emulator_component.cpp)
+target_include_directories(sbnav_sim_emulators_nmea_component PUBLIC component)
+target_link_libraries(sbnav_sim_emulators_nmea_component PUBLIC sbnav_runtime_dds
+                      PRIVATE sbnav_sim_emulators_nmea_core sbnav_geodesy sbnav_warnings)

@@ -1,6 +1,6 @@
 # The estimators of auv1 in the EKF world of missions/novik_bay_2014.yaml (DR and EKF), as
 # `sbnav estimators missions/novik_bay_2014.yaml --vehicle auv1 --world ekf` wrote it: the
-# estimator component's test configuration (tests/runtime/test_estimator_component.cpp).
+# estimator component's test configuration (tests/components/estimator/component/test_estimator_component.cpp).
 vehicle: auv1
 seed: 1
 output_period_s: 5

@@ -1,21 +1,21 @@
 # Driver components against their device emulators over loopback TCP, DDS on a private domain
 # per process. `ctest -R evologics` / `-R pd6` include them.
 add_executable(sbnav_modem_io_tests test_modem_io.cpp)
-target_link_libraries(sbnav_modem_io_tests PRIVATE sbnav_drivers_evologics_component sbnav_modem_emulator_component
-                      sbnav_modem_emulator sbnav_drivers_evologics_core sbnav_drivers_beacon_packet sbnav_runtime
+target_link_libraries(sbnav_modem_io_tests PRIVATE sbnav_drivers_evologics_component sbnav_sim_emulators_modem_component
+                      sbnav_sim_emulators_modem_core sbnav_drivers_evologics_core sbnav_drivers_beacon_packet sbnav_runtime_dds
                       Boost::headers GTest::gtest_main sbnav_warnings)
 gtest_discover_tests(sbnav_modem_io_tests TEST_PREFIX "evologics.io." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS dds)
 
 add_executable(sbnav_pd6_io_tests test_pd6_io.cpp)
-target_link_libraries(sbnav_pd6_io_tests PRIVATE sbnav_drivers_pd6_component sbnav_pd6_emulator_component
-                      sbnav_pd6_emulator sbnav_drivers_pd6_core sbnav_runtime GTest::gtest_main sbnav_warnings)
+target_link_libraries(sbnav_pd6_io_tests PRIVATE sbnav_drivers_pd6_component sbnav_sim_emulators_pd6_component
+                      sbnav_sim_emulators_pd6_core sbnav_drivers_pd6_core sbnav_runtime_dds GTest::gtest_main sbnav_warnings)
 gtest_discover_tests(sbnav_pd6_io_tests TEST_PREFIX "pd6.io." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS dds)
 
 add_executable(sbnav_modem_relay_io_tests test_modem_relay_io.cpp)
-target_link_libraries(sbnav_modem_relay_io_tests PRIVATE sbnav_drivers_evologics_component sbnav_modem_emulator
-                      sbnav_drivers_evologics_core sbnav_drivers_beacon_packet sbnav_runtime
+target_link_libraries(sbnav_modem_relay_io_tests PRIVATE sbnav_drivers_evologics_component sbnav_sim_emulators_modem_core
+                      sbnav_drivers_evologics_core sbnav_drivers_beacon_packet sbnav_runtime_dds
                       Boost::headers GTest::gtest_main sbnav_warnings)
 gtest_discover_tests(sbnav_modem_relay_io_tests TEST_PREFIX "evologics.relay." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS dds)
@@ -25,7 +25,7 @@ gtest_discover_tests(sbnav_modem_relay_io_tests TEST_PREFIX "evologics.relay." D
 add_executable(sbnav_serial_io_tests test_serial_io.cpp)
 target_link_libraries(sbnav_serial_io_tests PRIVATE sbnav_drivers_pd6_component sbnav_drivers_evologics_component
                       sbnav_drivers_io sbnav_drivers_evologics_core
-                      sbnav_drivers_beacon_packet sbnav_runtime Boost::headers GTest::gtest_main
+                      sbnav_drivers_beacon_packet sbnav_runtime_dds Boost::headers GTest::gtest_main
                       sbnav_warnings)
 gtest_discover_tests(sbnav_serial_io_tests TEST_PREFIX "drivers.serial." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS dds)

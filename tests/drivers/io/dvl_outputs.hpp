@@ -21,16 +21,16 @@ class DvlOutputsTest : public ::testing::Test {
   /// Call from SetUp(): the participant, named `participant`, and its readers.
   void open(const std::string& participant) {
     ns_ = private_namespace();
-    p_ = std::make_unique<rt::Participant>(participant);
+    p_ = std::make_unique<runtime::dds::Participant>(participant);
     health_ = std::make_unique<HealthWatch>(*p_);
-    dvl_r_ = std::make_unique<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "dvl"),
+    dvl_r_ = std::make_unique<runtime::dds::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
+        *p_, runtime::dds::topic_name(ns_, "auv1", "dvl"),
         [this](const msg::DvlVelocity& m) { dvl_.push(m); });
-    att_r_ = std::make_unique<rt::Reader<msg::Attitude, msg::AttitudePubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "attitude"),
+    att_r_ = std::make_unique<runtime::dds::Reader<msg::Attitude, msg::AttitudePubSubType>>(
+        *p_, runtime::dds::topic_name(ns_, "auv1", "attitude"),
         [this](const msg::Attitude& m) { att_.push(m); });
-    depth_r_ = std::make_unique<rt::Reader<msg::Depth, msg::DepthPubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "depth"), [this](const msg::Depth& m) { depth_.push(m); });
+    depth_r_ = std::make_unique<runtime::dds::Reader<msg::Depth, msg::DepthPubSubType>>(
+        *p_, runtime::dds::topic_name(ns_, "auv1", "depth"), [this](const msg::Depth& m) { depth_.push(m); });
   }
   std::size_t wait_dvl(std::size_t n, std::chrono::milliseconds t) {
     dvl_.wait([&](const auto& v) { return v.size() >= n; }, t);
@@ -38,14 +38,14 @@ class DvlOutputsTest : public ::testing::Test {
   }
 
   std::string ns_;
-  std::unique_ptr<rt::Participant> p_;
+  std::unique_ptr<runtime::dds::Participant> p_;
   std::unique_ptr<HealthWatch> health_;
   Inbox<msg::DvlVelocity> dvl_;
   Inbox<msg::Attitude> att_;
   Inbox<msg::Depth> depth_;
-  std::unique_ptr<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>> dvl_r_;
-  std::unique_ptr<rt::Reader<msg::Attitude, msg::AttitudePubSubType>> att_r_;
-  std::unique_ptr<rt::Reader<msg::Depth, msg::DepthPubSubType>> depth_r_;
+  std::unique_ptr<runtime::dds::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>> dvl_r_;
+  std::unique_ptr<runtime::dds::Reader<msg::Attitude, msg::AttitudePubSubType>> att_r_;
+  std::unique_ptr<runtime::dds::Reader<msg::Depth, msg::DepthPubSubType>> depth_r_;
 };
 
 }  // namespace sbnav::iotest

@@ -22,11 +22,11 @@
 #include <thread>
 #include <vector>
 
-#include "sbnav/runtime/component.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/health.hpp"
+#include "sbnav/runtime/dds/component.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 
-#include "../../support/inbox.hpp"
+#include "support/inbox.hpp"
 
 namespace sbnav::iotest {
 
@@ -51,7 +51,7 @@ using test::Inbox;
 /// The latest Health of every component.
 class HealthWatch {
  public:
-  explicit HealthWatch(rt::Participant& p)
+  explicit HealthWatch(runtime::dds::Participant& p)
       : reader_(p, "rt/sbnav/health", [this](const msg::Health& h) {
           std::lock_guard<std::mutex> lock(m_);
           latest_[h.component_name().to_string()] = h;
@@ -106,7 +106,7 @@ class HealthWatch {
   std::mutex m_;
   std::condition_variable cv_;
   std::map<std::string, msg::Health> latest_;
-  rt::Reader<msg::Health, msg::HealthPubSubType> reader_;
+  runtime::dds::Reader<msg::Health, msg::HealthPubSubType> reader_;
 };
 
 /// A vehicle's true state as a function of UTC time.
@@ -119,16 +119,16 @@ using Trajectory = std::function<TrueState(std::int64_t utc_ns)>;
 /// like the simulator) at 10 Hz, stamped with the UTC clock.
 class TruthPublisher {
  public:
-  TruthPublisher(rt::Participant& p, const std::string& ns,
+  TruthPublisher(runtime::dds::Participant& p, const std::string& ns,
                  std::map<std::string, Trajectory> vehicles, const std::string& gnss_vehicle = "")
       : vehicles_(std::move(vehicles)) {
     for (const auto& [name, f] : vehicles_)
-      truth_[name] = std::make_unique<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(
-          p, rt::topic_name(ns, name, "truth"));
+      truth_[name] = std::make_unique<runtime::dds::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(
+          p, runtime::dds::topic_name(ns, name, "truth"));
     if (!gnss_vehicle.empty()) {
       gnss_name_ = gnss_vehicle;
-      gnss_ = std::make_unique<rt::Writer<msg::GnssFix, msg::GnssFixPubSubType>>(
-          p, rt::topic_name(ns, gnss_vehicle, "gnss"));
+      gnss_ = std::make_unique<runtime::dds::Writer<msg::GnssFix, msg::GnssFixPubSubType>>(
+          p, runtime::dds::topic_name(ns, gnss_vehicle, "gnss"));
     }
     thread_ = std::thread([this] {
       while (!stop_) {
@@ -168,10 +168,10 @@ class TruthPublisher {
 
  private:
   std::map<std::string, Trajectory> vehicles_;
-  std::map<std::string, std::unique_ptr<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>>
+  std::map<std::string, std::unique_ptr<runtime::dds::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>>
       truth_;
   std::string gnss_name_;
-  std::unique_ptr<rt::Writer<msg::GnssFix, msg::GnssFixPubSubType>> gnss_;
+  std::unique_ptr<runtime::dds::Writer<msg::GnssFix, msg::GnssFixPubSubType>> gnss_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -179,22 +179,22 @@ class TruthPublisher {
 /// Configures and activates a component; deactivates and releases it when destroyed.
 class Running {
  public:
-  Running(std::unique_ptr<rt::Component> c, const std::string& yaml) : c_(std::move(c)) {
-    rt::Params p = rt::Params::from_text(yaml, c_->name() + " test params");
+  Running(std::unique_ptr<runtime::dds::Component> c, const std::string& yaml) : c_(std::move(c)) {
+    runtime::dds::Params p = runtime::dds::Params::from_text(yaml, c_->name() + " test params");
     c_->configure(p);
     c_->activate();
   }
   ~Running() { stop(); }
   void stop() {
     if (!c_) return;
-    if (c_->state() == rt::State::kActive) c_->deactivate();
+    if (c_->state() == runtime::dds::State::kActive) c_->deactivate();
     c_->release();
     c_.reset();
   }
-  rt::Component& operator*() { return *c_; }
+  runtime::dds::Component& operator*() { return *c_; }
 
  private:
-  std::unique_ptr<rt::Component> c_;
+  std::unique_ptr<runtime::dds::Component> c_;
 };
 
 /// Waits until `inbox` holds `n` ranges of `status` (0 measured, 1 failed cycle), or for
@@ -216,11 +216,11 @@ inline std::vector<msg::AcousticRange> wait_ranges(Inbox<msg::AcousticRange>& in
 
 /// The ParamError message `c` gives when configured with `yaml`; "" when it configures (it is
 /// then released).
-inline std::string configure_error(std::unique_ptr<rt::Component> c, const std::string& yaml) {
-  rt::Params p = rt::Params::from_text(yaml, "t");
+inline std::string configure_error(std::unique_ptr<runtime::dds::Component> c, const std::string& yaml) {
+  runtime::dds::Params p = runtime::dds::Params::from_text(yaml, "t");
   try {
     c->configure(p);
-  } catch (const rt::ParamError& e) {
+  } catch (const runtime::dds::ParamError& e) {
     return e.what();
   }
   c->release();

@@ -16,7 +16,7 @@
 #include "evologics_component.hpp"
 #include "modem_emulator_component.hpp"
 #include "sbnav/drivers/beacon_packet/packet.hpp"
-#include "sbnav/emulators/modem_emulator.hpp"
+#include "sbnav/sim/emulators/modem/modem_emulator.hpp"
 #include "sbnav/drivers/evologics/decoder.hpp"
 #include "sbnav/drivers/evologics/encoder.hpp"
 
@@ -44,10 +44,10 @@ class ModemIo : public ::testing::Test {
  protected:
   void SetUp() override {
     ns_ = private_namespace();
-    p_ = std::make_unique<rt::Participant>("modem_io_test");
+    p_ = std::make_unique<runtime::dds::Participant>("modem_io_test");
     health_ = std::make_unique<HealthWatch>(*p_);
-    ranges_reader_ = std::make_unique<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "range"),
+    ranges_reader_ = std::make_unique<runtime::dds::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>>(
+        *p_, runtime::dds::topic_name(ns_, "auv1", "range"),
         [this](const msg::AcousticRange& r) { ranges_.push(r); });
   }
 
@@ -83,13 +83,13 @@ class ModemIo : public ::testing::Test {
   }
 
   /// The library emulator, fed with the test's truth directly.
-  std::unique_ptr<emu::ModemEmulator> library_emulator(emu::ChannelConfig c = {}) {
+  std::unique_ptr<sim::emulators::modem::ModemEmulator> library_emulator(sim::emulators::modem::ChannelConfig c = {}) {
     c.seed = 3;
     c.time_scale = 2.0;
     c.time_noise_s = 1e-5;
     c.ack_timeout_s = 0.2;
-    auto e = std::make_unique<emu::ModemEmulator>(
-        std::vector<emu::ModemSpec>{{1, "auv1", 0}, {2, "asv1", 0}}, c);
+    auto e = std::make_unique<sim::emulators::modem::ModemEmulator>(
+        std::vector<sim::emulators::modem::ModemSpec>{{1, "auv1", 0}, {2, "asv1", 0}}, c);
     e->start();
     const std::int64_t t = utc_now_ns();
     e->set_position("auv1", auv(t).x_m, auv(t).y_m, auv(t).depth_m);
@@ -98,10 +98,10 @@ class ModemIo : public ::testing::Test {
   }
 
   std::string ns_;
-  std::unique_ptr<rt::Participant> p_;
+  std::unique_ptr<runtime::dds::Participant> p_;
   std::unique_ptr<HealthWatch> health_;
   Inbox<msg::AcousticRange> ranges_;
-  std::unique_ptr<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>> ranges_reader_;
+  std::unique_ptr<runtime::dds::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>> ranges_reader_;
 };
 
 std::map<int, int> read_ports(const std::string& path) {
@@ -123,7 +123,7 @@ TEST_F(ModemIo, evologics_ranges_equal_the_true_distance_through_emulator_and_bo
   TruthPublisher truth(*p_, ns_, {{"auv1", auv}, {"asv1", asv}}, "asv1");
   const std::string ports_file = ::testing::TempDir() + "/modem_ports_" + ns_;
   Running emulator(
-      emu::make_modem_emulator_component(),
+      sim::emulators::modem::make_modem_emulator_component(),
       "ns: " + ns_ + "\naddresses: \"1, 2\"\nvehicles: \"auv1, asv1\"\nports_file: " + ports_file +
           "\ntime_scale: 2\ntime_noise_s: 0.00005\nseed: 5\nhealth_period_s: 0.1\n");
   const auto ports = read_ports(ports_file);
@@ -205,7 +205,7 @@ TEST_F(ModemIo, evologics_forged_reply_is_rejected_and_counted_and_no_range_is_p
   EXPECT_TRUE(wait_ranges(0, 1, 10ms).empty());
   EXPECT_EQ(vcount("pkt.accepted"), 0u);
   EXPECT_EQ(health_->state(vehicle_health()).value_or(0),
-            static_cast<int>(rt::HealthState::kDegraded));
+            static_cast<int>(runtime::dds::HealthState::kDegraded));
 }
 
 // A beacon with the wrong key refuses every ping (counted on its side); the vehicle's cycles
@@ -224,7 +224,7 @@ TEST_F(ModemIo, evologics_beacon_with_wrong_key_refuses_pings_and_vehicle_cycles
 
 // Every message lost: FAILEDIM ends each cycle as failed (status 1, counted).
 TEST_F(ModemIo, evologics_failedim_gives_failed_cycles_with_status_1) {
-  emu::ChannelConfig c;
+  sim::emulators::modem::ChannelConfig c;
   c.loss_probability = 1.0;
   auto e = library_emulator(c);
   Running vehicle(drivers::evologics::make_component(), vehicle_yaml(e->port(0)));
@@ -261,7 +261,7 @@ TEST_F(ModemIo, evologics_driver_reconnects_with_backoff_after_emulator_restart)
   e->stop();
   ASSERT_TRUE(health_->wait_counter(vehicle_health(), "link.connect_failures", 2, 5s));
   EXPECT_EQ(health_->state(vehicle_health()).value_or(0),
-            static_cast<int>(rt::HealthState::kError));
+            static_cast<int>(runtime::dds::HealthState::kError));
   EXPECT_EQ(vcount("link.connected"), 0u);
   EXPECT_GE(vcount("link.disconnects"), 1u);
   EXPECT_GE(vcount("link.backoff_ms"), 200u);  // doubled from 100 ms

@@ -11,9 +11,9 @@
 #include "io_test_util.hpp"
 #include "evologics_component.hpp"
 #include "sbnav/drivers/beacon_packet/packet.hpp"
-#include "sbnav/emulators/modem_emulator.hpp"
+#include "sbnav/sim/emulators/modem/modem_emulator.hpp"
 #include "sbnav/drivers/evologics/encoder.hpp"
-#include "sbnav/drivers/evologics/local_frame.hpp"
+#include "sbnav/common/local_frame.hpp"
 
 namespace {
 using namespace sbnav;
@@ -33,17 +33,17 @@ TrueState asv(std::int64_t) { return {300.0, 400.0, 0.0, 0.0, 0.0}; }
 constexpr double kCovXx = 4.0, kCovXy = 1.0, kCovYy = 1.0;
 const double kWorstSigmaM = std::sqrt(2.5 + std::sqrt(3.25));
 
-using NavWriter = rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>;
+using NavWriter = runtime::dds::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>;
 
 /// Publishes NavEstimate of some estimators on the AUV's nav topic at 20 Hz, stamped with the
 /// UTC clock plus `stamp_offset_ns`, and remembers every sample it wrote.
 class NavPublisher {
  public:
-  NavPublisher(rt::Participant& p, const std::string& ns, std::vector<std::string> estimators,
+  NavPublisher(runtime::dds::Participant& p, const std::string& ns, std::vector<std::string> estimators,
                std::int64_t stamp_offset_ns = 0)
       : estimators_(std::move(estimators)),
         offset_ns_(stamp_offset_ns),
-        writer_(p, rt::topic_name(ns, "auv1", "nav")),
+        writer_(p, runtime::dds::topic_name(ns, "auv1", "nav")),
         t0_ns_(utc_now_ns()) {
     thread_ = std::thread([this] {
       while (!stop_) {
@@ -115,10 +115,10 @@ class ModemRelay : public ::testing::Test {
  protected:
   void SetUp() override {
     ns_ = private_namespace();
-    p_ = std::make_unique<rt::Participant>("modem_relay_test");
+    p_ = std::make_unique<runtime::dds::Participant>("modem_relay_test");
     health_ = std::make_unique<HealthWatch>(*p_);
-    relay_reader_ = std::make_unique<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "nav_relay"), [this](const msg::NavEstimate& n) {
+    relay_reader_ = std::make_unique<runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
+        *p_, runtime::dds::topic_name(ns_, "auv1", "nav_relay"), [this](const msg::NavEstimate& n) {
           relayed_.push({n, utc_now_ns()});
         });
   }
@@ -161,14 +161,14 @@ class ModemRelay : public ::testing::Test {
         2s);
   }
 
-  std::unique_ptr<emu::ModemEmulator> emulator() {
-    emu::ChannelConfig c;
+  std::unique_ptr<sim::emulators::modem::ModemEmulator> emulator() {
+    sim::emulators::modem::ChannelConfig c;
     c.seed = 3;
     c.time_scale = 2.0;
     c.time_noise_s = 1e-5;
     c.ack_timeout_s = 0.2;
-    auto e = std::make_unique<emu::ModemEmulator>(
-        std::vector<emu::ModemSpec>{{1, "auv1", 0}, {2, "asv1", 0}}, c);
+    auto e = std::make_unique<sim::emulators::modem::ModemEmulator>(
+        std::vector<sim::emulators::modem::ModemSpec>{{1, "auv1", 0}, {2, "asv1", 0}}, c);
     e->start();
     e->set_position("auv1", auv(0).x_m, auv(0).y_m, auv(0).depth_m);
     e->set_position("asv1", asv(0).x_m, asv(0).y_m, asv(0).depth_m);
@@ -176,10 +176,10 @@ class ModemRelay : public ::testing::Test {
   }
 
   std::string ns_;
-  std::unique_ptr<rt::Participant> p_;
+  std::unique_ptr<runtime::dds::Participant> p_;
   std::unique_ptr<HealthWatch> health_;
   Inbox<Relayed> relayed_;
-  std::unique_ptr<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>> relay_reader_;
+  std::unique_ptr<runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>> relay_reader_;
 };
 
 // The EKF's estimate (the DR and PF ones on the same topic, a kilometre away, are not relayed)
@@ -197,7 +197,7 @@ TEST_F(ModemRelay, evologics_relay_ekf_estimate_reaches_nav_relay_within_packet_
   ASSERT_TRUE(relayed_.wait([](const std::vector<Relayed>& v) { return v.size() >= 4; }, 15s))
       << "pings answered " << bcount("pings_answered") << ", estimates sent "
       << vcount("estimates_sent");
-  const drivers::evologics::LocalFrame frame(drivers::evologics::Datum{kDatumLatDeg, kDatumLonDeg});
+  const LocalFrame frame(Geodetic{kDatumLatDeg, kDatumLonDeg, 0.0});
   std::int64_t last_stamp_ns = 0;
   for (const Relayed& r : relayed_.all()) {
     const msg::NavEstimate& m = r.nav;
@@ -209,8 +209,8 @@ TEST_F(ModemRelay, evologics_relay_ekf_estimate_reaches_nav_relay_within_packet_
     EXPECT_EQ(m.estimator().to_string(), "relay");
     EXPECT_NEAR(m.x_m(), sent->x_m(), 0.012);  // 1e-7 deg: 5.6 mm north, 4.1 mm east at 43 deg
     EXPECT_NEAR(m.y_m(), sent->y_m(), 0.012);
-    double lat_deg = 0.0, lon_deg = 0.0;
-    frame.to_geodetic(sent->x_m(), sent->y_m(), lat_deg, lon_deg);
+    const Geodetic g = frame.to_geodetic_2d({sent->x_m(), sent->y_m()});
+    const double lat_deg = g.lat_deg, lon_deg = g.lon_deg;
     EXPECT_NEAR(m.lat_deg(), lat_deg, 0.6e-7);
     EXPECT_NEAR(m.lon_deg(), lon_deg, 0.6e-7);
     EXPECT_NEAR(m.depth_m(), 50.03, 0.05);
@@ -272,7 +272,7 @@ TEST_F(ModemRelay, evologics_relay_stale_estimate_is_not_sent_and_counted) {
   EXPECT_EQ(bcount("estimates_received"), 0u);
   EXPECT_TRUE(relayed_.all().empty());
   EXPECT_EQ(health_->state(vehicle_health()).value_or(0),
-            static_cast<int>(rt::HealthState::kDegraded));
+            static_cast<int>(runtime::dds::HealthState::kDegraded));
 }
 
 // The test plays the AUV's host: pings with an estimate block under another key are refused
@@ -288,12 +288,14 @@ TEST_F(ModemRelay, evologics_relay_forged_ping_with_estimate_is_rejected_and_not
   asio::ip::tcp::socket s(io);
   s.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"),
                                     static_cast<unsigned short>(e->port(0))));
-  const drivers::evologics::LocalFrame frame(drivers::evologics::Datum{kDatumLatDeg, kDatumLonDeg});
+  const LocalFrame frame(Geodetic{kDatumLatDeg, kDatumLonDeg, 0.0});
   drivers::beacon_packet::Packet ping;
   ping.type = drivers::beacon_packet::MessageType::kPing;
   drivers::beacon_packet::Estimate est;
   est.stamp_ns = utc_now_ns() - 1'000'000'000;
-  frame.to_geodetic(-250.0, 80.0, est.lat_deg, est.lon_deg);
+  const Geodetic g = frame.to_geodetic_2d({-250.0, 80.0});
+  est.lat_deg = g.lat_deg;
+  est.lon_deg = g.lon_deg;
   est.depth_m = 12.3;
   est.sigma_h_m = 0.8;
   ping.estimate = est;

@@ -10,7 +10,7 @@
 #include "dvl_outputs.hpp"
 #include "io_test_util.hpp"
 #include "pd6_emulator_component.hpp"
-#include "sbnav/emulators/pd6_emulator.hpp"
+#include "sbnav/sim/emulators/pd6/pd6_emulator.hpp"
 #include "sbnav/drivers/pd6/pd6.hpp"
 
 namespace {
@@ -48,7 +48,7 @@ int read_port(const std::string& path) {
 TEST_F(Pd6Io, pd6_emulator_to_dvl_driver_gives_the_truth_within_noise) {
   TruthPublisher truth(*p_, ns_, {{"auv1", auv}});
   const std::string port_file = ::testing::TempDir() + "/pd6_port_" + ns_;
-  Running emulator(emu::make_pd6_emulator_component(),
+  Running emulator(sim::emulators::pd6::make_pd6_emulator_component(),
                    "ns: " + ns_ + "\nvehicle: auv1\nport_file: " + port_file +
                        "\nrate_hz: 20\nspeed_noise_mps: 0.002\nheading_noise_deg: 0.05\n"
                        "depth_noise_m: 0.02\naltitude_m: 12.5\nseed: 9\n");
@@ -84,15 +84,15 @@ TEST_F(Pd6Io, pd6_emulator_to_dvl_driver_gives_the_truth_within_noise) {
   EXPECT_NEAR(sum / 20.0, kSpeedMps, 0.002);
   ASSERT_TRUE(health_->wait_counter(health_name(), "published", 20, 3s));
   EXPECT_EQ(health_->counter(health_name(), "pd6.garbage").value_or(99), 0u);
-  EXPECT_EQ(health_->state(health_name()).value_or(0), static_cast<int>(rt::HealthState::kNormal));
+  EXPECT_EQ(health_->state(health_name()).value_or(0), static_cast<int>(runtime::dds::HealthState::kNormal));
 }
 
 // Garbage in the stream is counted and the good ensembles still come; the DVL vanishing and
 // coming back is reported and survived.
 TEST_F(Pd6Io, pd6_garbage_is_counted_and_driver_reconnects_after_emulator_restart) {
-  emu::Pd6Config c;
+  sim::emulators::pd6::Pd6Config c;
   c.rate_hz = 20.0;
-  emu::Pd6Emulator e(c);
+  sim::emulators::pd6::Pd6Emulator e(c);
   e.set_truth(kSpeedMps, kHeadingRad, kDepthM);
   e.start();
   Running dvl(drivers::pd6::make_component(), dvl_yaml(e.port()));
@@ -117,7 +117,7 @@ TEST_F(Pd6Io, pd6_garbage_is_counted_and_driver_reconnects_after_emulator_restar
 
   e.stop();
   ASSERT_TRUE(health_->wait_counter(health_name(), "link.connect_failures", 1, 5s));
-  EXPECT_EQ(health_->state(health_name()).value_or(0), static_cast<int>(rt::HealthState::kError));
+  EXPECT_EQ(health_->state(health_name()).value_or(0), static_cast<int>(runtime::dds::HealthState::kError));
   e.start();
   n = dvl_.all().size();
   ASSERT_GE(wait_dvl(n + 5, 5s), n + 5);
@@ -127,7 +127,7 @@ TEST_F(Pd6Io, pd6_garbage_is_counted_and_driver_reconnects_after_emulator_restar
 // The formatter's output parses back to what it was given.
 TEST(Pd6Format, pd6_emulator_ensemble_parses_back) {
   const std::string text =
-      emu::format_pd6_ensemble(1'716'000'000'120'000'000, 1.234, 0.5, 12.34, 7.5, 1.0, -2.0);
+      sim::emulators::pd6::format_pd6_ensemble(1'716'000'000'120'000'000, 1.234, 0.5, 12.34, 7.5, 1.0, -2.0);
   drivers::pd6::Decoder dec;
   drivers::pd6::EnsembleBuilder b;
   std::optional<drivers::pd6::Ensemble> e;

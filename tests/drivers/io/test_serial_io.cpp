@@ -37,7 +37,7 @@
 #include "sbnav/drivers/beacon_packet/packet.hpp"
 #include "sbnav/drivers/io/device_link.hpp"
 #include "sbnav/drivers/evologics/encoder.hpp"
-#include "sbnav/drivers/evologics/local_frame.hpp"
+#include "sbnav/common/local_frame.hpp"
 
 namespace {
 using namespace sbnav;
@@ -483,7 +483,7 @@ TEST_F(SerialPd6, pd6_ensembles_over_a_pty_publish_velocity_attitude_depth_with_
   EXPECT_GE(count("pd6.unknown_sentence"), 1u);
   EXPECT_GE(count("pd6.bad_field_count"), 1u);
   EXPECT_EQ(count("link.connect_failures"), 0u);
-  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(rt::HealthState::kDegraded));
+  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(runtime::dds::HealthState::kDegraded));
 }
 
 // The DVL vanishes (master closed, its link removed): the driver reports the disconnection,
@@ -503,7 +503,7 @@ TEST_F(SerialPd6, pd6_device_closed_gives_reported_reconnect_attempts_and_no_cra
   EXPECT_EQ(count("link.connected"), 0u);
   EXPECT_EQ(count("link.connects"), 1u);
   EXPECT_GE(count("link.backoff_ms"), 400u);  // 100, 200, then the 400 ms cap
-  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(rt::HealthState::kError));
+  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(runtime::dds::HealthState::kError));
   const std::string why = health_->last_error(who());
   EXPECT_NE(why.find("not connected"), std::string::npos) << why;
   EXPECT_NE(why.find("cannot open " + path), std::string::npos) << why;
@@ -540,7 +540,7 @@ TEST_F(SerialPd6, pd6_device_behind_a_symlink_comes_back_on_a_new_pty) {
     EXPECT_EQ(count("pd6.run_together"), 0u);
     EXPECT_EQ(count("missing_timing"), 0u);
     EXPECT_EQ(count("link.connected"), 1u);
-    EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(rt::HealthState::kNormal));
+    EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(runtime::dds::HealthState::kNormal));
   }
 }
 
@@ -557,7 +557,7 @@ TEST_F(SerialPd6, pd6_missing_device_gives_a_clear_error_with_backoff) {
   EXPECT_LE(count("link.connect_failures"), 9u);  // 1.7 s + 1 s at most 0.4 s apart
   EXPECT_EQ(count("link.backoff_ms"), 400u);
   EXPECT_EQ(count("link.connects"), 0u);
-  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(rt::HealthState::kError));
+  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(runtime::dds::HealthState::kError));
   const std::string why = health_->last_error(who());
   EXPECT_NE(why.find("cannot open " + path + ": No such file or directory"), std::string::npos)
       << why;
@@ -569,7 +569,7 @@ TEST_F(SerialPd6, pd6_missing_device_gives_a_clear_error_with_backoff) {
 TEST_F(SerialPd6, pd6_non_standard_baud_rate_fails_activation_with_a_clear_message) {
   Pty pty;
   auto c = drivers::pd6::make_component();
-  rt::Params p = rt::Params::from_text(yaml(pty.slave_path(), "baud: 123456\n"), "t");
+  runtime::dds::Params p = runtime::dds::Params::from_text(yaml(pty.slave_path(), "baud: 123456\n"), "t");
   c->configure(p);
   try {
     c->activate();
@@ -669,8 +669,10 @@ class ScriptedModem {
       reply.flags = drivers::beacon_packet::flags::kPositionValid;
       reply.time_ns = utc_now_ns();
       reply.ping_sequence = last_ping_seq_;
-      drivers::evologics::LocalFrame({kDatumLatDeg, kDatumLonDeg})
-          .to_geodetic(kBeaconXm, kBeaconYm, reply.lat_deg, reply.lon_deg);
+      const Geodetic g =
+          LocalFrame(Geodetic{kDatumLatDeg, kDatumLonDeg, 0.0}).to_geodetic_2d({kBeaconXm, kBeaconYm});
+      reply.lat_deg = g.lat_deg;
+      reply.lon_deg = g.lon_deg;
       reply.depth_m = 1.5;
       reply.accuracy_m = 0.3;
       const drivers::beacon_packet::Encoded enc = beacon_.send(reply);
@@ -706,10 +708,10 @@ class SerialEvologics : public ::testing::Test {
  protected:
   void SetUp() override {
     ns_ = private_namespace();
-    p_ = std::make_unique<rt::Participant>("serial_modem_test");
+    p_ = std::make_unique<runtime::dds::Participant>("serial_modem_test");
     health_ = std::make_unique<HealthWatch>(*p_);
-    reader_ = std::make_unique<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>>(
-        *p_, rt::topic_name(ns_, "auv1", "range"),
+    reader_ = std::make_unique<runtime::dds::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>>(
+        *p_, runtime::dds::topic_name(ns_, "auv1", "range"),
         [this](const msg::AcousticRange& r) { ranges_.push(r); });
   }
   std::string yaml(const std::string& device) const {
@@ -728,10 +730,10 @@ class SerialEvologics : public ::testing::Test {
   }
 
   std::string ns_;
-  std::unique_ptr<rt::Participant> p_;
+  std::unique_ptr<runtime::dds::Participant> p_;
   std::unique_ptr<HealthWatch> health_;
   Inbox<msg::AcousticRange> ranges_;
-  std::unique_ptr<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>> reader_;
+  std::unique_ptr<runtime::dds::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>> reader_;
 };
 
 // Vehicle role over the pty: AT*SENDIM (CR-terminated, the serial framing) with an authentic
@@ -807,7 +809,7 @@ TEST_F(SerialEvologics, evologics_device_closed_gives_reported_reconnect_and_fai
   ASSERT_TRUE(health_->wait_counter(who(), "cycles_disconnected", 2, 5s));
   EXPECT_EQ(count("link.disconnects"), 1u);
   EXPECT_EQ(count("link.connected"), 0u);
-  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(rt::HealthState::kError));
+  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(runtime::dds::HealthState::kError));
   const std::string why = health_->last_error(who());
   EXPECT_NE(why.find("modem " + path + " not connected"), std::string::npos) << why;
   EXPECT_NE(why.find("cannot open " + path), std::string::npos) << why;
@@ -833,7 +835,7 @@ TEST_F(SerialEvologics, evologics_missing_device_gives_a_clear_error_with_backof
   EXPECT_EQ(count("link.connects"), 0u);
   EXPECT_EQ(count("link.backoff_ms"), 400u);
   EXPECT_EQ(count("link.bytes_out"), 0u);
-  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(rt::HealthState::kError));
+  EXPECT_EQ(health_->state(who()).value_or(0), static_cast<int>(runtime::dds::HealthState::kError));
   const std::string why = health_->last_error(who());
   EXPECT_NE(why.find("cannot open " + path + ": No such file or directory"), std::string::npos)
       << why;

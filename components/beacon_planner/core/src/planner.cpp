@@ -4,7 +4,7 @@
 
 #include "sbnav/common/units.hpp"
 
-namespace sbnav::planner {
+namespace sbnav::beacon_planner {
 
 Eigen::Vector2d BeaconPlanner::next_target(const Eigen::Vector2d& beacon_m,
                                            const Eigen::Vector2d& auv_m,
@@ -33,4 +33,4 @@ Eigen::Vector2d BeaconPlanner::next_target(const Eigen::Vector2d& beacon_m,
   return ahead + cfg_.lead_m * dir + side_ * cfg_.radius_m * perp;
 }
 
-}  // namespace sbnav::planner
+}  // namespace sbnav::beacon_planner

@@ -5,7 +5,7 @@
 
 #include "sbnav/common/units.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 const char* aug_state_name(AugState s) {
   switch (s) {
@@ -175,16 +175,16 @@ AugMatrix AugModel::process_noise(const AugVector& x, const Displacement& d,
 }
 
 double AugModel::expected_range(const AugVector& x, double z_m, const Eigen::Vector3d& beacon_m) const {
-  return est::expected_range(x.head<2>(), z_m, beacon_m) / value(x, AugState::kRangeScale);
+  return estimator::expected_range(x.head<2>(), z_m, beacon_m) / value(x, AugState::kRangeScale);
 }
 
 AugRow AugModel::range_jacobian(const AugVector& x, double z_m, const Eigen::Vector3d& beacon_m) const {
   AugRow h = AugRow::Zero(dim_);
   const double k = value(x, AugState::kRangeScale);
-  h.head<2>() = est::range_jacobian(x.head<2>(), z_m, beacon_m) / k;
+  h.head<2>() = estimator::range_jacobian(x.head<2>(), z_m, beacon_m) / k;
   if (int i = index(AugState::kRangeScale); i >= 0)
-    h(i) = -est::expected_range(x.head<2>(), z_m, beacon_m) / (k * k);
+    h(i) = -estimator::expected_range(x.head<2>(), z_m, beacon_m) / (k * k);
   return h;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 bool finite(const DrSample& s) {
   return std::isfinite(s.speed_mps) && std::isfinite(s.heading_rad) && std::isfinite(s.depth_m);
@@ -92,4 +92,4 @@ void DeadReckoner::forget_before(std::int64_t t_ns) {
   while (records_.size() > 1 && records_[1].t_ns <= t_ns) records_.pop_front();
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

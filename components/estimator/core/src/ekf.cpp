@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 void Ekf::init(const Eigen::Vector2d& x0_m, const Eigen::Matrix2d& p0_m2) {
   x_ = x0_m;
@@ -39,4 +39,4 @@ UpdateResult Ekf::correct(const RangeObs& obs, double z_m) {
   return r;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

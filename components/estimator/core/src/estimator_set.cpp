@@ -7,7 +7,7 @@
 #include "sbnav/common/units.hpp"
 #include "sbnav/estimator/registry.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 using yaml::Section;
@@ -184,4 +184,4 @@ VehicleEstimators load_vehicle_estimators(const std::string& path) {
   return parse_vehicle_estimators(yaml::read_file_or<VehicleConfigError>(path, "estimators file"), path);
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

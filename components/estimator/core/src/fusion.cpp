@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 FusionEstimator::FusionEstimator(BankConfig bank, FusionConfig cfg) : cfg_(cfg), bank_(bank) {}
 
@@ -135,4 +135,4 @@ std::vector<Estimate> FusionEstimator::take_ready() {
   return out;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

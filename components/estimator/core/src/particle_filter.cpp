@@ -7,7 +7,7 @@
 
 #include "pf_kernels.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
@@ -354,4 +354,4 @@ void ParticleFilter::set_particles(std::vector<double> x, std::vector<double> y,
   normalise_with_moments(1.0 / sum);
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

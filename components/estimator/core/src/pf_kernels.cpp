@@ -7,7 +7,7 @@
 
 #include "sbnav/common/rng.hpp"
 
-namespace sbnav::est::kernels {
+namespace sbnav::estimator::kernels {
 namespace {
 
 inline double hsum(__m128d v) { return _mm_cvtsd_f64(_mm_add_sd(v, _mm_unpackhi_pd(v, v))); }
@@ -252,4 +252,4 @@ void systematic_ends(const double* w, std::size_t n, double f, double u0, int* e
   for (; j < n; ++j) end[j] = j + 1 < n ? static_cast<int>(ends.single(w[j])) : static_cast<int>(n);
 }
 
-}  // namespace sbnav::est::kernels
+}  // namespace sbnav::estimator::kernels

@@ -9,7 +9,7 @@
 
 #include <cstddef>
 
-namespace sbnav::est::kernels {
+namespace sbnav::estimator::kernels {
 
 /// e^x for x <= 0 (0 below -708): the scalar twin of the weight loops' exp, for tests.
 double exp_nonpositive(double x);
@@ -67,4 +67,4 @@ CloudSums systematic_copy(const double* w, std::size_t n, double f, double u0, c
 /// weight (particle j gets end[j] - end[j - 1] copies; end[n - 1] = n).
 void systematic_ends(const double* w, std::size_t n, double f, double u0, int* end);
 
-}  // namespace sbnav::est::kernels
+}  // namespace sbnav::estimator::kernels

@@ -1,4 +1,4 @@
-#include "sbnav/runtime/component.hpp"
+#include "sbnav/runtime/dds/component.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "sbnav/common/log.hpp"
 #include "sbnav/common/yaml_schema.hpp"
 
-namespace sbnav::rt {
+namespace sbnav::runtime::dds {
 
 namespace {
 
@@ -232,4 +232,4 @@ std::string run_container(std::vector<std::pair<std::unique_ptr<Component>, Para
   return failure;
 }
 
-}  // namespace sbnav::rt
+}  // namespace sbnav::runtime::dds

@@ -1,4 +1,4 @@
-#include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -11,9 +11,9 @@
 #include <optional>
 
 #include "raw_type.hpp"
-#include "sbnav/runtime/security.hpp"
+#include "sbnav/runtime/dds/security/security.hpp"
 
-namespace sbnav::rt {
+namespace sbnav::runtime::dds {
 
 using eprosima::fastdds::dds::DomainParticipantFactory;
 using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
@@ -156,4 +156,4 @@ Participant::~Participant() {
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-}  // namespace sbnav::rt
+}  // namespace sbnav::runtime::dds

@@ -1,4 +1,4 @@
-#include "sbnav/runtime/raw.hpp"
+#include "sbnav/runtime/dds/raw.hpp"
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -17,9 +17,9 @@
 #include <spdlog/spdlog.h>
 
 #include "raw_type.hpp"
-#include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
 
-namespace sbnav::rt {
+namespace sbnav::runtime::dds {
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
@@ -200,4 +200,4 @@ bool RawWriter::wait_for_acknowledgments(std::chrono::milliseconds timeout) {
 
 const std::string& RawWriter::topic() const { return impl_->topic; }
 
-}  // namespace sbnav::rt
+}  // namespace sbnav::runtime::dds

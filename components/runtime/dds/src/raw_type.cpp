@@ -4,7 +4,7 @@
 
 #include <cstring>
 
-namespace sbnav::rt {
+namespace sbnav::runtime::dds {
 
 RawPubSubType::RawPubSubType(const std::string& type_name, std::uint32_t max_size_bytes) {
   setName(type_name.c_str());
@@ -43,4 +43,4 @@ bool RawPubSubType::getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, b
   return false;
 }
 
-}  // namespace sbnav::rt
+}  // namespace sbnav::runtime::dds

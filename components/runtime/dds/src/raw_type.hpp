@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "sbnav/runtime/raw.hpp"
+#include "sbnav/runtime/dds/raw.hpp"
 
-namespace sbnav::rt {
+namespace sbnav::runtime::dds {
 
 /// One sample as bytes.
 struct RawSample {
@@ -72,4 +72,4 @@ inline eprosima::fastdds::dds::DurabilityQosPolicyKind to_dds(Durability d) {
   return dds::VOLATILE_DURABILITY_QOS;
 }
 
-}  // namespace sbnav::rt
+}  // namespace sbnav::runtime::dds

@@ -1,8 +1,8 @@
-#include "sbnav/runtime/topics.hpp"
+#include "sbnav/runtime/dds/topics.hpp"
 
 #include <vector>
 
-namespace sbnav::rt {
+namespace sbnav::runtime::dds {
 
 std::string topic_name(const std::string& ns, const std::string& vehicle,
                        const std::string& stream) {
@@ -28,4 +28,4 @@ std::optional<TopicName> parse_topic_name(const std::string& topic) {
   return t;
 }
 
-}  // namespace sbnav::rt
+}  // namespace sbnav::runtime::dds

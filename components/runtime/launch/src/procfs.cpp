@@ -9,7 +9,7 @@
 #include <functional>
 #include <sstream>
 
-namespace sbnav::launch::detail {
+namespace sbnav::runtime::launch::detail {
 namespace {
 
 /// Calls `f` with the names of the entries of `dir` (without "." and "..").
@@ -98,4 +98,4 @@ std::set<std::string> files_in_use(const std::string& dir) {
   return used;
 }
 
-}  // namespace sbnav::launch::detail
+}  // namespace sbnav::runtime::launch::detail

@@ -7,7 +7,7 @@
 #include <set>
 #include <string>
 
-namespace sbnav::launch::detail {
+namespace sbnav::runtime::launch::detail {
 
 /// The whole content of a (small, /proc) file; "" if it cannot be read.
 std::string read_file_quietly(const std::string& path);
@@ -19,4 +19,4 @@ bool group_has_others(pid_t pgid, pid_t leader);
 /// (/proc/<pid>/fd) or mapped (/proc/<pid>/maps).
 std::set<std::string> files_in_use(const std::string& dir);
 
-}  // namespace sbnav::launch::detail
+}  // namespace sbnav::runtime::launch::detail

@@ -5,9 +5,9 @@
 #include <cstring>
 #include <sstream>
 
-#include "sbnav/launch/supervisor.hpp"
+#include "sbnav/runtime/launch/supervisor.hpp"
 
-namespace sbnav::launch {
+namespace sbnav::runtime::launch {
 
 std::string ExitStatus::describe() const {
   switch (kind) {
@@ -104,4 +104,4 @@ std::string LaunchReport::table() const {
   return os.str();
 }
 
-}  // namespace sbnav::launch
+}  // namespace sbnav::runtime::launch

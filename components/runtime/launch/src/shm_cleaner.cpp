@@ -1,4 +1,4 @@
-#include "sbnav/launch/shm_cleaner.hpp"
+#include "sbnav/runtime/launch/shm_cleaner.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -12,7 +12,7 @@
 
 #include "procfs.hpp"
 
-namespace sbnav::launch {
+namespace sbnav::runtime::launch {
 
 namespace fs = std::filesystem;
 
@@ -133,4 +133,4 @@ std::vector<std::string> ShmCleaner::clean() {
   return removed;
 }
 
-}  // namespace sbnav::launch
+}  // namespace sbnav::runtime::launch

@@ -9,7 +9,7 @@
 #include <mutex>
 #include <system_error>
 
-namespace sbnav::launch::detail {
+namespace sbnav::runtime::launch::detail {
 namespace {
 
 // Touched by the handlers: lock-free atomics only.
@@ -102,4 +102,4 @@ void drain(int fd) {
 unsigned terminate_count() { return g_terminate_count.load(); }
 int last_terminate_signal() { return g_last_terminate.load(); }
 
-}  // namespace sbnav::launch::detail
+}  // namespace sbnav::runtime::launch::detail

@@ -2,7 +2,7 @@
 // Process-wide signal plumbing for the supervisor (internal). The only global state of the
 // launch library; see supervisor.hpp.
 
-namespace sbnav::launch::detail {
+namespace sbnav::runtime::launch::detail {
 
 /// While alive, SIGCHLD (and with `terminate`, SIGINT and SIGTERM) write a byte to the
 /// self-pipe. Reference-counted across concurrent scopes; the last one restores the
@@ -26,4 +26,4 @@ void drain(int fd);
 unsigned terminate_count();
 int last_terminate_signal();
 
-}  // namespace sbnav::launch::detail
+}  // namespace sbnav::runtime::launch::detail

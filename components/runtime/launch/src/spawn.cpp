@@ -16,7 +16,7 @@
 
 #include "supervisor_impl.hpp"
 
-namespace sbnav::launch {
+namespace sbnav::runtime::launch {
 namespace {
 
 /// An fd closed on scope exit.
@@ -159,4 +159,4 @@ void Supervisor::Impl::start(std::size_t i, int restart) {
       (restart > 0 ? " (restart " + std::to_string(restart) + ")" : ""));
 }
 
-}  // namespace sbnav::launch
+}  // namespace sbnav::runtime::launch

@@ -1,4 +1,4 @@
-#include "sbnav/launch/spec.hpp"
+#include "sbnav/runtime/launch/spec.hpp"
 
 #include <optional>
 
@@ -16,7 +16,7 @@
 #include <sstream>
 #include <system_error>
 
-namespace sbnav::launch {
+namespace sbnav::runtime::launch {
 namespace {
 
 constexpr double kMaxSeconds = 86400.0;
@@ -298,4 +298,4 @@ std::vector<std::string> resolve_command(const ProcessSpec& p, const std::string
   throw LaunchError("process '" + p.name + "': '" + word + "' not found on PATH");
 }
 
-}  // namespace sbnav::launch
+}  // namespace sbnav::runtime::launch

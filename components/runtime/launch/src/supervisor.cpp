@@ -25,7 +25,7 @@
 #include "signals.hpp"
 #include "supervisor_impl.hpp"
 
-namespace sbnav::launch {
+namespace sbnav::runtime::launch {
 
 Supervisor::Impl::Impl(LaunchSpec s, SupervisorOptions o)
     : spec(std::move(s)), opts(std::move(o)), shm(opts.shm), rt(spec.processes.size()) {
@@ -363,4 +363,4 @@ LaunchReport Supervisor::status() const {
   return r;
 }
 
-}  // namespace sbnav::launch
+}  // namespace sbnav::runtime::launch

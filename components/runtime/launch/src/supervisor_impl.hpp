@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "sbnav/launch/supervisor.hpp"
+#include "sbnav/runtime/launch/supervisor.hpp"
 #include "signals.hpp"
 
-namespace sbnav::launch {
+namespace sbnav::runtime::launch {
 
 using Clock = std::chrono::steady_clock;
 
@@ -103,4 +103,4 @@ struct Supervisor::Impl {
   void supervise(std::unique_lock<std::mutex>& lk);
 };
 
-}  // namespace sbnav::launch
+}  // namespace sbnav::runtime::launch

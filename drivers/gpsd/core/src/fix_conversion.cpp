@@ -1,6 +1,7 @@
 #include "sbnav/drivers/gpsd/fix_conversion.hpp"
 
-#include <GeographicLib/LocalCartesian.hpp>
+#include "sbnav/common/local_frame.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -56,8 +57,8 @@ void sigma(const TpvInput& in, const ConverterConfig& cfg, FixOutput& out) {
 }  // namespace
 
 struct FixConverter::Geo {
-  GeographicLib::LocalCartesian local;
-  double alt0_m = 0.0;
+  explicit Geo(const Geodetic& datum) : frame(datum) {}
+  LocalFrame frame;
 };
 
 FixConverter::FixConverter(const ConverterConfig& cfg) : cfg_(cfg) {
@@ -77,9 +78,7 @@ FixConverter::FixConverter(const ConverterConfig& cfg) : cfg_(cfg) {
       throw std::invalid_argument(
           "gnss: datum_lat_deg (-90..90), datum_lon_deg (-180..180) and datum_alt_m are required "
           "unless datum_from_first_fix is true");
-    geo_ = std::make_unique<Geo>();
-    geo_->local.Reset(cfg.datum_lat_deg, cfg.datum_lon_deg, cfg.datum_alt_m);
-    geo_->alt0_m = cfg.datum_alt_m;
+    geo_ = std::make_unique<Geo>(Geodetic{cfg.datum_lat_deg, cfg.datum_lon_deg, cfg.datum_alt_m});
   }
 }
 
@@ -108,20 +107,17 @@ FixConverter::Verdict FixConverter::convert(const TpvInput& in, FixOutput& out, 
   if (in.time_ns <= 0) return reject(counters_.rejected_no_time, "fix without a time");
 
   if (!geo_) {  // datum_from_first_fix
-    geo_ = std::make_unique<Geo>();
-    geo_->alt0_m = has_alt ? in.alt_hae_m : 0.0;
-    geo_->local.Reset(in.lat_deg, in.lon_deg, geo_->alt0_m);
+    geo_ = std::make_unique<Geo>(Geodetic{in.lat_deg, in.lon_deg, has_alt ? in.alt_hae_m : 0.0});
   }
   out = FixOutput{};
   out.stamp_ns = in.time_ns;
   out.lat_deg = in.lat_deg;
   out.lon_deg = in.lon_deg;
   out.alt_m = has_alt ? in.alt_hae_m : kNaN;
-  double east_m = 0.0, north_m = 0.0, up_m = 0.0;
-  geo_->local.Forward(in.lat_deg, in.lon_deg, has_alt ? in.alt_hae_m : geo_->alt0_m, east_m,
-                      north_m, up_m);
-  out.x_m = north_m;
-  out.y_m = east_m;
+  const Eigen::Vector3d ned = geo_->frame.to_ned(
+      {in.lat_deg, in.lon_deg, has_alt ? in.alt_hae_m : geo_->frame.datum().height_m});
+  out.x_m = ned.x();
+  out.y_m = ned.y();
   out.fix_type = fix_type(in.mode, in.status);
   out.hdop = std::isfinite(in.hdop) && in.hdop >= 0.0 && in.hdop < 100.0 ? in.hdop : kNaN;
   sigma(in, cfg_, out);

@@ -11,11 +11,11 @@
 #include <sstream>
 #include <thread>
 
-#include "sbnav/emulators/modem_emulator.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/health.hpp"
+#include "sbnav/sim/emulators/modem/modem_emulator.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 
-namespace sbnav::emu {
+namespace sbnav::sim::emulators::modem {
 namespace {
 
 std::vector<std::string> split(const std::string& s) {
@@ -40,17 +40,17 @@ int to_int(const std::string& source, const std::string& key, const std::string&
     used = 0;
   }
   if (used == 0 || used != s.size() || v < lo || v > hi)
-    throw rt::ParamError(source + ": " + key + ": '" + s + "' is not an integer in " +
+    throw runtime::dds::ParamError(source + ": " + key + ": '" + s + "' is not an integer in " +
                          std::to_string(lo) + ".." + std::to_string(hi));
   return v;
 }
 
-class ModemEmulatorComponent : public rt::Component {
+class ModemEmulatorComponent : public runtime::dds::Component {
  public:
   ModemEmulatorComponent() : Component("modem_emulator") {}
 
  protected:
-  void on_configure(rt::Params& p) override {
+  void on_configure(runtime::dds::Params& p) override {
     ns_ = p.string("ns", "", "topic namespace");
     const auto addresses = split(p.string(
         "addresses", "", "acoustic addresses of the modems, comma-separated (e.g. 1,2)", true));
@@ -62,11 +62,11 @@ class ModemEmulatorComponent : public rt::Component {
     auto ports =
         ports_text.empty() ? std::vector<std::string>(addresses.size(), "0") : split(ports_text);
     if (vehicles.size() != addresses.size() || ports.size() != addresses.size())
-      throw rt::ParamError(p.source() +
+      throw runtime::dds::ParamError(p.source() +
                            ": addresses, vehicles and ports must have as many entries");
     std::vector<ModemSpec> specs;
     for (std::size_t i = 0; i < addresses.size(); ++i) {
-      if (vehicles[i].empty()) throw rt::ParamError(p.source() + ": vehicles: empty name");
+      if (vehicles[i].empty()) throw runtime::dds::ParamError(p.source() + ": vehicles: empty name");
       specs.push_back({to_int(p.source(), "addresses", addresses[i], 1, 254), vehicles[i],
                        to_int(p.source(), "ports", ports[i], 0, 65535)});
     }
@@ -100,19 +100,19 @@ class ModemEmulatorComponent : public rt::Component {
         p.integer("seed", 1, 0, INT64_MAX, "seed of the channel's random stream"));
     c.bind_address = p.string("bind_address", "127.0.0.1", "address the TCP servers listen on");
     if (c.multipath_max_m < c.multipath_min_m)
-      throw rt::ParamError(p.source() + ": multipath_max_m < multipath_min_m");
+      throw runtime::dds::ParamError(p.source() + ": multipath_max_m < multipath_min_m");
     health_period_ = std::chrono::milliseconds(static_cast<std::int64_t>(
         1000.0 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period")));
     try {
       emulator_ = std::make_unique<ModemEmulator>(specs, c);
     } catch (const std::invalid_argument& e) {
-      throw rt::ParamError(p.source() + ": " + e.what());
+      throw runtime::dds::ParamError(p.source() + ": " + e.what());
     }
     for (const auto& s : specs) vehicles_.push_back(s.vehicle);
     specs_ = specs;
     participant_ =
-        std::make_unique<rt::Participant>("modem_emulator" + (ns_.empty() ? "" : "_" + ns_));
-    health_ = std::make_unique<rt::HealthPublisher>(
+        std::make_unique<runtime::dds::Participant>("modem_emulator" + (ns_.empty() ? "" : "_" + ns_));
+    health_ = std::make_unique<runtime::dds::HealthPublisher>(
         *participant_, "modem_emulator" + (ns_.empty() ? "" : "/" + ns_));
   }
 
@@ -120,8 +120,8 @@ class ModemEmulatorComponent : public rt::Component {
     std::set<std::string> done;
     for (const auto& v : vehicles_) {
       if (!done.insert(v).second) continue;
-      truth_.push_back(std::make_unique<rt::Reader<msg::GroundTruth, msg::GroundTruthPubSubType>>(
-          *participant_, rt::topic_name(ns_, v, "truth"), [this, v](const msg::GroundTruth& t) {
+      truth_.push_back(std::make_unique<runtime::dds::Reader<msg::GroundTruth, msg::GroundTruthPubSubType>>(
+          *participant_, runtime::dds::topic_name(ns_, v, "truth"), [this, v](const msg::GroundTruth& t) {
             emulator_->set_position(v, t.x_m(), t.y_m(), t.depth_m());
           }));
     }
@@ -180,7 +180,7 @@ class ModemEmulatorComponent : public rt::Component {
                                            {"multipath", k.multipath},
                                            {"injected_bytes", k.injected_bytes}};
     try {
-      health_->publish(k.bad_commands > 0 ? rt::HealthState::kDegraded : rt::HealthState::kNormal,
+      health_->publish(k.bad_commands > 0 ? runtime::dds::HealthState::kDegraded : runtime::dds::HealthState::kNormal,
                        c, k.bad_commands > 0 ? "host sent bad commands" : "");
     } catch (const std::exception&) {
     }
@@ -191,9 +191,9 @@ class ModemEmulatorComponent : public rt::Component {
   std::vector<ModemSpec> specs_;
   std::chrono::milliseconds health_period_{1000};
   std::unique_ptr<ModemEmulator> emulator_;
-  std::unique_ptr<rt::Participant> participant_;
-  std::unique_ptr<rt::HealthPublisher> health_;
-  std::vector<std::unique_ptr<rt::Reader<msg::GroundTruth, msg::GroundTruthPubSubType>>> truth_;
+  std::unique_ptr<runtime::dds::Participant> participant_;
+  std::unique_ptr<runtime::dds::HealthPublisher> health_;
+  std::vector<std::unique_ptr<runtime::dds::Reader<msg::GroundTruth, msg::GroundTruthPubSubType>>> truth_;
   std::mutex mutex_;
   std::condition_variable cv_;
   bool stop_ = false;
@@ -202,8 +202,8 @@ class ModemEmulatorComponent : public rt::Component {
 
 }  // namespace
 
-std::unique_ptr<rt::Component> make_modem_emulator_component() {
+std::unique_ptr<runtime::dds::Component> make_modem_emulator_component() {
   return std::make_unique<ModemEmulatorComponent>();
 }
 
-}  // namespace sbnav::emu
+}  // namespace sbnav::sim::emulators::modem

@@ -4,10 +4,10 @@
 
 #include <memory>
 
-#include "sbnav/runtime/component.hpp"
+#include "sbnav/runtime/dds/component.hpp"
 
-namespace sbnav::emu {
+namespace sbnav::sim::emulators::modem {
 
-std::unique_ptr<rt::Component> make_modem_emulator_component();
+std::unique_ptr<runtime::dds::Component> make_modem_emulator_component();
 
-}  // namespace sbnav::emu
+}  // namespace sbnav::sim::emulators::modem

@@ -5,20 +5,20 @@
 #include <cstdio>
 #include <fstream>
 
-#include "sbnav/emulators/pd6_emulator.hpp"
-#include "sbnav/runtime/dds.hpp"
+#include "sbnav/sim/emulators/pd6/pd6_emulator.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
 
-namespace sbnav::emu {
+namespace sbnav::sim::emulators::pd6 {
 namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
-class Pd6EmulatorComponent : public rt::Component {
+class Pd6EmulatorComponent : public runtime::dds::Component {
  public:
   Pd6EmulatorComponent() : Component("pd6_emulator") {}
 
  protected:
-  void on_configure(rt::Params& p) override {
+  void on_configure(runtime::dds::Params& p) override {
     ns_ = p.string("ns", "", "topic namespace");
     vehicle_ =
         p.string("vehicle", "",
@@ -43,15 +43,15 @@ class Pd6EmulatorComponent : public rt::Component {
     try {
       emulator_ = std::make_unique<Pd6Emulator>(c);
     } catch (const std::invalid_argument& e) {
-      throw rt::ParamError(p.source() + ": " + e.what());
+      throw runtime::dds::ParamError(p.source() + ": " + e.what());
     }
-    participant_ = std::make_unique<rt::Participant>("pd6_emulator_" +
+    participant_ = std::make_unique<runtime::dds::Participant>("pd6_emulator_" +
                                                      (ns_.empty() ? "" : ns_ + "_") + vehicle_);
   }
 
   void on_activate() override {
-    truth_ = std::make_unique<rt::Reader<msg::GroundTruth, msg::GroundTruthPubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "truth"), [this](const msg::GroundTruth& t) {
+    truth_ = std::make_unique<runtime::dds::Reader<msg::GroundTruth, msg::GroundTruthPubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "truth"), [this](const msg::GroundTruth& t) {
           emulator_->set_truth(t.speed_mps(), t.heading_rad(), t.depth_m());
         });
     emulator_->start();
@@ -75,14 +75,14 @@ class Pd6EmulatorComponent : public rt::Component {
  private:
   std::string ns_, vehicle_, port_file_;
   std::unique_ptr<Pd6Emulator> emulator_;
-  std::unique_ptr<rt::Participant> participant_;
-  std::unique_ptr<rt::Reader<msg::GroundTruth, msg::GroundTruthPubSubType>> truth_;
+  std::unique_ptr<runtime::dds::Participant> participant_;
+  std::unique_ptr<runtime::dds::Reader<msg::GroundTruth, msg::GroundTruthPubSubType>> truth_;
 };
 
 }  // namespace
 
-std::unique_ptr<rt::Component> make_pd6_emulator_component() {
+std::unique_ptr<runtime::dds::Component> make_pd6_emulator_component() {
   return std::make_unique<Pd6EmulatorComponent>();
 }
 
-}  // namespace sbnav::emu
+}  // namespace sbnav::sim::emulators::pd6

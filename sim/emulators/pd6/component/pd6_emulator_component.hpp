@@ -3,10 +3,10 @@
 
 #include <memory>
 
-#include "sbnav/runtime/component.hpp"
+#include "sbnav/runtime/dds/component.hpp"
 
-namespace sbnav::emu {
+namespace sbnav::sim::emulators::pd6 {
 
-std::unique_ptr<rt::Component> make_pd6_emulator_component();
+std::unique_ptr<runtime::dds::Component> make_pd6_emulator_component();
 
-}  // namespace sbnav::emu
+}  // namespace sbnav::sim::emulators::pd6

@@ -2,7 +2,7 @@
 // over the whole run, the biases correlated from the start (what DR's error really is).
 #include "sbnav/estimator/registry.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 class DrEstimator : public Estimator {
@@ -46,4 +46,4 @@ EstimatorType dr_estimator_type() {
   return t;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -2,7 +2,7 @@
 #include "sbnav/estimator/ekf.hpp"
 #include "sbnav/estimator/registry.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 class EkfEstimator : public Estimator {
@@ -43,4 +43,4 @@ EstimatorType ekf_estimator_type() {
   return t;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

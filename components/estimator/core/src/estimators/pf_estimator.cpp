@@ -7,7 +7,7 @@
 #include "sbnav/estimator/particle_filter.hpp"
 #include "sbnav/estimator/registry.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 class PfEstimator : public Estimator {
@@ -93,4 +93,4 @@ EstimatorType pf_estimator_type() {
   return t;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -1,4 +1,4 @@
-#include "sbnav/runtime/security.hpp"
+#include "sbnav/runtime/dds/security/security.hpp"
 
 #include <fastrtps/config.h>
 #include <fnmatch.h>
@@ -22,7 +22,7 @@
 #include <memory>
 #include <sstream>
 
-namespace sbnav::rt::security {
+namespace sbnav::runtime::dds::security {
 namespace {
 
 namespace fs = std::filesystem;
@@ -550,4 +550,4 @@ std::string creation_error(const std::string& participant_name, const Identity& 
   return msg;
 }
 
-}  // namespace sbnav::rt::security
+}  // namespace sbnav::runtime::dds::security

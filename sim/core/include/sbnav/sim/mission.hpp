@@ -110,7 +110,7 @@ struct BeaconSpec {
   Eigen::Vector2d start_m = Eigen::Vector2d::Zero();
   double gnss_sigma_m = 0.0;
   bool adaptive = true;
-  planner::PlannerConfig planner;
+  beacon_planner::PlannerConfig planner;
   std::vector<RigidPoint> rigid;    ///< positions versus time (rigid mode), linear in between
   std::optional<RigidOrbit> orbit;  ///< rigid mode: an orbit instead of `rigid`
   std::vector<std::string> serves;  ///< AUVs this beacon ranges to; empty = all
@@ -124,7 +124,7 @@ struct AcousticSpec {
   /// sound_speed_true_mps.
   std::optional<SoundSpeedProfile> sound_speed_profile;
   double sound_speed_assumed_mps = 1500.0;
-  est::RangeErrorModel noise;  ///< true range noise
+  estimator::RangeErrorModel noise;  ///< true range noise
   double lost_fraction = 0.0;
   double false_fraction = 0.0;      ///< false response: uniform in (0, max_range_m)
   double multipath_fraction = 0.0;  ///< outlier: + uniform(multipath_min_m, multipath_max_m)
@@ -158,8 +158,8 @@ struct Mission {
   CurrentSpec current;
   double seabed_depth_m = 0.0;  ///< 0: not given
   /// In the order they are reported. An entry without a DR model of its own assumes each AUV's
-  /// sensor errors, one without a range model the acoustic noise (see est::bank_config).
-  std::vector<est::EstimatorEntry> estimators;
+  /// sensor errors, one without a range model the acoustic noise (see estimator::bank_config).
+  std::vector<estimator::EstimatorEntry> estimators;
   std::string estimators_yaml;  ///< `estimators:` as written (empty when absent), for vehicle files
 };
 

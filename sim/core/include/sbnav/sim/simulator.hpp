@@ -52,7 +52,7 @@ struct WorldReport {
   std::string world;
   std::string vehicle;
   AcousticCounters acoustic;
-  est::BankCounters bank;
+  estimator::BankCounters bank;
 };
 
 struct MissionResult {

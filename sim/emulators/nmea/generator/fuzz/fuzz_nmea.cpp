@@ -10,11 +10,11 @@
 #include <string_view>
 #include <vector>
 
-#include "sbnav/nmea/nmea.hpp"
+#include "sbnav/sim/emulators/nmea/generator/nmea.hpp"
 
 namespace {
 
-using namespace sbnav::nmea;
+using namespace sbnav::sim::emulators::nmea::generator;
 
 void require(bool ok) {
   if (!ok) std::abort();

@@ -1,4 +1,4 @@
-#include "sbnav/nmea/nmea.hpp"
+#include "sbnav/sim/emulators/nmea/generator/nmea.hpp"
 
 #include <array>
 #include <charconv>
@@ -8,7 +8,7 @@
 #include "sbnav/drivers/common/civil_time.hpp"
 #include "sbnav/drivers/common/text.hpp"
 
-namespace sbnav::nmea {
+namespace sbnav::sim::emulators::nmea::generator {
 
 namespace {
 
@@ -331,4 +331,4 @@ bool Splitter::check(const drivers::common::Fragment& f, Sentence& s) {
   return true;
 }
 
-}  // namespace sbnav::nmea
+}  // namespace sbnav::sim::emulators::nmea::generator

@@ -15,7 +15,7 @@
 
 #include <Eigen/Core>
 
-namespace sbnav::planner {
+namespace sbnav::beacon_planner {
 
 enum class Pattern { kCircle, kZigzag };
 
@@ -44,4 +44,4 @@ class BeaconPlanner {
   double side_ = 1.0;
 };
 
-}  // namespace sbnav::planner
+}  // namespace sbnav::beacon_planner

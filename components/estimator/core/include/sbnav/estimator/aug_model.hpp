@@ -42,7 +42,7 @@
 #include "sbnav/estimator/dead_reckoning.hpp"
 #include "sbnav/estimator/range_model.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// Up to 2 + 6 states; fixed-capacity Eigen types, so that no update allocates.
 constexpr int kAugMaxDim = 8;
@@ -128,4 +128,4 @@ class AugModel {
   const AugStateSpec& spec(AugState s) const;
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -18,7 +18,7 @@
 #include "sbnav/estimator/estimator.hpp"
 #include "sbnav/estimator/range_model.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// The estimators of one vehicle, in the order they are reported (names unique), and the prior
 /// they share.
@@ -137,4 +137,4 @@ class EstimatorBank {
                                                       // instant estimate_at() accepts
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

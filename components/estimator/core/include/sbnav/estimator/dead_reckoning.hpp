@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <deque>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// One sample of the DR sensors (Doppler log speed, heading sensor, depth sensor).
 struct DrSample {
@@ -99,4 +99,4 @@ class DeadReckoner {
   DrSample last_{};
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

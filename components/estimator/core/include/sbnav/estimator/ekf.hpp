@@ -7,7 +7,7 @@
 #include "sbnav/estimator/dead_reckoning.hpp"
 #include "sbnav/estimator/range_model.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 struct EkfConfig {
   /// Innovation gate on the normalised innovation squared (chi-square, 1 dof); 0 disables it.
@@ -37,4 +37,4 @@ class Ekf {
   Eigen::Matrix2d p_ = Eigen::Matrix2d::Identity();
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

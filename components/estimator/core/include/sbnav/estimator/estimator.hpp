@@ -15,7 +15,7 @@
 #include "sbnav/estimator/dead_reckoning.hpp"
 #include "sbnav/estimator/range_model.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// A state beyond the horizontal position (a sensor bias, a current), with its 1-sigma.
 struct ExtraState {
@@ -100,4 +100,4 @@ class Estimator {
   virtual void resume(const Checkpoint& c) = 0;
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

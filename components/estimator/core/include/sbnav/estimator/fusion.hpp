@@ -34,7 +34,7 @@
 
 #include "sbnav/estimator/bank.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 struct FusionConfig {
   std::int64_t output_period_ns = 0;  ///< estimates at every multiple of it (0: none)
@@ -111,4 +111,4 @@ class FusionEstimator {
   FusionCounters counters_;
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -33,7 +33,7 @@
 #include "sbnav/estimator/dead_reckoning.hpp"
 #include "sbnav/estimator/range_model.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 enum class PfInit { kDisc, kRing };
 enum class PfEstimate { kMean, kMaxWeight };
@@ -130,4 +130,4 @@ class ParticleFilter {
   std::uint64_t collapses_ = 0;
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -8,7 +8,7 @@
 #include <limits>
 #include <string>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// One range from the AUV to a beacon, with everything eq. (6) needs.
 struct RangeObs {
@@ -56,4 +56,4 @@ struct UpdateResult {
   bool resampled = false;  ///< (PF)
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -1,0 +1,79 @@
+# The sbnav executable, as a user runs it.
+add_executable(sbnav_cli_tests test_cli.cpp)
+target_link_libraries(sbnav_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
+                      sbnav_warnings)
+target_compile_definitions(sbnav_cli_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_cli_tests sbnav)
+gtest_discover_tests(sbnav_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+
+
+# sbnav run end to end over Fast DDS (several processes; RUN_SERIAL so that its /dev/shm check
+# sees no other test's participants).
+add_executable(sbnav_run_tests test_run.cpp)
+target_link_libraries(sbnav_run_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
+                      sbnav_warnings)
+target_compile_definitions(sbnav_run_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_run_tests sbnav)
+gtest_discover_tests(sbnav_run_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds RUN_SERIAL TRUE)
+
+# sbnav bag as a user runs it (processes, kill -9, damaged and foreign files).
+add_executable(sbnav_bag_cli_tests test_bag_cli.cpp)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+target_link_libraries(sbnav_bag_cli_tests PRIVATE sbnav_recorder_mcap sbnav_runtime_dds sbnav_runtime_launch nlohmann_json::nlohmann_json
+                      opencv_core opencv_imgproc opencv_imgcodecs GTest::gtest_main sbnav_warnings)
+target_include_directories(sbnav_bag_cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(sbnav_bag_cli_tests PRIVATE SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_bag_cli_tests sbnav)
+gtest_discover_tests(sbnav_bag_cli_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "bag."
+                     PROPERTIES LABELS dds)
+
+# One recorded paper mission, shared by the tests that need a real bag: sbnav run must exit 0
+# (nothing lost, every published message recorded), then Foxglove's official reader decodes the
+# bag, sbnav replay re-estimates it with zero divergence, and sbnav render draws it.
+set(mission_bag_dir ${CMAKE_CURRENT_BINARY_DIR}/mission_bag)
+add_test(NAME mission_bag.sbnav_run_records_every_message_of_the_paper_mission
+  COMMAND $<TARGET_FILE:sbnav> run ${PROJECT_SOURCE_DIR}/missions/paper_sim.yaml --out ${mission_bag_dir} -q)
+set_tests_properties(mission_bag.sbnav_run_records_every_message_of_the_paper_mission PROPERTIES
+  FIXTURES_SETUP mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+add_test(NAME bag.official_reader.mission_bag
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tools/mcap-check/ctest_check.sh --bag ${mission_bag_dir}/mission.mcap
+          ${CMAKE_BINARY_DIR}/tests/recorder/mcap/mcap-check)
+set_tests_properties(bag.official_reader.mission_bag PROPERTIES
+  FIXTURES_REQUIRED mission_bag SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS node)
+add_test(NAME replay.paper_bag_replays_with_zero_divergence
+  COMMAND $<TARGET_FILE:sbnav> replay ${mission_bag_dir}/mission.mcap --out ${mission_bag_dir}/replay)
+set_tests_properties(replay.paper_bag_replays_with_zero_divergence PROPERTIES
+  FIXTURES_REQUIRED mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+
+# A mission that names a file (a sound speed profile CSV) records it in the bag, and its bag
+# replays with zero divergence without the mission's folder.
+set(profile_bag_dir ${CMAKE_CURRENT_BINARY_DIR}/profile_bag)
+add_test(NAME profile_bag.sbnav_run_records_the_sound_speed_mission
+  COMMAND $<TARGET_FILE:sbnav> run ${PROJECT_SOURCE_DIR}/missions/sound_speed.yaml --out ${profile_bag_dir} -q --no-render)
+set_tests_properties(profile_bag.sbnav_run_records_the_sound_speed_mission PROPERTIES
+  FIXTURES_SETUP profile_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+add_test(NAME replay.a_bag_carries_the_files_its_mission_names
+  COMMAND $<TARGET_FILE:sbnav> replay ${profile_bag_dir}/mission.mcap --out ${profile_bag_dir}/replay)
+set_tests_properties(replay.a_bag_carries_the_files_its_mission_names PROPERTIES
+  FIXTURES_REQUIRED profile_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+
+# sbnav replay with other estimators (--set, --estimators) on the same bag.
+add_executable(sbnav_replay_cli_tests test_replay_cli.cpp)
+target_link_libraries(sbnav_replay_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
+                      sbnav_warnings)
+target_compile_definitions(sbnav_replay_cli_tests PRIVATE SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SBNAV_BINARY="$<TARGET_FILE:sbnav>" MISSION_BAG_DIR="${mission_bag_dir}")
+add_dependencies(sbnav_replay_cli_tests sbnav)
+gtest_discover_tests(sbnav_replay_cli_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "replay."
+                     PROPERTIES FIXTURES_REQUIRED mission_bag RUN_SERIAL TRUE LABELS dds TIMEOUT 300)
+
+add_test(NAME mission_bag.every_process_log_says_what_it_did
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/repo/process_logs_say_what_they_did.sh ${mission_bag_dir})
+set_tests_properties(mission_bag.every_process_log_says_what_it_did PROPERTIES
+  FIXTURES_REQUIRED mission_bag LABELS dds)
+

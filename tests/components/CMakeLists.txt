@@ -1,0 +1,3 @@
+add_subdirectory(estimator/component)
+add_subdirectory(runtime/dds)
+add_subdirectory(runtime/launch)

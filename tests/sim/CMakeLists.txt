@@ -1,0 +1,2 @@
+add_subdirectory(component)
+add_subdirectory(emulators/nmea/generator)
