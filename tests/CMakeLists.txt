@@ -14,7 +14,8 @@ add_executable(sbnav_core_tests
   test_simulator.cpp
   test_sim_realism.cpp
   test_fusion.cpp
-  test_estimators.cpp)
+  test_estimators.cpp
+  test_ekf_aug.cpp)
 target_link_libraries(sbnav_core_tests PRIVATE sbnav_sim_core GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_core_tests PRIVATE
   SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -110,3 +111,11 @@ add_subdirectory(render)
 add_subdirectory(drivers)
 add_subdirectory(recorder)
 add_subdirectory(netns)
+
+# Time per cycle of ekf_aug: ./build/bin/sbnav_ekf_aug_bench (Google Benchmark, BENCHMARKS.md).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(sbnav_ekf_aug_bench bench_ekf_aug.cpp)
+  target_link_libraries(sbnav_ekf_aug_bench PRIVATE sbnav_estimator_core benchmark::benchmark
+                        sbnav_warnings)
+endif()
