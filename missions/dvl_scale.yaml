@@ -68,3 +68,15 @@ estimators:
     disc_radius_m: 2
     resample_threshold: 0.5
     estimate: mean
+  # The augmented EKF (docs/architecture.md, "Augmented EKF"): the biases are states, so it gets
+  # the sensors' true sigmas, no inflation; the bias priors are the true bias magnitudes.
+  # At a constant speed a scale and a bias move the position alike: only s + b_v / v is seen.
+  - name: ekf_aug
+    type: ekf_aug
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.01, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.1, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.0, fraction: 0.001}
+    gate_nis: 25
+    states:
+      speed_bias: {sigma_mps: 0.01}
+      speed_scale: {sigma: 0.01}        # a DVL datasheet's scale accuracy, 1 %
+      heading_bias: {sigma_deg: 0.1}

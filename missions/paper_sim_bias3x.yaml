@@ -1,0 +1,77 @@
+# The paper's mission (paper_sim.yaml) with 3 times both sensor biases (0.03 m/s, 0.3 deg) and
+# every filter's settings unchanged: how much each depends on being tuned to the biases it
+# meets. The paper's filters still assume 2.5 x the paper's biases; ekf_aug still has the
+# paper's biases as its priors, now 3 sigma off.
+mission: paper_sim_bias3x
+seed: 1
+duration_s: 21600
+dr_period_s: 0.1
+world: per_estimator
+
+acoustic:
+  cycle_s: 50
+  sound_speed_true_mps: 1500
+  sound_speed_assumed_mps: 1500
+  range_sigma_m: 0.0
+  range_sigma_fraction: 0.001
+
+auvs:
+  - name: auv1
+    start: {x_m: 0, y_m: 0, heading_deg: 0}
+    depth_m: 500
+    speed_mps: 1.0
+    path:
+      straight: {heading_deg: 0}
+    sensors:
+      speed_bias_mps: 0.03     # 3 x the paper's
+      speed_sigma_mps: 0.05
+      heading_bias_deg: 0.3    # 3 x the paper's
+      heading_sigma_deg: 0.5
+      depth_sigma_m: 0.0
+    prior:
+      error_sigma_m: 0.0   # the dive point is known (GNSS at the surface)
+      sigma_m: 1.0
+
+beacons:
+  - name: asv1
+    depth_m: 1
+    max_speed_mps: 4
+    start: {x_m: 0, y_m: 500}
+    adaptive:
+      pattern: circle   # orbit the AUV estimate, see components/beacon_planner/core
+      radius_m: 500
+      step_deg: 20
+
+# The estimators, each with the models it assumes. What the filters assume about DR errors: the
+# sensor biases (0.01 m/s, 0.1 deg) are constant, but a 2-state filter can only model them as
+# noise independent from one ranging cycle to the next; with the true values it lags the drift
+# and is over-confident (3 % of errors inside its 95 % ellipse). 2.5 times the bias makes it
+# consistent (~97 %) and halves the RMS error. DR reports its covariance from the same model.
+estimators:
+  - name: dr
+    type: dr
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.025, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.25, random_walk_m2ps: 0.0}
+  - name: ekf
+    type: ekf
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.025, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.25, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.0, fraction: 0.001}
+    gate_nis: 25
+  - name: pf
+    type: pf
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.025, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.25, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.0, fraction: 0.001}
+    particles: 1000
+    init: disc
+    disc_radius_m: 2
+    resample_threshold: 0.5
+    estimate: mean
+  # The augmented EKF (docs/architecture.md, "Augmented EKF"): the biases are states, so it gets
+  # the sensors' true sigmas, no inflation; the bias priors are the true bias magnitudes.
+  - name: ekf_aug
+    type: ekf_aug
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.01, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.1, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.0, fraction: 0.001}
+    gate_nis: 25
+    states:
+      speed_bias: {sigma_mps: 0.01}
+      heading_bias: {sigma_deg: 0.1}
