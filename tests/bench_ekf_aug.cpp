@@ -11,7 +11,7 @@
 #include "sbnav/estimator/ekf_aug.hpp"
 
 namespace {
-using namespace sbnav::est;
+using namespace sbnav::estimator;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 

@@ -17,7 +17,7 @@
 
 namespace {
 using namespace sbnav;
-using namespace sbnav::est;
+using namespace sbnav::estimator;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr std::int64_t kStepNs = 100'000'000;  // 10 Hz DR

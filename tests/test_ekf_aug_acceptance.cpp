@@ -29,9 +29,9 @@ constexpr std::int64_t kNsPerS = 1'000'000'000;
 class KeepingLink : public BankLink {
  public:
   KeepingLink(const Mission& m, std::uint64_t seed, const std::set<std::string>& enabled,
-              std::map<std::string, est::Estimate>& last)
+              std::map<std::string, estimator::Estimate>& last)
       : BankLink(m, seed, enabled), last_(last) {}
-  std::optional<est::Estimate> estimate(std::size_t auv, const std::string& estimator,
+  std::optional<estimator::Estimate> estimate(std::size_t auv, const std::string& estimator,
                                         std::int64_t t_ns) override {
     auto e = BankLink::estimate(auv, estimator, t_ns);
     if (e) last_[estimator] = *e;
@@ -39,17 +39,17 @@ class KeepingLink : public BankLink {
   }
 
  private:
-  std::map<std::string, est::Estimate>& last_;
+  std::map<std::string, estimator::Estimate>& last_;
 };
 
 struct SeedRun {
   MissionResult result;
-  est::Estimate final;  ///< of the estimator under test, at the end of the mission
+  estimator::Estimate final;  ///< of the estimator under test, at the end of the mission
 };
 
 /// `m` with only its estimators named in `keep`.
 Mission only(Mission m, const std::set<std::string>& keep) {
-  std::vector<est::EstimatorEntry> kept;
+  std::vector<estimator::EstimatorEntry> kept;
   for (const auto& e : m.estimators)
     if (keep.count(e.name)) kept.push_back(e);
   m.estimators = kept;
@@ -57,7 +57,7 @@ Mission only(Mission m, const std::set<std::string>& keep) {
 }
 
 SeedRun run(const Mission& m, std::uint64_t seed, const std::string& estimator) {
-  std::map<std::string, est::Estimate> last;
+  std::map<std::string, estimator::Estimate> last;
   SeedRun r;
   r.result = run_with_links(m, seed, [&](const WorldPlan& plan) {
     return std::make_unique<KeepingLink>(m, seed, plan.enabled, last);
@@ -72,7 +72,7 @@ const Series& series_of(const MissionResult& r, const std::string& estimator) {
   throw std::runtime_error("no series " + estimator);
 }
 
-double extra(const est::Estimate& e, const std::string& name, double* sigma) {
+double extra(const estimator::Estimate& e, const std::string& name, double* sigma) {
   for (const auto& x : e.extra)
     if (x.name == name) {
       *sigma = x.sigma;
@@ -142,10 +142,10 @@ TEST(EkfAugAcceptance, heading_bias_on_a_straight_line_with_a_fixed_beacon_stays
   text.replace(at, adaptive.size(), "    rigid: {points: [{t_s: 0, x_m: 0, y_m: 500}]}\n");
   const Mission m = only(parse_mission(text, SBNAV_SOURCE_DIR "/missions/fixed_beacon.yaml"),
                          {"dr", "ekf_aug"});
-  const est::BankConfig bank = bank_config(m, m.auvs.at(0), 1, {"ekf_aug"});
+  const estimator::BankConfig bank = bank_config(m, m.auvs.at(0), 1, {"ekf_aug"});
   ASSERT_EQ(bank.estimators.size(), 1u);
   const double prior_h =
-      est::find_estimator_type("ekf_aug")->model(bank.estimators[0]).heading_bias.sigma;
+      estimator::find_estimator_type("ekf_aug")->model(bank.estimators[0]).heading_bias.sigma;
   ASSERT_GT(prior_h, 0.0);
   std::vector<double> sh, in95, sv;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {

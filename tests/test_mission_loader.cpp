@@ -283,7 +283,7 @@ TEST(MissionLoader, paper_mission_is_section_3_of_the_paper) {
   ASSERT_EQ(m.estimators.size(), 4u);  // the paper's dr, ekf, pf, and ekf_aug beside them
   EXPECT_EQ(m.estimators[2].type, "pf");
   EXPECT_EQ(m.estimators[3].type, "ekf_aug");
-  const auto* pf = dynamic_cast<const sbnav::est::SettingsOf<sbnav::est::PfConfig>*>(m.estimators[2].settings.get());
+  const auto* pf = dynamic_cast<const sbnav::estimator::SettingsOf<sbnav::estimator::PfConfig>*>(m.estimators[2].settings.get());
   ASSERT_NE(pf, nullptr);
   EXPECT_EQ(pf->config.particles, 1000);
   EXPECT_EQ(m.world_mode, WorldMode::kPerEstimator);

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 /// The scales divide (1 + s, and k in the range): keep them inside the range the `states:`
@@ -87,4 +87,4 @@ void EkfAug::clamp_scales(AugVector& x) const {
     x(i) = std::clamp(x(i), kRangeScaleMin, kRangeScaleMax);
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -20,7 +20,7 @@
 #include "sbnav/estimator/ekf_aug.hpp"
 #include "sbnav/estimator/registry.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 AugModelConfig model_of(const EstimatorConfig& c) {
@@ -101,4 +101,4 @@ EstimatorType ekf_aug_estimator_type() {
   return t;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

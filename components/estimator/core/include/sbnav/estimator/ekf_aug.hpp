@@ -10,7 +10,7 @@
 #include "sbnav/estimator/dead_reckoning.hpp"
 #include "sbnav/estimator/range_model.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 struct EkfAugConfig {
   /// Innovation gate on the normalised innovation squared (chi-square, 1 dof); 0 disables it.
@@ -54,4 +54,4 @@ class EkfAug {
   AugMatrix p_;
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator
