@@ -19,6 +19,7 @@ add_executable(sbnav_core_tests
   components/estimator/core/test_bank.cpp
   components/estimator/core/test_fusion.cpp
   components/estimator/core/test_estimators.cpp
+  components/estimator/core/test_ekf_aug.cpp
   components/beacon_planner/core/test_planner.cpp
   sim/core/test_mission_loader.cpp
   sim/core/test_sim_models.cpp
@@ -81,3 +82,11 @@ add_subdirectory(render)
 add_subdirectory(drivers)
 add_subdirectory(recorder)
 
+
+# Time per cycle of ekf_aug: ./build/bin/sbnav_ekf_aug_bench (Google Benchmark, BENCHMARKS.md).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(sbnav_ekf_aug_bench components/estimator/core/bench_ekf_aug.cpp)
+  target_link_libraries(sbnav_ekf_aug_bench PRIVATE sbnav_estimator_core benchmark::benchmark
+                        sbnav_warnings)
+endif()
