@@ -14,14 +14,16 @@ add_executable(sbnav_core_tests
   test_simulator.cpp
   test_sim_realism.cpp
   test_fusion.cpp
-  test_estimators.cpp)
+  test_estimators.cpp
+  test_pf_aug.cpp)
 target_link_libraries(sbnav_core_tests PRIVATE sbnav_sim_core GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_core_tests PRIVATE
   SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sbnav_core_tests DISCOVERY_TIMEOUT 60)
 
 # Statistical acceptance: Monte Carlo over seeds, the numbers the issues ask for.
-add_executable(sbnav_acceptance_tests test_consistency.cpp test_acceptance.cpp)
+add_executable(sbnav_acceptance_tests test_consistency.cpp test_acceptance.cpp
+               test_pf_aug_acceptance.cpp)
 target_link_libraries(sbnav_acceptance_tests PRIVATE sbnav_sim_core GTest::gtest_main
                       sbnav_warnings)
 target_compile_definitions(sbnav_acceptance_tests PRIVATE

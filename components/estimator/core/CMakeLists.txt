@@ -8,10 +8,12 @@ add_library(sbnav_estimator_core
   src/estimator_set.cpp
   src/registry.cpp
   src/aug_model.cpp
+  src/pf_aug.cpp
   # One file per estimator type (listed in src/registry.cpp).
   src/estimators/dr.cpp
   src/estimators/ekf_estimator.cpp
-  src/estimators/pf_estimator.cpp)
+  src/estimators/pf_estimator.cpp
+  src/estimators/pf_aug_estimator.cpp)
 target_include_directories(sbnav_estimator_core PUBLIC include)
 # sbnav_yaml: each estimator type reads its own settings (registry.hpp).
 target_link_libraries(sbnav_estimator_core PUBLIC sbnav_common sbnav_yaml Eigen3::Eigen PRIVATE sbnav_warnings)

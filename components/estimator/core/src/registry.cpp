@@ -6,6 +6,7 @@ namespace sbnav::est {
 EstimatorType dr_estimator_type();
 EstimatorType ekf_estimator_type();
 EstimatorType pf_estimator_type();
+EstimatorType pf_aug_estimator_type();
 
 const std::vector<EstimatorType>& estimator_types() {
   // One line per estimator type.
@@ -13,6 +14,7 @@ const std::vector<EstimatorType>& estimator_types() {
       dr_estimator_type(),
       ekf_estimator_type(),
       pf_estimator_type(),
+      pf_aug_estimator_type(),
   };
   return types;
 }
