@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 
 #include "commands.hpp"
@@ -86,16 +87,23 @@ int bench_pf_aug(int argc, char** argv) {
     pf.resample();
   };
   for (int k = 0; k < 2; ++k) cycle(k);  // warm-up: caches, page faults
+  // Wall time, as `bench pf`, and the process's CPU time, which the other processes on a
+  // shared machine do not inflate.
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   for (int k = 0; k < cycles; ++k) cycle(k + 2);
+  const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double ns = 1e9 * s / (static_cast<double>(n) * cycles);
+  const double cpu_ns = 1e9 * cpu_s / (static_cast<double>(n) * cycles);
   if (p.vm["json"].as<bool>()) {
-    std::printf("{\"particles\": %d, \"cycles\": %d, \"dim\": %d, \"ns_per_particle_cycle\": %.3f}\n",
-                n, cycles, model.dim(), ns);
+    std::printf("{\"particles\": %d, \"cycles\": %d, \"dim\": %d, \"ns_per_particle_cycle\": %.3f, "
+                "\"cpu_ns_per_particle_cycle\": %.3f}\n",
+                n, cycles, model.dim(), ns, cpu_ns);
   } else {
-    std::printf("pf_aug: %d particles, %d states, %d cycles, %.3f s: %.2f ns per particle per cycle\n",
-                n, model.dim(), cycles, s, ns);
+    std::printf("pf_aug: %d particles, %d states, %d cycles, %.3f s: %.2f ns per particle per cycle "
+                "(CPU time %.2f)\n",
+                n, model.dim(), cycles, s, ns, cpu_ns);
   }
   return 0;
 }

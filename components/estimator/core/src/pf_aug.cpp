@@ -164,7 +164,19 @@ bool AugParticleFilter::predict(const Displacement& d) {
       !std::isfinite(d.dt_s) || d.dt_s < 0.0)
     return false;
   if (n_ == 0) return true;
-  const AugMatrix q = model_.process_noise(moments().mean, d, dr_);
+  // The mean alone (the full moments only when already cached): the covariance is not needed.
+  AugVector mean = AugVector::Zero(dim_);
+  if (cache_valid_) {
+    mean = cache_.mean;
+  } else {
+    for (int k = 0; k < dim_; ++k) {
+      const double* c = col(k);
+      double s = 0.0;
+      for (std::size_t i = 0; i < n_; ++i) s += w_[i] * c[i];
+      mean(k) = s;
+    }
+  }
+  const AugMatrix q = model_.process_noise(mean, d, dr_);
   const double a = std::max(q(0, 0), 0.0);
   const double l11 = std::sqrt(a);
   const double l21 = l11 > 0.0 ? q(1, 0) / l11 : 0.0;
