@@ -20,9 +20,21 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-/// paper_sim with a pf_aug entry beside the paper's filters, the true sensor sigmas.
-std::string paper_sim_with_pf_aug() {
-  return read_text(SBNAV_SOURCE_DIR "/missions/paper_sim.yaml") + R"(
+/// paper_sim with a pf_aug entry beside the paper's filters: the true sensor sigmas, bias
+/// priors three times the sensors' specification (docs/architecture.md, "Augmented particle
+/// filter"); `bias_factor` multiplies the simulated biases, not the filters' settings.
+std::string paper_sim_with_pf_aug(int bias_factor) {
+  std::string m = read_text(SBNAV_SOURCE_DIR "/missions/paper_sim.yaml");
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = m.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    m.replace(at, from.size(), to);
+  };
+  if (bias_factor != 1) {
+    replace("      speed_bias_mps: 0.01\n", "      speed_bias_mps: " + std::to_string(0.01 * bias_factor) + "\n");
+    replace("      heading_bias_deg: 0.1\n", "      heading_bias_deg: " + std::to_string(0.1 * bias_factor) + "\n");
+  }
+  return m + R"(
   - name: pf_aug
     type: pf_aug
     dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.01, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.1, random_walk_m2ps: 0.0}
@@ -30,6 +42,9 @@ std::string paper_sim_with_pf_aug() {
     particles: 10000
     init: disc
     disc_radius_m: 2
+    states:
+      speed_bias: {sigma_mps: 0.03}
+      heading_bias: {sigma_deg: 0.3}
 )";
 }
 
@@ -39,18 +54,27 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-TEST(AcceptancePfAug, paper_sim_rms_at_most_0_8_m_and_consistent_over_20_seeds) {
-  const sim::Mission m = sim::parse_mission(paper_sim_with_pf_aug(), "paper_sim_pf_aug.yaml");
+/// 20 seeds of `text`: pf_aug's median RMS and median fraction inside its 95 % ellipse.
+std::pair<double, double> pf_aug_sweep(const std::string& text) {
+  const sim::Mission m = sim::parse_mission(text, "paper_sim_pf_aug.yaml");
   std::vector<std::uint64_t> seeds;
   for (std::uint64_t s = 1; s <= 20; ++s) seeds.push_back(s);
   const auto j = sim::sweep_json(m, sim::run_sweep(m, seeds, 2));
-  const auto& s = j["stats"]["auv1"]["pf_aug"];
-  EXPECT_LE(s["rms_m"]["median"].get<double>(), 0.8);
   std::vector<double> in95;
   for (const auto& p : j["per_seed"])
     in95.push_back(p["vehicles"]["auv1"]["pf_aug"]["inside_95_fraction"].get<double>());
-  EXPECT_GE(median(in95), 0.92);
-  EXPECT_LE(median(in95), 0.98);
+  return {j["stats"]["auv1"]["pf_aug"]["rms_m"]["median"].get<double>(), median(in95)};
+}
+
+TEST(AcceptancePfAug, paper_sim_rms_at_most_0_8_m_consistent_and_unchanged_with_3x_the_biases) {
+  const auto [rms, in95] = pf_aug_sweep(paper_sim_with_pf_aug(1));
+  EXPECT_LE(rms, 0.8);
+  EXPECT_GE(in95, 0.92);
+  EXPECT_LE(in95, 0.98);
+  const auto [rms3, in95_3] = pf_aug_sweep(paper_sim_with_pf_aug(3));
+  EXPECT_LE(std::fabs(rms3 - rms), 0.10 * rms) << rms3 << " vs " << rms;
+  EXPECT_GE(in95_3, 0.92);
+  EXPECT_LE(in95_3, 0.98);
 }
 
 TEST(AcceptancePfAug, final_biases_within_3_sigma_of_the_truth_in_90_percent_of_seeds) {
