@@ -78,7 +78,7 @@ void expect_same_series(const Series& a, const Series& b) {
 }
 
 TEST(EstimatorRegistry, knows_dr_ekf_and_pf_and_refuses_an_unknown_type_naming_the_known_ones) {
-  EXPECT_EQ(est::estimator_type_names(), "dr, ekf, pf");
+  EXPECT_EQ(est::estimator_type_names(), "dr, ekf, pf, pf_aug");
   ASSERT_NE(est::find_estimator_type("pf"), nullptr);
   EXPECT_FALSE(est::find_estimator_type("dr")->uses_ranges);
   EXPECT_TRUE(est::find_estimator_type("ekf")->uses_ranges);
@@ -91,7 +91,7 @@ TEST(EstimatorRegistry, knows_dr_ekf_and_pf_and_refuses_an_unknown_type_naming_t
     FAIL() << "no exception";
   } catch (const est::UnknownEstimatorType& e) {
     EXPECT_NE(std::string(e.what()).find("'kalman'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("known: dr, ekf, pf"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("known: dr, ekf, pf, pf_aug"), std::string::npos) << e.what();
   }
   est::BankConfig bc;
   bc.estimators.push_back(c);
@@ -185,7 +185,7 @@ TEST(EstimatorList, bad_entries_are_errors_naming_file_line_column_and_key) {
   };
   const std::vector<Case> cases = {
       {"estimators:\n  - {name: dr, type: dr}\n  - {name: k, type: kalman}\n", "m.yaml:20:",
-       "'estimators[1].type': unknown estimator type 'kalman' (known: dr, ekf, pf)"},
+       "'estimators[1].type': unknown estimator type 'kalman' (known: dr, ekf, pf, pf_aug)"},
       {"estimators:\n  - {name: dr, type: dr}\n  - {name: p, type: pf, particels: 10}\n", "m.yaml:20:",
        "'estimators[1].particels': unknown key"},
       {"estimators:\n  - {name: dr, type: dr}\n  - {name: dr, type: ekf}\n", "m.yaml:20:",
