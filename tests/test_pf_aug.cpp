@@ -234,3 +234,41 @@ TEST(PfAug, resume_makes_a_cloud_around_the_checkpoint_with_its_extra_states_by_
 }
 
 }  // namespace
+
+namespace {
+// sbnav run asks for estimates at other instants than sbnav sim: reading the cloud must not
+// change what the filter computes next.
+TEST(PfAug, reading_the_moments_does_not_change_the_next_bits) {
+  est::AugModelConfig mc;
+  mc.speed_bias = {true, 0.0, 0.01, 0.0};
+  mc.heading_bias = {true, 0.0, 0.002, 0.0};
+  mc.current = {true, 0.0, 0.1, 1e-3};
+  est::PfConfig cfg;
+  cfg.particles = 1000;
+  est::AugParticleFilter a(cfg, est::AugModel(mc), {}, 5), b(cfg, est::AugModel(mc), {}, 5);
+  a.init_disc({0.0, 0.0}, 2.0);
+  b.init_disc({0.0, 0.0}, 2.0);
+  est::Displacement d;
+  d.dt_s = 50.0;
+  d.d_m = {50.0, 0.0};
+  d.jac_bias << 50.0, 0.0, 0.0, 50.0;
+  d.white_m2 << 0.0125, 0.0, 0.0, 0.0004;
+  Eigen::Vector2d truth(0.0, 0.0);
+  for (int k = 1; k <= 40; ++k) {
+    truth += Eigen::Vector2d(49.5, 1.0);
+    a.predict(d);
+    b.predict(d);
+    (void)b.moments();  // b is read after every step, a never
+    est::RangeObs obs;
+    obs.beacon_m = {truth.x() + 500.0 * std::cos(0.35 * k), truth.y() + 500.0 * std::sin(0.35 * k), 1.0};
+    obs.range_m = est::expected_range(truth, 500.0, obs.beacon_m);
+    obs.sigma_m = 0.5;
+    a.correct(obs, 500.0);
+    b.correct(obs, 500.0);
+    (void)b.moments();
+  }
+  ASSERT_GT(a.resample_count(), 0u);
+  for (int k = 0; k < a.dim(); ++k)
+    for (int i = 0; i < a.size(); ++i) ASSERT_TRUE(same_bits(a.at(k, i), b.at(k, i))) << k << " " << i;
+}
+}  // namespace
