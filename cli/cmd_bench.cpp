@@ -9,7 +9,7 @@
 #include "options.hpp"
 #include "sbnav/common/units.hpp"
 #include "sbnav/estimator/particle_filter.hpp"
-#include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
 
 #include <sbnav/msg/DvlVelocityPubSubTypes.h>
 #include <sys/wait.h>
@@ -42,21 +42,21 @@ int bench_pf(int argc, char** argv) {
     std::cerr << "sbnav bench pf: --cycles must be >= 1\n";
     return 2;
   }
-  est::PfConfig cfg;
+  estimator::PfConfig cfg;
   cfg.particles = n;
   cfg.resample_threshold = 1e-12;  // resampling is forced below, once per cycle
-  est::ParticleFilter pf(cfg, 12345);
+  estimator::ParticleFilter pf(cfg, 12345);
   pf.init_disc({0.0, 0.0}, 50.0);
-  est::Displacement d;
+  estimator::Displacement d;
   d.d_m = {50.0, 0.0};
   d.cov_m2 << 0.3, 0.0, 0.0, 0.1;
   Eigen::Vector2d truth(0.0, 0.0);
   auto cycle = [&](int k) {
     truth += d.d_m;
     const double a = 0.35 * k;
-    est::RangeObs obs;
+    estimator::RangeObs obs;
     obs.beacon_m = {truth.x() + 500.0 * std::cos(a), truth.y() + 500.0 * std::sin(a), 1.0};
-    obs.range_m = est::expected_range(truth, 500.0, obs.beacon_m);
+    obs.range_m = estimator::expected_range(truth, 500.0, obs.beacon_m);
     obs.sigma_m = 0.7;
     pf.predict(d);
     pf.correct(obs, 500.0);
@@ -106,8 +106,8 @@ int bench_dds(int argc, char** argv) {
     long got = 0, out_of_order = 0;
     std::int64_t last = -1;
     {
-      rt::Participant part("bench_reader");
-      rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType> r(part, topic, [&](const msg::DvlVelocity& d) {
+      runtime::dds::Participant part("bench_reader");
+      runtime::dds::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType> r(part, topic, [&](const msg::DvlVelocity& d) {
         std::lock_guard<std::mutex> lock(m);
         if (d.stamp_ns() <= last) ++out_of_order;
         last = d.stamp_ns();
@@ -123,8 +123,8 @@ int bench_dds(int argc, char** argv) {
   close(pipefd[1]);
   double s = 0.0;
   {
-    rt::Participant part("bench_writer");
-    rt::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType> w(part, topic);
+    runtime::dds::Participant part("bench_writer");
+    runtime::dds::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType> w(part, topic);
     if (!w.wait_for_readers(1, std::chrono::seconds(30))) {
       kill(child, SIGKILL);
       waitpid(child, nullptr, 0);

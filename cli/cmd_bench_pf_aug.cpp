@@ -39,7 +39,7 @@ int bench_pf_aug(int argc, char** argv) {
     std::cerr << "sbnav bench pf_aug: --cycles must be >= 1\n";
     return 2;
   }
-  est::AugModelConfig mc;
+  estimator::AugModelConfig mc;
   const std::string states = p.vm["states"].as<std::string>();
   std::size_t at = 0;
   while (at <= states.size()) {
@@ -56,17 +56,17 @@ int bench_pf_aug(int argc, char** argv) {
     }
     at = comma + 1;
   }
-  const est::AugModel model(mc);
-  est::DrErrorModel dr;
+  const estimator::AugModel model(mc);
+  estimator::DrErrorModel dr;
   dr.speed_bias_sigma_mps = 0.01;
   dr.heading_bias_sigma_rad = deg_to_rad(0.1);
-  est::PfConfig cfg;
+  estimator::PfConfig cfg;
   cfg.particles = n;
   cfg.resample_threshold = 1e-12;  // resampling is forced below, once per cycle
-  est::AugParticleFilter pf(cfg, model, dr, 12345);
+  estimator::AugParticleFilter pf(cfg, model, dr, 12345);
   pf.init_disc({0.0, 0.0}, 2.0);
   // 50 s north at 1 m/s, 500 samples of 0.05 m/s and 0.5 deg white noise.
-  est::Displacement d;
+  estimator::Displacement d;
   d.dt_s = 50.0;
   d.d_m = {50.0, 0.0};
   d.jac_bias << 50.0, 0.0, 0.0, 50.0;
@@ -76,9 +76,9 @@ int bench_pf_aug(int argc, char** argv) {
   auto cycle = [&](int k) {
     truth += d.d_m;
     const double a = 0.35 * k;
-    est::RangeObs obs;
+    estimator::RangeObs obs;
     obs.beacon_m = {truth.x() + 500.0 * std::cos(a), truth.y() + 500.0 * std::sin(a), 1.0};
-    obs.range_m = est::expected_range(truth, 500.0, obs.beacon_m);
+    obs.range_m = estimator::expected_range(truth, 500.0, obs.beacon_m);
     obs.sigma_m = 0.7;
     pf.predict(d);
     pf.correct(obs, 500.0);

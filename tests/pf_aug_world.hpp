@@ -34,17 +34,17 @@ struct AugRun {
   double inside_95 = 0.0;
   double final_m = 0.0;
   std::vector<double> err_m;  ///< per cycle, after the update
-  est::EstimatorState last;   ///< after the last update
-  std::vector<est::UpdateResult> updates;
+  estimator::EstimatorState last;   ///< after the last update
+  std::vector<estimator::UpdateResult> updates;
 };
 
 
 /// A `pf_aug` entry with the world's true sensor sigmas and `settings_yaml` (a YAML map of its
 /// own keys, as in an `estimators:` entry).
-inline est::EstimatorConfig pf_aug_config(const std::string& settings_yaml, std::uint64_t seed) {
+inline estimator::EstimatorConfig pf_aug_config(const std::string& settings_yaml, std::uint64_t seed) {
   static const std::string source = "pf_aug test entry";
   yaml::Section s(YAML::Load(settings_yaml), "pf_aug", &source);
-  est::EstimatorConfig c;
+  estimator::EstimatorConfig c;
   c.name = "pf_aug";
   c.type = "pf_aug";
   c.seed = seed;
@@ -54,19 +54,19 @@ inline est::EstimatorConfig pf_aug_config(const std::string& settings_yaml, std:
   c.dr_model.heading_bias_sigma_rad = 0.1 * 3.14159265358979323846 / 180.0;
   c.range_model.abs_sigma_m = 0.0;
   c.range_model.fraction = 0.001;
-  c.settings = est::find_estimator_type("pf_aug")->read(s);
+  c.settings = estimator::find_estimator_type("pf_aug")->read(s);
   s.done();
   return c;
 }
 
 /// Runs `c` through the world.
-inline AugRun run_aug_world(const est::EstimatorConfig& c, const AugWorld& w) {
+inline AugRun run_aug_world(const estimator::EstimatorConfig& c, const AugWorld& w) {
   Rng rng(w.seed);
-  est::DeadReckoner dr(c.dr_model);
-  est::Prior prior;
+  estimator::DeadReckoner dr(c.dr_model);
+  estimator::Prior prior;
   prior.x_m = Eigen::Vector2d::Zero();
   prior.sigma_m = 1.0;
-  auto e = est::make_estimator(c, prior);
+  auto e = estimator::make_estimator(c, prior);
   const std::int64_t step_ns = 100'000'000, cycle_ns = 50'000'000'000;
   const auto end_ns = static_cast<std::int64_t>(w.hours * 3600.0) * 1'000'000'000;
   const double z_m = 500.0;
@@ -77,7 +77,7 @@ inline AugRun run_aug_world(const est::EstimatorConfig& c, const AugWorld& w) {
   int inside = 0, cycles = 0;
   for (std::int64_t t = 0; t <= end_ns; t += step_ns) {
     if (t > 0) truth.x() += 0.1;  // 1 m/s north
-    est::DrSample s;
+    estimator::DrSample s;
     s.stamp_ns = t;
     s.speed_mps = 1.0 + w.speed_bias_mps + w.speed_sigma_mps * rng.normal();
     s.heading_rad = w.heading_bias_rad + w.heading_sigma_rad * rng.normal();
@@ -86,10 +86,10 @@ inline AugRun run_aug_world(const est::EstimatorConfig& c, const AugWorld& w) {
     if (t == 0 || t % cycle_ns != 0) continue;
     ++cycles;
     const double a = 20.0 * 3.14159265358979323846 / 180.0 * cycles;
-    est::RangeObs obs;
+    estimator::RangeObs obs;
     obs.stamp_ns = t;
     obs.beacon_m = {truth.x() + 500.0 * std::cos(a), truth.y() + 500.0 * std::sin(a), 1.0};
-    const double slant = est::expected_range(truth, z_m, obs.beacon_m);
+    const double slant = estimator::expected_range(truth, z_m, obs.beacon_m);
     obs.range_m = slant * (1.0 + w.range_fraction * rng.normal());
     if (cycles == w.outlier_cycle) obs.range_m += w.outlier_m;
     obs.sigma_m = c.range_model.sigma_at(obs.range_m);

@@ -19,7 +19,7 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-const est::ExtraState* extra(const est::EstimatorState& s, const std::string& name) {
+const estimator::ExtraState* extra(const estimator::EstimatorState& s, const std::string& name) {
   for (const auto& e : s.extra)
     if (e.name == name) return &e;
   return nullptr;
@@ -28,28 +28,28 @@ const est::ExtraState* extra(const est::EstimatorState& s, const std::string& na
 TEST(PfAug, small_angle_sin_cos_is_within_1e_11_up_to_45_degrees) {
   for (double b = -0.7854; b <= 0.7854; b += 1e-3) {
     double s = 0.0, c = 0.0;
-    est::small_angle_sin_cos(b, s, c);
+    estimator::small_angle_sin_cos(b, s, c);
     EXPECT_NEAR(s, std::sin(b), 1e-11) << b;
     EXPECT_NEAR(c, std::cos(b), 1e-11) << b;
   }
 }
 
 TEST(PfAug, registered_with_speed_and_heading_bias_from_the_dr_model_by_default) {
-  const auto* t = est::find_estimator_type("pf_aug");
+  const auto* t = estimator::find_estimator_type("pf_aug");
   ASSERT_NE(t, nullptr);
   const auto c = pf_aug_config("{particles: 100}", 1);
-  const est::AugModel m(t->model(c));
+  const estimator::AugModel m(t->model(c));
   ASSERT_EQ(m.dim(), 4);
-  EXPECT_TRUE(m.has(est::AugState::kSpeedBias));
-  EXPECT_TRUE(m.has(est::AugState::kHeadingBias));
+  EXPECT_TRUE(m.has(estimator::AugState::kSpeedBias));
+  EXPECT_TRUE(m.has(estimator::AugState::kHeadingBias));
   EXPECT_DOUBLE_EQ(m.config().speed_bias.sigma, 0.01);
   EXPECT_DOUBLE_EQ(m.config().heading_bias.sigma, 0.1 * kDeg);
   const auto r = pf_aug_config(
       "{particles: 100, states: {range_scale: {sigma: 0.02}, current: {sigma_mps: 0.3}}}", 1);
-  const est::AugModel mr(t->model(r));
+  const estimator::AugModel mr(t->model(r));
   EXPECT_EQ(mr.dim(), 5);
-  EXPECT_TRUE(mr.has(est::AugState::kRangeScale));
-  EXPECT_FALSE(mr.has(est::AugState::kSpeedBias));
+  EXPECT_TRUE(mr.has(estimator::AugState::kRangeScale));
+  EXPECT_FALSE(mr.has(estimator::AugState::kSpeedBias));
 }
 
 TEST(PfAug, same_seed_same_bits_other_seed_other_bits) {
@@ -71,12 +71,12 @@ TEST(PfAug, same_seed_same_bits_other_seed_other_bits) {
 }
 
 TEST(PfAug, disc_places_positions_in_the_disc_and_the_states_at_their_priors) {
-  est::AugModelConfig mc;
+  estimator::AugModelConfig mc;
   mc.speed_bias = {true, 0.0, 0.01, 0.0};
   mc.heading_bias = {true, 0.05, 0.1, 0.0};
-  est::PfConfig cfg;
+  estimator::PfConfig cfg;
   cfg.particles = 20000;
-  est::AugParticleFilter pf(cfg, est::AugModel(mc), {}, 3);
+  estimator::AugParticleFilter pf(cfg, estimator::AugModel(mc), {}, 3);
   pf.init_disc({100.0, -50.0}, 4.0);
   for (int i = 0; i < pf.size(); ++i)
     ASSERT_LT(std::hypot(pf.at(0, i) - 100.0, pf.at(1, i) + 50.0), 4.0);
@@ -92,12 +92,12 @@ TEST(PfAug, disc_places_positions_in_the_disc_and_the_states_at_their_priors) {
 }
 
 TEST(PfAug, ring_places_positions_around_the_beacon_at_the_range_scaled_by_its_prior) {
-  est::AugModelConfig mc;
+  estimator::AugModelConfig mc;
   mc.range_scale = {true, 0.99, 0.001, 0.0};
-  est::PfConfig cfg;
+  estimator::PfConfig cfg;
   cfg.particles = 20000;
-  est::AugParticleFilter pf(cfg, est::AugModel(mc), {}, 4);
-  est::RangeObs obs;
+  estimator::AugParticleFilter pf(cfg, estimator::AugModel(mc), {}, 4);
+  estimator::RangeObs obs;
   obs.beacon_m = {300.0, 200.0, 1.0};
   obs.range_m = 800.0;
   obs.sigma_m = 0.8;
@@ -146,8 +146,8 @@ TEST(PfAug, an_outlier_range_does_not_break_it_with_the_mixture) {
 
 TEST(PfAug, a_bad_range_is_a_counted_rejection_not_a_crash) {
   const auto c = pf_aug_config("{particles: 100}", 1);
-  auto e = est::make_estimator(c, est::Prior{});
-  est::RangeObs obs;
+  auto e = estimator::make_estimator(c, estimator::Prior{});
+  estimator::RangeObs obs;
   obs.range_m = std::nan("");
   obs.sigma_m = 1.0;
   const auto r = e->update(obs, 10.0);
@@ -172,14 +172,14 @@ TEST(PfAug, the_kernel_keeps_a_static_state_from_collapsing_onto_few_values) {
   AugWorld w;
   w.hours = 2.0;
   // Resampling at every range (threshold 1), with the kernel and without.
-  const est::EstimatorConfig c = pf_aug_config("{particles: 2000, resample_threshold: 1}", 11);
-  const est::AugModel model(est::find_estimator_type("pf_aug")->model(c));
-  const est::PfConfig cfg = c.settings_or_default<est::PfAugConfig>().pf;
-  est::AugParticleFilter pf(cfg, model, c.dr_model, 11);
-  est::AugParticleFilter bare(cfg, model, c.dr_model, 11, est::AugKernel::kNone);
+  const estimator::EstimatorConfig c = pf_aug_config("{particles: 2000, resample_threshold: 1}", 11);
+  const estimator::AugModel model(estimator::find_estimator_type("pf_aug")->model(c));
+  const estimator::PfConfig cfg = c.settings_or_default<estimator::PfAugConfig>().pf;
+  estimator::AugParticleFilter pf(cfg, model, c.dr_model, 11);
+  estimator::AugParticleFilter bare(cfg, model, c.dr_model, 11, estimator::AugKernel::kNone);
   pf.init_disc({0.0, 0.0}, 2.0);
   bare.init_disc({0.0, 0.0}, 2.0);
-  est::Displacement d;
+  estimator::Displacement d;
   d.dt_s = 50.0;
   d.d_m = {50.0, 0.0};
   d.jac_bias << 50.0, 0.0, 0.0, 50.0;
@@ -189,15 +189,15 @@ TEST(PfAug, the_kernel_keeps_a_static_state_from_collapsing_onto_few_values) {
     truth += Eigen::Vector2d(50.0 - 0.5, -50.0 * 0.1 * kDeg);  // what the biased DR misses
     pf.predict(d);
     bare.predict(d);
-    est::RangeObs obs;
+    estimator::RangeObs obs;
     obs.beacon_m = {truth.x() + 500.0 * std::cos(0.35 * k), truth.y() + 500.0 * std::sin(0.35 * k), 1.0};
-    obs.range_m = est::expected_range(truth, 500.0, obs.beacon_m);
+    obs.range_m = estimator::expected_range(truth, 500.0, obs.beacon_m);
     obs.sigma_m = 0.7;
     pf.correct(obs, 500.0);
     bare.correct(obs, 500.0);
   }
   EXPECT_EQ(pf.resample_count(), 144u);
-  auto distinct = [](const est::AugParticleFilter& f, int k) {
+  auto distinct = [](const estimator::AugParticleFilter& f, int k) {
     std::set<double> v;
     for (int i = 0; i < f.size(); ++i) v.insert(f.at(k, i));
     return v.size();
@@ -210,13 +210,13 @@ TEST(PfAug, the_kernel_keeps_a_static_state_from_collapsing_onto_few_values) {
 
 TEST(PfAug, resume_makes_a_cloud_around_the_checkpoint_with_its_extra_states_by_name) {
   const auto c = pf_aug_config("{particles: 20000}", 3);
-  auto e = est::make_estimator(c, est::Prior{});
-  est::Checkpoint cp;
+  auto e = estimator::make_estimator(c, estimator::Prior{});
+  estimator::Checkpoint cp;
   cp.x_m = {1000.0, -200.0};
   cp.p_m2 << 4.0, 1.0, 1.0, 2.0;
   cp.extra = {{"heading_bias_rad", 0.002, 0.0005}, {"not_a_state", 5.0, 1.0}};
   e->resume(cp);
-  est::DeadReckoner dr;
+  estimator::DeadReckoner dr;
   dr.add({0, 1.0, 0.0, 0.0});
   const auto s = e->estimate(dr, 0, 0);
   EXPECT_NEAR(s.x_m.x(), 1000.0, 0.05);
@@ -239,16 +239,16 @@ namespace {
 // sbnav run asks for estimates at other instants than sbnav sim: reading the cloud must not
 // change what the filter computes next.
 TEST(PfAug, reading_the_moments_does_not_change_the_next_bits) {
-  est::AugModelConfig mc;
+  estimator::AugModelConfig mc;
   mc.speed_bias = {true, 0.0, 0.01, 0.0};
   mc.heading_bias = {true, 0.0, 0.002, 0.0};
   mc.current = {true, 0.0, 0.1, 1e-3};
-  est::PfConfig cfg;
+  estimator::PfConfig cfg;
   cfg.particles = 1000;
-  est::AugParticleFilter a(cfg, est::AugModel(mc), {}, 5), b(cfg, est::AugModel(mc), {}, 5);
+  estimator::AugParticleFilter a(cfg, estimator::AugModel(mc), {}, 5), b(cfg, estimator::AugModel(mc), {}, 5);
   a.init_disc({0.0, 0.0}, 2.0);
   b.init_disc({0.0, 0.0}, 2.0);
-  est::Displacement d;
+  estimator::Displacement d;
   d.dt_s = 50.0;
   d.d_m = {50.0, 0.0};
   d.jac_bias << 50.0, 0.0, 0.0, 50.0;
@@ -259,9 +259,9 @@ TEST(PfAug, reading_the_moments_does_not_change_the_next_bits) {
     a.predict(d);
     b.predict(d);
     (void)b.moments();  // b is read after every step, a never
-    est::RangeObs obs;
+    estimator::RangeObs obs;
     obs.beacon_m = {truth.x() + 500.0 * std::cos(0.35 * k), truth.y() + 500.0 * std::sin(0.35 * k), 1.0};
-    obs.range_m = est::expected_range(truth, 500.0, obs.beacon_m);
+    obs.range_m = estimator::expected_range(truth, 500.0, obs.beacon_m);
     obs.sigma_m = 0.5;
     a.correct(obs, 500.0);
     b.correct(obs, 500.0);

@@ -8,7 +8,7 @@
 
 #include "pf_kernels.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -388,4 +388,4 @@ const AugParticleFilter::Moments& AugParticleFilter::moments() const {
   return cache_;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -1,6 +1,6 @@
 #include "sbnav/estimator/registry.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 // Each defined in src/estimators/<type>.cpp.
 EstimatorType dr_estimator_type();
@@ -39,4 +39,4 @@ std::unique_ptr<Estimator> make_estimator(const EstimatorConfig& c, const Prior&
   return t->make(c, prior);
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

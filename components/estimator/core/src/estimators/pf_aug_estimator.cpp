@@ -7,7 +7,7 @@
 #include "sbnav/estimator/pf_aug.hpp"
 #include "sbnav/estimator/registry.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 /// The states an entry assumes: its `states:`, or (none given) speed and heading bias with the
@@ -148,4 +148,4 @@ EstimatorType pf_aug_estimator_type() {
   return t;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -39,7 +39,7 @@
 #include "sbnav/estimator/particle_filter.hpp"
 #include "sbnav/estimator/range_model.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// sin and cos of a heading bias by their Taylor polynomials to degree 11 and 12: for
 /// |b| <= pi / 4 the error is below 1e-11 (the first omitted terms, |b|^13 / 13! and
@@ -128,4 +128,4 @@ class AugParticleFilter {
   std::uint64_t collapses_ = 0;
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator
