@@ -7,6 +7,7 @@ EstimatorType dr_estimator_type();
 EstimatorType ekf_estimator_type();
 EstimatorType pf_estimator_type();
 EstimatorType ekf_aug_estimator_type();
+EstimatorType pf_aug_estimator_type();
 
 const std::vector<EstimatorType>& estimator_types() {
   // One line per estimator type.
@@ -15,6 +16,7 @@ const std::vector<EstimatorType>& estimator_types() {
       ekf_estimator_type(),
       pf_estimator_type(),
       ekf_aug_estimator_type(),
+      pf_aug_estimator_type(),
   };
   return types;
 }
