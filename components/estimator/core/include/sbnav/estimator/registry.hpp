@@ -2,7 +2,8 @@
 /// @file
 /// Estimator types by name. Each type lives in one file under src/estimators/ that defines its
 /// Estimator, the reader of its own settings and a function returning its EstimatorType; one
-/// line of src/registry.cpp lists it. Nothing else in sbnav names a type: the bank, the
+/// line of src/registry.cpp lists it; register_estimator_type adds one at run time (plugins,
+/// tests). Nothing else in sbnav names a type: the bank, the
 /// component, the simulator's reports, the renderer and the CLI go by the estimators' names.
 
 #include <functional>
@@ -37,8 +38,17 @@ class UnknownEstimatorType : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// Every registered type, in registration order.
+/// Every registered type: the built-in ones, then those added by register_estimator_type, in
+/// registration order. Valid until the next registration.
 const std::vector<EstimatorType>& estimator_types();
+/// Makes `t` known by its name from now on: the way for estimators that are not part of sbnav
+/// (a plugin, a test's estimator with known outputs) to run in banks, missions and the
+/// estimator component like the built-in ones, without a line in src/registry.cpp. Register
+/// before building anything that looks types up (pointers from find_estimator_type and
+/// references from estimator_types() do not survive a registration). Throws
+/// std::invalid_argument for an empty name, a missing `make` or a name already registered; a
+/// missing `read` reads no settings.
+void register_estimator_type(EstimatorType t);
 /// The type called `name`, or nullptr.
 const EstimatorType* find_estimator_type(const std::string& name);
 /// "dr, ekf, pf": for messages.
