@@ -4,9 +4,9 @@ target_link_libraries(sbnav_runtime_tests PRIVATE sbnav_runtime GTest::gmock GTe
 gtest_discover_tests(sbnav_runtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
 
 # The estimator component over DDS, on a private domain and topic namespace per process.
-add_executable(sbnav_estimator_component_tests test_estimator_component.cpp)
+add_executable(sbnav_estimator_component_tests test_estimator_component.cpp test_estimator_extras.cpp)
 target_link_libraries(sbnav_estimator_component_tests PRIVATE sbnav_estimator_component
-                      sbnav_runtime GTest::gtest_main sbnav_warnings)
+                      sbnav_estimator_core sbnav_runtime GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_estimator_component_tests PRIVATE
   SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sbnav_estimator_component_tests DISCOVERY_TIMEOUT 60
@@ -97,8 +97,20 @@ set_tests_properties(dds.discovery_server_loopback netns.discovery_server PROPER
   LABELS dds TIMEOUT 180 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # The simulator's journal (resume after kill -9): round trip, cut records, foreign files.
-add_executable(sbnav_sim_journal_tests test_sim_journal.cpp)
+add_executable(sbnav_sim_journal_tests test_sim_journal.cpp test_sim_journal_extras.cpp)
 target_link_libraries(sbnav_sim_journal_tests PRIVATE sbnav_sim_component sbnav_sim_core GTest::gtest_main
                       sbnav_warnings)
 target_include_directories(sbnav_sim_journal_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/component)
 gtest_discover_tests(sbnav_sim_journal_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "sim.")
+
+# Bags with and without extra states (the old schema of tests/data/bags) through render,
+# bag cat and replay.
+add_executable(sbnav_extra_state_bag_tests test_extra_state_bags.cpp)
+target_link_libraries(sbnav_extra_state_bag_tests PRIVATE sbnav_mcap sbnav_schemas sbnav_runtime
+                      nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main sbnav_warnings)
+target_include_directories(sbnav_extra_state_bag_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(sbnav_extra_state_bag_tests PRIVATE SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_extra_state_bag_tests sbnav)
+gtest_discover_tests(sbnav_extra_state_bag_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "bag."
+                     PROPERTIES LABELS dds)

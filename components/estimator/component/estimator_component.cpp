@@ -14,6 +14,7 @@
 
 #include <condition_variable>
 #include <climits>
+#include <cmath>
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
@@ -27,6 +28,7 @@
 #include "sbnav/estimator/fusion.hpp"
 #include "sbnav/runtime/dds.hpp"
 #include "sbnav/runtime/health.hpp"
+#include "nav_message.hpp"
 
 namespace sbnav::estimator {
 namespace {
@@ -42,71 +44,6 @@ est::RangeInput to_core(const msg::AcousticRange& m) {
   r.obs.beacon_m = {m.beacon_x_m(), m.beacon_y_m(), m.beacon_z_m()};
   r.obs.range_m = m.range_m();
   r.obs.beacon_id = m.beacon_id();
-  return r;
-}
-
-msg::NavEstimate to_msg(const est::Estimate& e) {
-  msg::NavEstimate m;
-  m.stamp_ns(e.stamp_ns);
-  m.estimator(e.estimator);
-  m.x_m(e.x_m.x());
-  m.y_m(e.x_m.y());
-  m.lat_deg(std::nan(""));
-  m.lon_deg(std::nan(""));
-  m.cov_xx_m2(e.p_m2(0, 0));
-  m.cov_xy_m2(e.p_m2(0, 1));
-  m.cov_yy_m2(e.p_m2(1, 1));
-  m.n_eff(e.n_eff);
-  m.initialised(e.initialised);
-  m.depth_m(e.depth_m);
-  // Counters as of the estimate's instant (not of its publication): output depends on inputs only.
-  m.ranges_accepted(static_cast<std::uint32_t>(e.ranges_accepted));
-  m.ranges_rejected(static_cast<std::uint32_t>(e.ranges_rejected));
-  m.last_range_stamp_ns(e.last_range_stamp_ns);
-  m.last_range_accepted(e.last_range_accepted);
-  m.last_range_reason(e.last_range_reason);
-  m.last_range_innovation_m(e.last_range_innovation_m);
-  m.last_range_nis(e.last_range_nis);
-  return m;
-}
-
-/// The checkpoint file: the estimates of the last published instant and the DR velocity, as
-/// JSON (doubles printed round-trip exact), replaced atomically (write, then rename).
-nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& last, const est::DrSample& dr) {
-  nlohmann::json j;
-  j["stamp_ns"] = last.begin()->second.stamp_ns();
-  j["speed_mps"] = dr.speed_mps;
-  j["heading_rad"] = dr.heading_rad;
-  for (const auto& [name, m] : last) {
-    j["estimators"][name] = {{"x_m", m.x_m()},
-                             {"y_m", m.y_m()},
-                             {"cov_m2", {m.cov_xx_m2(), m.cov_xy_m2(), m.cov_yy_m2()}},
-                             {"initialised", m.initialised()}};
-  }
-  return j;
-}
-
-/// Throws std::runtime_error naming what is wrong.
-est::ResumeState resume_from(const nlohmann::json& j) {
-  est::ResumeState r;
-  try {
-    r.stamp_ns = j.at("stamp_ns").get<std::int64_t>();
-    r.speed_mps = j.at("speed_mps").get<double>();
-    r.heading_rad = j.at("heading_rad").get<double>();
-    for (const auto& [name, e] : j.at("estimators").items()) {
-      est::ResumeState::Entry x;
-      x.x_m = {e.at("x_m").get<double>(), e.at("y_m").get<double>()};
-      const auto& c = e.at("cov_m2");
-      x.p_m2 << c.at(0).get<double>(), c.at(1).get<double>(), c.at(1).get<double>(), c.at(2).get<double>();
-      x.initialised = e.at("initialised").get<bool>();
-      if (!x.x_m.allFinite() || !x.p_m2.allFinite()) throw std::runtime_error(name + ": not finite");
-      r.estimators[name] = x;
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(e.what());
-  }
-  if (!std::isfinite(r.speed_mps) || !std::isfinite(r.heading_rad) || r.estimators.empty())
-    throw std::runtime_error("no usable estimate in it");
   return r;
 }
 
@@ -169,7 +106,11 @@ class EstimatorComponent : public rt::Component {
     auto feed = [this](auto&& f) {
       std::lock_guard<std::mutex> lock(mutex_);
       f();
-      for (auto& e : fusion_->take_ready()) outbox_.push_back(to_msg(e));
+      for (auto& e : fusion_->take_ready()) {
+        if (!extra_states_problem(e.extra).empty()) ++extras_refused_;  // position goes out without them
+        for (const auto& x : e.extra) extras_not_finite_ += std::isfinite(x.value) && std::isfinite(x.sigma) ? 0 : 1;
+        outbox_.push_back(to_msg(e));
+      }
       cv_.notify_all();
     };
     dvl_ = std::make_unique<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
@@ -386,12 +327,14 @@ class EstimatorComponent : public rt::Component {
       c["estimates_unsent"] = unsent_;
       c["checkpoints"] = checkpoints_;
       c["checkpoint_failures"] = checkpoint_failures_;
+      c["extra_states_refused"] = extras_refused_;
+      c["extra_states_not_finite"] = extras_not_finite_;
       if (resumed_from_ns_ != INT64_MIN) c["resumed_from_ns"] = static_cast<std::uint64_t>(resumed_from_ns_);
       for (const auto& [e, n] : b.accepted) c[e + ".accepted"] = n;
       for (const auto& [e, why] : b.rejected)
         for (const auto& [r, n] : why) c[e + ".rejected." + r] = n;
     }
-    const bool degraded = c["inputs_rejected"] + c["ranges_invalid"] + c["dr_rejected"] + c["checkpoint_failures"] > 0 ||
+    const bool degraded = c["inputs_rejected"] + c["ranges_invalid"] + c["dr_rejected"] + c["checkpoint_failures"] + c["extra_states_refused"] > 0 ||
                           !checkpoint_error_.empty();
     health_->publish(degraded ? rt::HealthState::kDegraded : rt::HealthState::kNormal, c,
                      !checkpoint_error_.empty() ? checkpoint_error_ : degraded ? "rejected inputs, see counters" : "");
@@ -446,6 +389,9 @@ class EstimatorComponent : public rt::Component {
   std::map<std::string, msg::NavEstimate> last_written_;
   std::set<rt::ParticipantId> served_sources_;  // publish thread only
   std::uint64_t checkpoints_ = 0, checkpoint_failures_ = 0, republished_ = 0;
+  // Estimates whose extra states could not go out (over NavEstimate's bounds), and extra
+  // states published as not known (NaN value or sigma).
+  std::uint64_t extras_refused_ = 0, extras_not_finite_ = 0;
   std::int64_t resumed_from_ns_ = INT64_MIN;
 };
 
