@@ -50,6 +50,7 @@ DdsLink::DdsLink(rt::Participant& p, const sim::Mission& m, const std::string& w
           x.p_m2 << e.cov_xx_m2(), e.cov_xy_m2(), e.cov_xy_m2(), e.cov_yy_m2();
           x.n_eff = e.n_eff();
           x.initialised = e.initialised();
+          for (const auto& s : e.extra()) x.extra.push_back({s.name().to_string(), s.value(), s.sigma()});
           raw->estimates[{x.estimator, x.stamp_ns}] = x;
           cv_.notify_all();
         });
@@ -153,7 +154,7 @@ void DdsLink::ping(std::size_t auv, int beacon, std::int64_t t, std::int64_t nex
   put(vehicles_[auv]->range, r);
 }
 
-void DdsLink::truth(std::size_t auv, std::int64_t t, const sim::AuvState& s) {
+void DdsLink::truth(std::size_t auv, std::int64_t t, const sim::AuvState& s, const sim::ExtraTruth& x) {
   if (truth_period_ns_ <= 0 || t % truth_period_ns_ != 0) return;
   msg::GroundTruth g;
   g.stamp_ns(at(t));
@@ -162,6 +163,12 @@ void DdsLink::truth(std::size_t auv, std::int64_t t, const sim::AuvState& s) {
   g.depth_m(s.depth_m);
   g.heading_rad(s.heading_rad);
   g.speed_mps(s.speed_mps);
+  g.speed_bias_mps(x.speed_bias_mps);
+  g.speed_scale(x.speed_scale);
+  g.heading_bias_rad(x.heading_bias_rad);
+  g.current_n_mps(x.current_n_mps);
+  g.current_e_mps(x.current_e_mps);
+  g.range_scale(x.range_scale);
   put(vehicles_[auv]->truth, g);
 }
 
@@ -172,6 +179,13 @@ void DdsLink::beacon_truth(std::size_t b, std::int64_t t, const Eigen::Vector2d&
   g.x_m(true_m.x());
   g.y_m(true_m.y());
   g.depth_m(m_.beacons[b].depth_m);
+  const double none = std::nan("");  // a beacon has no DR sensors
+  g.speed_bias_mps(none);
+  g.speed_scale(none);
+  g.heading_bias_rad(none);
+  g.current_n_mps(none);
+  g.current_e_mps(none);
+  g.range_scale(none);
   put(beacons_[b].truth, g);
 }
 

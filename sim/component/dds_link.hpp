@@ -69,7 +69,7 @@ class DdsLink : public sim::NavigationLink {
   void schedule(std::size_t auv, int beacon, std::int64_t first) override;
   void ping(std::size_t auv, int beacon, std::int64_t t, std::int64_t next,
             const std::optional<est::RangeObs>& obs) override;
-  void truth(std::size_t auv, std::int64_t t, const sim::AuvState& s) override;
+  void truth(std::size_t auv, std::int64_t t, const sim::AuvState& s, const sim::ExtraTruth& extra) override;
   void beacon_truth(std::size_t b, std::int64_t t, const Eigen::Vector2d& true_m) override;
   void beacon_fix(std::size_t b, std::int64_t t, const Eigen::Vector2d& true_m,
                   const Eigen::Vector2d& fix_m, double sigma_m) override;

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cinttypes>
 #include <cstdio>
@@ -23,6 +24,39 @@ void put_double(std::string& out, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, " %a", v);
   out += buf;
+}
+
+/// A state name as one field: bytes other than [A-Za-z0-9_.-] as %XX (names come from the
+/// estimators, over DDS: any byte may be in them).
+std::string escape_name(const std::string& n) {
+  std::string out;
+  for (unsigned char c : n) {
+    if (std::isalnum(c) || c == '_' || c == '.' || c == '-') {
+      out += static_cast<char>(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      out += buf;
+    }
+  }
+  return out.empty() ? "%" : out;  // "%" alone: the empty name
+}
+
+std::string unescape_name(const std::string& f) {
+  if (f == "%") return "";
+  std::string out;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (f[i] != '%') {
+      out += f[i];
+      continue;
+    }
+    if (i + 2 >= f.size() || !std::isxdigit(static_cast<unsigned char>(f[i + 1])) ||
+        !std::isxdigit(static_cast<unsigned char>(f[i + 2])))
+      throw JournalError("bad escape in state name '" + f + "'");
+    out += static_cast<char>(std::stoi(f.substr(i + 1, 2), nullptr, 16));
+    i += 2;
+  }
+  return out;
 }
 
 /// Splits on single spaces; every field must be non-empty.
@@ -59,7 +93,9 @@ JournalRecord parse(const std::string& line) {
   const auto f = fields(line);
   JournalRecord r;
   if (f.empty() || (f[0] != "E" && f[0] != "S")) throw JournalError("unknown record");
-  if ((f[0] == "E" && f.size() != 12) || (f[0] == "S" && f.size() != 5))
+  // An estimate with extra states has " X <n> (name value sigma)*" before its ";".
+  const bool with_extra = f[0] == "E" && f.size() >= 14 && f[11] == "X";
+  if ((f[0] == "E" && f.size() != 12 && !with_extra) || (f[0] == "S" && f.size() != 5))
     throw JournalError("expected " + std::string(f[0] == "E" ? "12" : "5") + " fields, got " + std::to_string(f.size()));
   r.auv = static_cast<std::size_t>(to_int(f[1], 0, 1 << 20));
   r.estimator = f[2];
@@ -77,7 +113,15 @@ JournalRecord parse(const std::string& line) {
   e.p_m2 << to_double(f[6]), xy, xy, to_double(f[8]);
   e.n_eff = to_double(f[9]);
   e.initialised = to_int(f[10], 0, 1) == 1;
-  if (f[11] != ";") throw JournalError("record not terminated");
+  std::size_t end = 11;
+  if (with_extra) {
+    const auto n = static_cast<std::size_t>(to_int(f[12], 1, 64));
+    if (f.size() != 14 + 3 * n) throw JournalError("expected " + std::to_string(14 + 3 * n) + " fields, got " + std::to_string(f.size()));
+    for (std::size_t i = 0; i < n; ++i)
+      e.extra.push_back({unescape_name(f[13 + 3 * i]), to_double(f[14 + 3 * i]), to_double(f[15 + 3 * i])});
+    end = 13 + 3 * n;
+  }
+  if (f[end] != ";") throw JournalError("record not terminated");
   r.estimate = e;
   return r;
 }
@@ -164,7 +208,16 @@ void Journal::append(const JournalRecord& r) {
     put_double(line, e.p_m2(0, 1));
     put_double(line, e.p_m2(1, 1));
     put_double(line, e.n_eff);
-    line += e.initialised ? " 1 ;" : " 0 ;";
+    line += e.initialised ? " 1" : " 0";
+    if (!e.extra.empty()) {
+      line += " X " + std::to_string(e.extra.size());
+      for (const auto& x : e.extra) {
+        line += " " + escape_name(x.name);
+        put_double(line, x.value);
+        put_double(line, x.sigma);
+      }
+    }
+    line += " ;";
   } else {
     line += r.restart ? " 1" : " 0";
   }

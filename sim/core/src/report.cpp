@@ -1,6 +1,7 @@
 #include "sbnav/sim/report.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -56,6 +57,53 @@ ErrorStats error_stats(const Series& s, std::int64_t cycle_ns) {
   return st;
 }
 
+nlohmann::json extra_states_json(const Series& s) {
+  if (s.samples.empty() || s.samples.back().extra.empty()) return nullptr;
+  const Sample& last = s.samples.back();
+  nlohmann::json out = nlohmann::json::object();
+  for (std::size_t i = 0; i < last.extra.size(); ++i) {
+    const est::ExtraState& x = last.extra[i];
+    const double truth = i < last.extra_truth.size() ? last.extra_truth[i] : std::nan("");
+    auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    nlohmann::json e;
+    e["final"] = number(x.value);
+    e["final_sigma"] = number(x.sigma);
+    e["truth_final"] = number(truth);
+    if (std::isfinite(truth) && std::isfinite(x.value) && std::isfinite(x.sigma))
+      e["within_3sigma"] = std::fabs(x.value - truth) <= 3.0 * x.sigma;
+    else
+      e["within_3sigma"] = nullptr;
+    out[x.name] = e;
+  }
+  return out;
+}
+
+std::vector<std::string> extra_state_columns(const MissionResult& r) {
+  std::vector<std::string> names;
+  for (const auto& s : r.series)
+    for (const auto& smp : s.samples)
+      for (const auto& x : smp.extra)
+        if (std::find(names.begin(), names.end(), x.name) == names.end()) names.push_back(x.name);
+  return names;
+}
+
+namespace {
+/// The extra columns of one estimates.csv row (see extra_state_columns), each with its comma.
+void append_extra_cells(const Sample& smp, const std::vector<std::string>& names, std::string& line) {
+  for (const auto& name : names) {
+    std::size_t i = 0;
+    while (i < smp.extra.size() && smp.extra[i].name != name) ++i;
+    if (i == smp.extra.size()) {
+      line += ",,,";
+      continue;
+    }
+    const double truth = i < smp.extra_truth.size() ? smp.extra_truth[i] : std::nan("");
+    line += ',' + exact_number(smp.extra[i].value) + ',' + exact_number(smp.extra[i].sigma) + ',';
+    if (!std::isnan(truth)) line += exact_number(truth);
+  }
+}
+}  // namespace
+
 nlohmann::json summary_json(const Mission& m, const MissionResult& r, bool with_wall) {
   nlohmann::json j;
   j["mission"] = m.name;
@@ -82,6 +130,7 @@ nlohmann::json summary_json(const Mission& m, const MissionResult& r, bool with_
     else
       e["settled_10m_s"] = nullptr;
     e["world"] = s.world;
+    if (nlohmann::json x = extra_states_json(s); !x.is_null()) e["extra_states"] = x;
     vehicles[s.vehicle][s.estimator] = e;
   }
   j["vehicles"] = vehicles;
@@ -125,8 +174,11 @@ void write_outputs(const Mission& m, const MissionResult& r, const std::string& 
   }
   const std::string path = dir + "/estimates.csv";
   std::ofstream out(path);
+  const std::vector<std::string> extra_names = extra_state_columns(r);
   out << "t_s,vehicle,estimator,world,x_m,y_m,true_x_m,true_y_m,err_m,err_x_m,err_y_m,"
-         "pxx_m2,pxy_m2,pyy_m2,n_eff\n";
+         "pxx_m2,pxy_m2,pyy_m2,n_eff";
+  for (const auto& n : extra_names) out << ',' << n << ',' << n << "_sigma,true_" << n;
+  out << '\n';
   std::string line;
   for (const auto& s : r.series) {
     for (const auto& smp : s.samples) {
@@ -139,6 +191,7 @@ void write_outputs(const Mission& m, const MissionResult& r, const std::string& 
         line += ',';
         line += exact_number(v);
       }
+      append_extra_cells(smp, extra_names, line);
       line += '\n';
       out << line;
     }

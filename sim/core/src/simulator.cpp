@@ -138,6 +138,28 @@ std::vector<WorldPlan> plan_worlds(const Mission& m) {
   return out;
 }
 
+double ExtraTruth::value(const std::string& name) const {
+  using est::AugState;
+  using est::aug_state_name;
+  if (name == aug_state_name(AugState::kSpeedBias)) return speed_bias_mps;
+  if (name == aug_state_name(AugState::kSpeedScale)) return speed_scale;
+  if (name == aug_state_name(AugState::kHeadingBias)) return heading_bias_rad;
+  if (name == aug_state_name(AugState::kCurrentN)) return current_n_mps;
+  if (name == aug_state_name(AugState::kCurrentE)) return current_e_mps;
+  if (name == aug_state_name(AugState::kRangeScale)) return range_scale;
+  return std::nan("");
+}
+
+namespace {
+/// k of a ping from a beacon at `beacon_depth_m` to an AUV at `auv_depth_m`: the effective
+/// sound speed the acoustic channel converts with (AcousticChannel::ping) over the assumed one.
+double true_range_scale(const AcousticSpec& a, double beacon_depth_m, double auv_depth_m) {
+  const double c = a.sound_speed_profile ? a.sound_speed_profile->effective_mps(beacon_depth_m, auv_depth_m)
+                                         : a.sound_speed_true_mps;
+  return c / a.sound_speed_assumed_mps;
+}
+}  // namespace
+
 struct World::Auv {
   AuvMotion motion;
   DrSensorModel sensors;
@@ -146,6 +168,7 @@ struct World::Auv {
   bool steer_by_dr = false;
   NavBelief belief;  // its own DR, integrated like eq. (1), from the dive point
   Eigen::Vector2d dr_velocity_mps = Eigen::Vector2d::Zero();
+  double range_scale = 1.0;  // true k of its last ping (before the first: its first beacon's)
 
   void believe(double dt_s) {
     const Eigen::Vector2d v =
@@ -205,6 +228,26 @@ World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
     }
   }
   acoustic_.resize(auvs_.size());
+  for (std::size_t i = 0; i < auvs_.size(); ++i) {
+    for (const Ping& p : pings_) {
+      if (p.auv != i) continue;
+      auvs_[i].range_scale = true_range_scale(m.acoustic, m.beacons[p.beacon].depth_m, m.auvs[i].start_depth_m);
+      break;
+    }
+  }
+}
+
+ExtraTruth World::extra_truth(std::size_t auv) const {
+  const Auv& a = auvs_[auv];
+  const AuvSensors& s = m_.auvs[auv].sensors;
+  ExtraTruth x;
+  x.speed_bias_mps = s.speed_bias_mps;
+  x.speed_scale = s.dvl.scale_factor - 1.0;
+  x.heading_bias_rad = s.heading_bias_rad + a.sensors.heading_bias_drift_rad();
+  x.current_n_mps = a.motion.state().current_mps.x();
+  x.current_e_mps = a.motion.state().current_mps.y();
+  x.range_scale = a.range_scale;
+  return x;
 }
 
 World::~World() = default;
@@ -230,7 +273,7 @@ void World::step(std::int64_t n) {
     a.motion.step(dt, current, a.steer_by_dr ? &a.belief : nullptr);
     a.last = a.sensors.sample(t, a.motion.state());
     if (a.steer_by_dr) a.believe(dt);
-    link_->truth(i, t, a.motion.state());
+    link_->truth(i, t, a.motion.state(), extra_truth(i));
     link_->dr_sample(i, a.last);
   }
   current_.step(dt);
@@ -290,6 +333,7 @@ void World::transmit(std::size_t i, std::int64_t t) {
   const Eigen::Vector3d reported(truth.x() + sg * gx, truth.y() + sg * gy, depth);
   const PingOutcome out =
       channels_[i].ping(t, truth, reported, auvs_[p.auv].motion.state(), static_cast<int>(p.beacon));
+  auvs_[p.auv].range_scale = true_range_scale(m_.acoustic, depth, auvs_[p.auv].motion.state().depth_m);
   AcousticCounters& c = acoustic_[p.auv];
   ++c.pings;
   switch (out.kind) {
@@ -309,7 +353,12 @@ void World::evaluate(std::int64_t t) {
       Series& se = series_[s];
       const auto e = link_->estimate(i, se.estimator, t);
       if (!e) continue;
-      se.samples.push_back({t, e->x_m, auvs_[i].motion.state().xy_m, e->p_m2, e->n_eff});
+      Sample smp{t, e->x_m, auvs_[i].motion.state().xy_m, e->p_m2, e->n_eff, e->extra, {}};
+      if (!smp.extra.empty()) {
+        const ExtraTruth x = extra_truth(i);
+        for (const auto& st : smp.extra) smp.extra_truth.push_back(x.value(st.name));
+      }
+      se.samples.push_back(std::move(smp));
     }
   }
 }

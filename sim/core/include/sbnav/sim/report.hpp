@@ -35,6 +35,19 @@ nlohmann::json summary_json(const Mission& m, const MissionResult& r, bool with_
 /// Writes DIR/summary.json and DIR/estimates.csv (creating DIR). Throws on I/O errors.
 void write_outputs(const Mission& m, const MissionResult& r, const std::string& dir);
 
+/// summary.json's per-estimator "extra_states" of a series with extra states (null without):
+/// for each state, at the last sample, `final` (the estimate), `final_sigma`, `truth_final`
+/// (null when the simulator does not know the state) and `within_3sigma` (|final - truth| <=
+/// 3 final_sigma; null without a truth or with a non-finite estimate or sigma).
+nlohmann::json extra_states_json(const Series& s);
+
+/// The extra state names of estimates.csv: every name any series of `r` reports, in the order
+/// they first appear (series in report order, states in each estimator's order). Each adds
+/// the columns `<name>,<name>_sigma,true_<name>` after the fixed ones, empty where a series
+/// does not carry that state (and the truth empty where it is not known). None for the
+/// paper's filters, whose file is then as before.
+std::vector<std::string> extra_state_columns(const MissionResult& r);
+
 /// Human-readable table of the result.
 std::string result_table(const Mission& m, const MissionResult& r);
 

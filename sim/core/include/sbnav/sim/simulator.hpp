@@ -28,6 +28,23 @@ struct Sample {
   Eigen::Vector2d truth_m = Eigen::Vector2d::Zero();
   Eigen::Matrix2d p_m2 = Eigen::Matrix2d::Zero();
   double n_eff = 0.0;
+  /// The estimator's states beyond the position (none for the paper's filters), and the truth
+  /// of each, in the same order: NaN for a state the simulator does not know by that name.
+  std::vector<est::ExtraState> extra;
+  std::vector<double> extra_truth;
+};
+
+/// The true values of the states the augmented estimators carry, for one AUV at one instant,
+/// in est::AugState order (names by est::aug_state_name).
+struct ExtraTruth {
+  double speed_bias_mps = 0.0;    ///< the speed sensor's bias
+  double speed_scale = 0.0;       ///< the DVL's scale factor - 1
+  double heading_bias_rad = 0.0;  ///< fixed bias + its Gauss-Markov drift
+  double current_n_mps = 0.0;     ///< the water's, whether or not DR feels it
+  double current_e_mps = 0.0;
+  double range_scale = 1.0;       ///< true / assumed effective sound speed, last ping
+  /// The value of the state called `name`, NaN for a name it does not know.
+  double value(const std::string& name) const;
 };
 
 struct Series {

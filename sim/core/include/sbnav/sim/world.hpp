@@ -36,8 +36,10 @@ class NavigationLink {
                                                 std::int64_t t_ns) = 0;
   /// Counters of the estimators of `auv` (empty when the link cannot know them).
   virtual est::BankCounters counters(std::size_t auv) const = 0;
-  /// The true state of `auv` at `t_ns`, after every step (for ground-truth topics).
-  virtual void truth(std::size_t /*auv*/, std::int64_t /*t_ns*/, const AuvState& /*s*/) {}
+  /// The true state of `auv` at `t_ns`, after every step (for ground-truth topics), with the
+  /// truth of the states the augmented estimators carry.
+  virtual void truth(std::size_t /*auv*/, std::int64_t /*t_ns*/, const AuvState& /*s*/,
+                     const ExtraTruth& /*extra*/) {}
   /// After every step: beacon `beacon`'s true position (for ground-truth topics).
   virtual void beacon_truth(std::size_t /*beacon*/, std::int64_t /*t_ns*/,
                             const Eigen::Vector2d& /*true_m*/) {}
@@ -100,6 +102,8 @@ class World {
   std::vector<Series> take_series() { return std::move(series_); }
   std::vector<WorldReport> reports() const;
   NavigationLink& link() { return *link_; }
+  /// The true biases, scale factor, current and range scale of AUV `auv` now.
+  ExtraTruth extra_truth(std::size_t auv) const;
 
  private:
   struct Auv;
