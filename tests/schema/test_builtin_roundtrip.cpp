@@ -176,12 +176,24 @@ Sample ground_truth() {
   m.depth_m(500.0);
   m.heading_rad(-3.0);
   m.speed_mps(1.03125);
+  m.speed_bias_mps(0.01);
+  m.speed_scale(0.002);
+  m.heading_bias_rad(kNaN);  // a beacon's: not known
+  m.current_n_mps(-0.25);
+  m.current_e_mps(0.0);
+  m.range_scale(0.99);
   return sample<msg::GroundTruthPubSubType>(m, {{"stamp_ns", m.stamp_ns()},
                                                 {"x_m", d(m.x_m())},
                                                 {"y_m", d(m.y_m())},
                                                 {"depth_m", d(m.depth_m())},
                                                 {"heading_rad", d(m.heading_rad())},
-                                                {"speed_mps", d(m.speed_mps())}});
+                                                {"speed_mps", d(m.speed_mps())},
+                                                {"speed_bias_mps", d(m.speed_bias_mps())},
+                                                {"speed_scale", d(m.speed_scale())},
+                                                {"heading_bias_rad", d(m.heading_bias_rad())},
+                                                {"current_n_mps", d(m.current_n_mps())},
+                                                {"current_e_mps", d(m.current_e_mps())},
+                                                {"range_scale", d(m.range_scale())}});
 }
 
 Sample counter() {
@@ -238,6 +250,14 @@ Sample nav_estimate() {
   m.last_range_reason("gate");
   m.last_range_innovation_m(212.625);
   m.last_range_nis(1808.5);
+  std::vector<msg::ExtraState> xs(2);
+  xs[0].name("speed_bias_mps");
+  xs[0].value(0.0125);
+  xs[0].sigma(3.0517578125e-05);
+  xs[1].name(std::string(32, 'r'));  // exactly the bound
+  xs[1].value(kNaN);
+  xs[1].sigma(kInf);
+  m.extra(xs);
   return sample<msg::NavEstimatePubSubType>(m, {{"stamp_ns", m.stamp_ns()},
                                                 {"estimator", "ekf"},
                                                 {"x_m", d(m.x_m())},
@@ -256,7 +276,22 @@ Sample nav_estimate() {
                                                 {"last_range_accepted", m.last_range_accepted()},
                                                 {"last_range_reason", "gate"},
                                                 {"last_range_innovation_m", d(212.625)},
-                                                {"last_range_nis", d(1808.5)}});
+                                                {"last_range_nis", d(1808.5)},
+                                                {"extra", json::array({{{"name", "speed_bias_mps"},
+                                                                        {"value", d(0.0125)},
+                                                                        {"sigma", d(3.0517578125e-05)}},
+                                                                       {{"name", std::string(32, 'r')},
+                                                                        {"value", d(kNaN)},
+                                                                        {"sigma", d(kInf)}}})}});
+}
+
+Sample extra_state() {
+  msg::ExtraState m;
+  m.name("heading_bias_rad");
+  m.value(-0.00174532925199433);
+  m.sigma(8.7e-05);
+  return sample<msg::ExtraStatePubSubType>(
+      m, {{"name", "heading_bias_rad"}, {"value", d(m.value())}, {"sigma", d(m.sigma())}});
 }
 
 Sample particle_cloud() {
@@ -287,6 +322,7 @@ const std::map<std::string, std::function<Sample()>>& cases() {
       {"sbnav::msg::Counter", counter},
       {"sbnav::msg::Depth", depth},
       {"sbnav::msg::DvlVelocity", dvl_velocity},
+      {"sbnav::msg::ExtraState", extra_state},
       {"sbnav::msg::GnssFix", gnss_fix},
       {"sbnav::msg::GroundTruth", ground_truth},
       {"sbnav::msg::Health", health},
