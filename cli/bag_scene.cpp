@@ -1,5 +1,7 @@
 #include "bag_scene.hpp"
 
+#include "bag_messages.hpp"
+
 #include <sbnav/msg/AcousticRangePubSubTypes.h>
 #include <sbnav/msg/GnssFixPubSubTypes.h>
 #include <sbnav/msg/GroundTruthPubSubTypes.h>
@@ -34,6 +36,25 @@ class Decoder {
   rt::CdrDecoder cdr_;
 };
 
+/// The series of `state` in `v`, added at the end when new.
+render::StateSeries& state_series(std::vector<render::StateSeries>& v, const std::string& state,
+                                  const std::string& source) {
+  for (auto& s : v)
+    if (s.state == state) return s;
+  v.push_back({state, source, {}});
+  return v.back();
+}
+
+/// The truths of the extra states a GroundTruth carries (NaN: not known, left out).
+void add_state_truths(std::vector<render::StateSeries>& out, const msg::GroundTruth& g) {
+  const std::pair<const char*, double> values[] = {
+      {"speed_bias_mps", g.speed_bias_mps()}, {"speed_scale", g.speed_scale()},
+      {"heading_bias_rad", g.heading_bias_rad()}, {"current_n_mps", g.current_n_mps()},
+      {"current_e_mps", g.current_e_mps()}, {"range_scale", g.range_scale()}};
+  for (const auto& [name, v] : values)
+    if (!std::isnan(v)) state_series(out, name, "truth").pts.push_back({g.stamp_ns(), v, 0.0});
+}
+
 struct Route {
   Stream stream = Stream::kOther;
   rt::TopicName parts;
@@ -46,6 +67,8 @@ struct WorldVehicle {
   std::vector<render::RangeCycle> ranges;
   std::vector<std::pair<std::int64_t, double>> depth;  // from the truth, for horizontal ranges
   std::vector<std::pair<std::int64_t, double>> beacon_range_dz;
+  std::map<std::string, std::vector<render::StateSeries>> states;  // by estimator
+  std::vector<render::StateSeries> state_truths;
   bool auv = false;
 };
 
@@ -92,6 +115,7 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
     if (r.stream != Stream::kOther) routes[c.id] = r;
   }
   Decoder dec;
+  BagMessages msgs(reader.channels());
   reader.read([&](const bag::MessageView& m) {
     auto it = routes.find(m.channel);
     if (it == routes.end()) return true;
@@ -100,16 +124,19 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
     switch (r.stream) {
       case Stream::kNav: {
         msg::NavEstimate e;
-        if (!dec.decode<msg::NavEstimate, msg::NavEstimatePubSubType>(m, e) || !e.initialised()) break;
+        if (!msgs.nav(m, e) || !e.initialised()) break;
         auto& s = v.estimates[e.estimator().to_string()];
         s.name = e.estimator().to_string();
         s.pts.push_back({e.stamp_ns(), e.x_m(), e.y_m(), e.cov_xx_m2(), e.cov_xy_m2(), e.cov_yy_m2(),
                          e.cov_xx_m2() > 0.0 || e.cov_yy_m2() > 0.0});
+        for (const auto& x : e.extra())
+          state_series(v.states[s.name], x.name().to_string(), s.name).pts.push_back({e.stamp_ns(), x.value(), x.sigma()});
         break;
       }
       case Stream::kTruth: {
         msg::GroundTruth g;
-        if (!dec.decode<msg::GroundTruth, msg::GroundTruthPubSubType>(m, g)) break;
+        if (!msgs.truth(m, g)) break;
+        add_state_truths(v.state_truths, g);
         if (!v.truth) v.truth = render::Series{"truth", {}};
         v.truth->pts.push_back({g.stamp_ns(), g.x_m(), g.y_m(), 0, 0, 0, false});
         v.depth.emplace_back(g.stamp_ns(), g.depth_m());
@@ -140,6 +167,10 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
     }
     return true;
   });
+
+  if (msgs.over_bound() > 0)
+    scene.warnings.push_back(std::to_string(msgs.over_bound()) + " nav messages with more than " +
+                             std::to_string(kMaxExtraStates) + " extra states (NavEstimate's bound) skipped");
 
   // Slant to horizontal range with the AUV's depth (from its truth, when there is one).
   for (auto& [key, v] : wv) {
@@ -176,16 +207,27 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
         auvs[name].vehicle = name;
       }
       auto& out = auvs[name];
-      if (!out.truth && v.truth) out.truth = v.truth;
+      if (!out.truth && v.truth) {
+        out.truth = v.truth;
+        out.state_truths = v.state_truths;
+      }
       if (out.gnss_fixes.empty()) out.gnss_fixes = v.gnss;
       if (out.ranges.empty()) out.ranges = v.ranges;
       for (auto& [est, s] : v.estimates) {
         auto existing = std::find_if(out.estimates.begin(), out.estimates.end(),
                                      [&](const render::Series& x) { return x.name == est; });
+        auto own_states = [&] {  // the estimator's states come from where its estimates do
+          out.states.erase(std::remove_if(out.states.begin(), out.states.end(),
+                                          [&](const render::StateSeries& x) { return x.source == est; }),
+                           out.states.end());
+          for (const auto& x : v.states[est]) out.states.push_back(x);
+        };
         if (existing == out.estimates.end()) {
           out.estimates.push_back(s);
+          own_states();
         } else if (world == est) {
           *existing = s;  // the filter's own world
+          own_states();
           if (v.ranges.size()) out.ranges = v.ranges;
         }
       }
@@ -218,6 +260,7 @@ void merge_scene(render::Scene& into, render::Scene more) {
     }
     if (!it->truth) {
       it->truth = std::move(v.truth);
+      it->state_truths = v.state_truths;
     } else if (v.truth) {
       into.warnings.push_back(v.vehicle + ": ground truth in two bags, the first one's is used");
     }
@@ -225,6 +268,8 @@ void merge_scene(render::Scene& into, render::Scene more) {
       const bool have = std::any_of(it->estimates.begin(), it->estimates.end(),
                                     [&](const render::Series& x) { return x.name == e.name; });
       if (!have) {
+        for (const auto& x : v.states)
+          if (x.source == e.name) it->states.push_back(x);
         it->estimates.push_back(std::move(e));
       } else {
         into.warnings.push_back(v.vehicle + ": estimate " + e.name + " in two bags, the first one's is used");
@@ -289,6 +334,9 @@ std::int64_t rebase_absolute_times(render::Scene& scene) {
     for (auto& e : v.estimates) shift(e.pts);
     shift(v.gnss_fixes);
     for (auto& r : v.ranges) r.stamp_ns -= t0;
+    for (auto* states : {&v.states, &v.state_truths})
+      for (auto& s : *states)
+        for (auto& p : s.pts) p.stamp_ns -= t0;
   }
   for (auto& b : scene.beacons) shift(b.track.pts);
   const std::time_t secs = static_cast<std::time_t>(t0 / 1'000'000'000);

@@ -57,6 +57,7 @@ int render_bags(const std::vector<std::string>& bag_paths, const std::string& ou
   for (const auto& w : r.warnings) std::fprintf(stderr, "sbnav render: warning: %s\n", w.c_str());
   if (!stats_path.empty()) write_stats(r.stats, shift_ns, stats_path);
   if (!quiet) {
+    for (const auto& n : r.notes) std::printf("sbnav render: %s\n", n.c_str());
     for (const auto& f : r.files) std::printf("wrote %s\n", f.c_str());
     std::printf("render: read %.3f s, drew %.3f s\n", std::chrono::duration<double>(t1 - t0).count(),
                 std::chrono::duration<double>(t2 - t1).count());
@@ -79,7 +80,9 @@ int cmd_render(int argc, char** argv) {
   auto p = parse_options(argc, argv, "sbnav render FILE.mcap [MORE.mcap ...] --out DIR [--size WxH] [--vehicle V] [--stats F]", desc, pos,
                          "Writes DIR/<vehicle>/trajectory.png (true track or GNSS fixes, DR, EKF, PF, beacon\n"
                          "tracks, 95 % ellipses, scale bar, north arrow) and DIR/<vehicle>/errors.png\n"
-                         "(horizontal, north and east errors with each filter's 3-sigma envelope), and\n"
+                         "(horizontal, north and east errors with each filter's 3-sigma envelope),\n"
+                         "DIR/<vehicle>/states.png when its estimators carry extra states (each bias,\n"
+                         "current and scale against time with +/-3 sigma and its truth), and\n"
                          "DIR/overview.png for several vehicles. Without ground truth it draws what the bag\n"
                          "has and says so. Several bags of one mission (one per host: the simulator's\n"
                          "truth, the AUV's estimates, the ASV's fixes) are drawn together; UTC stamps are\n"

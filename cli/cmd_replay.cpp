@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -21,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "bag_messages.hpp"
 #include "commands.hpp"
 #include "estimator_component.hpp"
 #include "options.hpp"
@@ -40,7 +42,40 @@ using Key = std::pair<std::string, std::int64_t>;  // estimator, stamp
 
 struct Estimate {
   double x_m, y_m;
+  std::vector<est::ExtraState> extra;  // none for the paper's filters and for old bags
 };
+
+Estimate estimate_of(const msg::NavEstimate& e) {
+  Estimate x{e.x_m(), e.y_m(), {}};
+  for (const auto& s : e.extra()) x.extra.push_back({s.name().to_string(), s.value(), s.sigma()});
+  return x;
+}
+
+/// How far the extra states of `b` are from those of `a`, per state name (value and sigma
+/// alike, in the state's unit): 0 when both are equal bit for bit or both NaN, infinity when
+/// a state is in one only (a state that came or went is a divergence).
+void extra_divergence(const Estimate& a, const Estimate& b, std::map<std::string, double>& worst) {
+  auto diff = [](double x, double y) {
+    if (std::isnan(x) && std::isnan(y)) return 0.0;
+    const double d = std::fabs(x - y);
+    return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
+  };
+  auto find = [](const Estimate& e, const std::string& name) -> const est::ExtraState* {
+    for (const auto& s : e.extra)
+      if (s.name == name) return &s;
+    return nullptr;
+  };
+  for (const auto* one : {&a, &b}) {
+    for (const auto& s : one->extra) {
+      const auto* x = find(a, s.name);
+      const auto* y = find(b, s.name);
+      const double d = x && y ? std::max(diff(x->value, y->value), diff(x->sigma, y->sigma))
+                              : std::numeric_limits<double>::infinity();
+      double& w = worst[s.name];
+      w = std::max(w, d);
+    }
+  }
+}
 
 /// Truth of one vehicle by stamp.
 using Track = std::map<std::int64_t, Estimate>;
@@ -54,7 +89,7 @@ std::optional<Estimate> truth_at(const Track& track, std::int64_t t_ns) {
   auto lo = std::prev(hi);
   const double f = static_cast<double>(t_ns - lo->first) / static_cast<double>(hi->first - lo->first);
   return Estimate{lo->second.x_m + f * (hi->second.x_m - lo->second.x_m),
-                  lo->second.y_m + f * (hi->second.y_m - lo->second.y_m)};
+                  lo->second.y_m + f * (hi->second.y_m - lo->second.y_m), {}};
 }
 
 /// Horizontal errors of one estimator's series against the truth, at every estimate instant.
@@ -77,12 +112,6 @@ nlohmann::json errors_against(const std::map<Key, Estimate>& series, const std::
           {"final_m", final_m}};
 }
 
-std::optional<msg::NavEstimate> decode_nav(rt::CdrDecoder& dec, const uint8_t* data,
-                                           std::size_t size) {
-  msg::NavEstimate e;
-  if (!dec.decode<msg::NavEstimate, msg::NavEstimatePubSubType>(data, size, e)) return std::nullopt;
-  return e;
-}
 
 std::string quoted(const std::string& s) { return nlohmann::json(s).dump(); }
 
@@ -113,6 +142,7 @@ int report_replay(const fs::path& out, const std::string& bag, double tolerance,
     for (const auto& est : names) {
       std::uint64_t n_rec = 0, n_rep = 0, compared = 0, missing = 0;
       double max_d = 0.0, sum_sq = 0.0;
+      std::map<std::string, double> extra_d;  // largest divergence per extra state
       for (const auto& [key, e] : rep) n_rep += key.first == est ? 1 : 0;
       for (const auto& [key, e] : rec) {
         if (key.first != est) continue;
@@ -126,11 +156,20 @@ int report_replay(const fs::path& out, const std::string& bag, double tolerance,
         const double d = std::hypot(it->second.x_m - e.x_m, it->second.y_m - e.y_m);
         max_d = std::max(max_d, d);
         sum_sq += d * d;
+        extra_divergence(e, it->second, extra_d);
+      }
+      double max_extra_d = 0.0;
+      nlohmann::json extra_j = nlohmann::json::object();
+      for (const auto& [name, dv] : extra_d) {
+        max_extra_d = std::max(max_extra_d, dv);
+        extra_j[name] = std::isfinite(dv) ? nlohmann::json(dv) : nlohmann::json("only in one of them");
       }
       const double rms = compared ? std::sqrt(sum_sq / static_cast<double>(compared)) : 0.0;
       nlohmann::json j = {{"recorded", n_rec}, {"replayed", n_rep}, {"missing", missing},
                           {"compared", compared}, {"max_divergence_m", max_d}, {"rms_divergence_m", rms},
                           {"estimators_from", t.origin}};
+      // Only when an estimator has extra states: the paper's filters' entries stay as they were.
+      if (!extra_d.empty()) j["max_extra_state_divergence"] = extra_j;
       double err_rms = std::nan(""), rec_err_rms = std::nan("");
       if (!t.truth_topic.empty()) {
         const Track& track = truth[t.truth_topic];
@@ -143,7 +182,11 @@ int report_replay(const fs::path& out, const std::string& bag, double tolerance,
       std::printf("%-30s %-6s %8llu %8llu %8llu %10.3g %10.3g %11.3g %11.3g\n", t.nav_topic.c_str(), est.c_str(),
                   static_cast<unsigned long long>(n_rec), static_cast<unsigned long long>(n_rep),
                   static_cast<unsigned long long>(missing), max_d, rms, err_rms, rec_err_rms);
-      if (!changed && (missing > 0 || max_d > tolerance || n_rec == 0)) status = 1;
+      if (!changed && (missing > 0 || max_d > tolerance || !(max_extra_d <= tolerance) || n_rec == 0)) {
+        status = 1;
+        if (max_extra_d > tolerance)
+          std::fprintf(stderr, "replay: %s %s: extra states diverge (largest %g)\n", t.nav_topic.c_str(), est.c_str(), max_extra_d);
+      }
     }
   }
   if (!changed && recorded.empty()) {
@@ -172,7 +215,7 @@ int cmd_replay(int argc, char** argv) {
       "a vehicle estimators file to run instead of the bag's (once per vehicle)")(
       "set", po::value<std::vector<std::string>>()->composing(),
       "KEY=VALUE: change the estimators files, e.g. estimators.pf.particles=3000")(
-      "tolerance", po::value<double>()->default_value(0.0), "largest accepted divergence (m), unchanged estimators")(
+      "tolerance", po::value<double>()->default_value(0.0), "largest accepted divergence, unchanged estimators: of the position (m) and of each extra state and its sigma (in the state's unit)")(
       "timeout", po::value<double>()->default_value(60.0), "longest wait for discovery or estimates (s)");
   po::positional_options_description pos;
   pos.add("file", 1);
@@ -182,7 +225,8 @@ int cmd_replay(int argc, char** argv) {
                          "Feeds the bag's sensor topics (dvl, attitude, depth, range) into fresh estimators over\n"
                          "DDS (one per vehicle and world), records their estimates in DIR/replay.mcap and reports,\n"
                          "per estimator, the largest and RMS horizontal difference from the recorded estimates\n"
-                         "and, where the bag has ground truth, the errors against it (DIR/replay.json).\n"
+                         "and, where the bag has ground truth, the errors against it (DIR/replay.json); for\n"
+                         "estimators with extra states (biases, current, scales) also their largest difference.\n"
                          "Without --estimators and --set the estimators are the bag's own (from the mission it\n"
                          "carries): an unchanged estimator gives exactly 0, and a larger divergence fails.\n"
                          "--estimators FILE (a vehicle estimators file, as launch/params/auv1_estimators.yaml)\n"
@@ -263,18 +307,17 @@ int cmd_replay(int argc, char** argv) {
   // Recorded estimates by nav topic, and the truth by truth topic.
   std::map<std::string, std::map<Key, Estimate>> recorded;
   std::map<std::string, Track> truth;
-  rt::CdrDecoder dec;
+  BagMessages msgs(reader->channels());
   std::set<std::string> wanted_nav;
   for (const auto& t : targets) wanted_nav.insert(t.nav_topic);
   reader->read([&](const bag::MessageView& v) {
     if (auto it = topics.nav_channels.find(v.channel); it != topics.nav_channels.end()) {
       if (!wanted_nav.count(it->second)) return true;
-      if (auto e = decode_nav(dec, v.data, v.size))
-        recorded[it->second][Key{e->estimator().to_string(), e->stamp_ns()}] = Estimate{e->x_m(), e->y_m()};
+      msg::NavEstimate e;
+      if (msgs.nav(v, e)) recorded[it->second][Key{e.estimator().to_string(), e.stamp_ns()}] = estimate_of(e);
     } else if (auto tt = topics.truth_channels.find(v.channel); tt != topics.truth_channels.end()) {
       msg::GroundTruth g;
-      if (dec.decode<msg::GroundTruth, msg::GroundTruthPubSubType>(v.data, v.size, g))
-        truth[tt->second][g.stamp_ns()] = Estimate{g.x_m(), g.y_m()};
+      if (msgs.truth(v, g)) truth[tt->second][g.stamp_ns()] = Estimate{g.x_m(), g.y_m(), {}};
     }
     return true;
   });
@@ -291,7 +334,7 @@ int cmd_replay(int argc, char** argv) {
     collectors.push_back(std::make_unique<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
         collect, topic, [&, topic](const msg::NavEstimate& e) {
           std::lock_guard<std::mutex> lock(mutex);
-          replayed[topic][Key{e.estimator().to_string(), e.stamp_ns()}] = Estimate{e.x_m(), e.y_m()};
+          replayed[topic][Key{e.estimator().to_string(), e.stamp_ns()}] = estimate_of(e);
         }));
     const fs::path estimators_file = out / ("estimators-" + (t.ns.empty() ? "" : t.ns + "_") + t.vehicle + ".yaml");
     std::ofstream(estimators_file) << t.estimators_yaml;

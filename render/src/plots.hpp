@@ -2,6 +2,9 @@
 // The three kinds of image.
 
 #include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "scene.hpp"
 
@@ -18,6 +21,12 @@ Plot draw_trajectory(const CleanScene& scene, const CleanVehicle& v, const Optio
 Plot draw_overview(const CleanScene& scene, const Options& opt);
 /// errors.png of one vehicle with truth (Figs. 3, 4).
 Plot draw_errors(const CleanScene& scene, const CleanVehicle& v, const Options& opt);
+
+/// states.png of one vehicle whose estimators carry extra states: one panel per state, each
+/// estimator's value with its +/-3 sigma (dashed) and the truth; nullopt (and a note) when
+/// it has no finite extra state. Non-finite points are skipped with a warning.
+std::optional<Plot> draw_states(const CleanScene& scene, const CleanVehicle& v, const Options& opt,
+                                std::vector<std::string>& warnings, std::vector<std::string>& notes);
 
 /// "6.0 h", "25 min", "40 s".
 std::string format_duration(double s);

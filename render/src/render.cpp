@@ -90,6 +90,7 @@ Drawing draw_checked(const Scene& scene, const Options& opt) {
     } else if (v.truth) {
       d.warnings.push_back(v.name + ": no estimate overlaps the truth in time; no errors.png");
     }
+    if (auto states = detail::draw_states(clean, v, opt, d.warnings, d.notes)) d.images.push_back(to_image(std::move(*states)));
   }
   if (clean.vehicles.size() > 1 && drawn > 0) {
     d.images.push_back(to_image(detail::draw_overview(clean, opt)));
@@ -111,6 +112,7 @@ RenderResult render_scene(const Scene& scene, const Options& opt, const fs::path
   RenderResult r;
   r.stats = std::move(d.stats);
   r.warnings = std::move(d.warnings);
+  r.notes = std::move(d.notes);
   const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 3};
   for (Image& im : d.images) {
     const fs::path path = out_dir / im.info.relative_path;

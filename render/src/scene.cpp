@@ -267,6 +267,8 @@ CleanScene clean_scene(const Scene& scene, const Options& opt, std::vector<std::
       }
     }
 
+    cv.states = v.states;
+    cv.state_truths = v.state_truths;
     cv.gnss = clean_points(v.gnss_fixes, cv.name + "/gnss", warnings);
     for (auto& p : cv.gnss) p.has_cov = false;
 

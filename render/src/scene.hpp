@@ -27,6 +27,8 @@ struct CleanVehicle {
   std::vector<RangeCycle> ranges;
   std::vector<std::vector<ErrorSample>> errors;  // per estimate; empty without truth
   std::vector<SeriesStats> stats;                // per estimate (same order)
+  std::vector<StateSeries> states;        // as given: states_plot cleans them
+  std::vector<StateSeries> state_truths;
 };
 
 struct CleanScene {

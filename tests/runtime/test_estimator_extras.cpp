@@ -83,11 +83,13 @@ struct Driver {
     r.range_m(std::nan(""));
     range.write(r);
   }
-  void ranging(std::int64_t t) {
+  /// A range at `t`; the next ping at `next_ns` (the estimator waits for it before publishing
+  /// an instant past it, whichever topic's samples come first).
+  void ranging(std::int64_t t, std::int64_t next_ns = -1) {
     msg::AcousticRange r;
     r.stamp_ns(t);
     r.transmit_ns(t - 40'000'000);
-    r.next_ping_ns(t + 3600 * kSNs);
+    r.next_ping_ns(next_ns >= 0 ? next_ns : t + 3600 * kSNs);
     r.beacon_id(0);
     r.status(0);
     r.beacon_x_m(0.0);
@@ -240,7 +242,7 @@ TEST_F(EstimatorExtras, a_restarted_process_resumes_the_extra_states_from_its_ch
     ASSERT_TRUE(d.connect());
     for (int k = 0; k <= 40; ++k) {
       d.dr(k * kDrPeriodNs);
-      if (k % 10 == 5) d.ranging(k * kDrPeriodNs);  // 4 ranges
+      if (k % 10 == 5) d.ranging(k * kDrPeriodNs, k < 35 ? (k + 10) * kDrPeriodNs : -1);  // 4 ranges
     }
     ASSERT_TRUE(d.navs.wait([&](const auto& v) { return find(v, "xt", 4 * kSNs).has_value(); }, 10s));
     bias_before = find(d.navs.all(), "xt", 4 * kSNs)->extra()[0].value();

@@ -40,12 +40,29 @@ struct RangeCycle {
   bool accepted = true;
 };
 
+/// A state beyond the position (a bias, a current, a scale) at one stamp.
+struct StatePoint {
+  std::int64_t stamp_ns = 0;
+  double value = 0.0;
+  double sigma = 0.0;  ///< 1-sigma; 0 for the truth
+};
+
+/// One state over time, as one estimator carries it, or its truth (`source` "truth").
+struct StateSeries {
+  std::string state;   ///< with its unit: "speed_bias_mps", "heading_bias_rad", "range_scale"
+  std::string source;  ///< the estimator's name, or "truth"
+  std::vector<StatePoint> pts;
+};
+
 struct VehicleData {
   std::string vehicle;
   std::optional<Series> truth;
   std::vector<Series> estimates;       ///< dr, ekf, pf, any others
   std::vector<TrackPoint> gnss_fixes;  ///< real missions: fixes at dive and surfacing
   std::vector<RangeCycle> ranges;
+  /// The estimators' extra states (none: no states.png) and their truths, where known.
+  std::vector<StateSeries> states;
+  std::vector<StateSeries> state_truths;
 };
 
 struct BeaconTrack {
@@ -133,7 +150,7 @@ struct LegendEntry {
   Rgb colour;
 };
 
-enum class ImageKind { trajectory, errors, overview };
+enum class ImageKind { trajectory, errors, overview, states };
 
 struct ImageInfo {
   ImageKind kind = ImageKind::trajectory;
@@ -146,7 +163,10 @@ struct ImageInfo {
   std::vector<LegendEntry> legend_entries;
   std::optional<MapTransform> map;  ///< trajectory and overview
   std::optional<PixelRect> inset;   ///< trajectory, when the end detail was drawn
-  std::vector<PanelInfo> panels;    ///< errors: horizontal, north, east (top to bottom)
+  std::vector<PanelInfo> panels;    ///< errors: horizontal, north, east (top to bottom);
+                                    ///< states: one per state (quantity: its name), in the
+                                    ///< order the estimators carry them (value_*_m: in the
+                                    ///< state's own unit, degrees for *_rad)
   double time_min_s = 0.0;          ///< errors: the shared time axis, s of mission time
   double time_max_s = 0.0;
 };
@@ -182,6 +202,7 @@ struct Drawing {
   std::vector<Image> images;
   std::vector<SeriesStats> stats;
   std::vector<std::string> warnings;  ///< the scene's own first
+  std::vector<std::string> notes;     ///< information, not a problem ("no states.png: ...")
 };
 
 struct RenderResult {
@@ -189,6 +210,7 @@ struct RenderResult {
   std::vector<ImageInfo> images;
   std::vector<SeriesStats> stats;
   std::vector<std::string> warnings;
+  std::vector<std::string> notes;
 };
 
 /// Draws every image of the scene in memory. Throws RenderError on invalid options or an
@@ -197,7 +219,9 @@ struct RenderResult {
 Drawing draw_scene(const Scene& scene, const Options& opt);
 
 /// draw_scene, then PNG files: `<vehicle>/trajectory.png` and `<vehicle>/errors.png` for every
-/// vehicle (always in a folder of its own, even when there is one), and `overview.png` when
+/// vehicle (always in a folder of its own, even when there is one), `<vehicle>/states.png`
+/// for a vehicle whose estimators carry extra states (each state against time with +/-3 sigma
+/// and its truth; none, with a note, for a vehicle without), and `overview.png` when
 /// the scene has more than one vehicle. `out_dir` must exist; it throws RenderError when it
 /// does not, or when a file or folder cannot be written.
 RenderResult render_scene(const Scene& scene, const Options& opt,
