@@ -24,6 +24,7 @@
 
 #include "bag_messages.hpp"
 #include "commands.hpp"
+#include "replay_extras.hpp"
 #include "estimator_component.hpp"
 #include "options.hpp"
 #include "replay_config.hpp"
@@ -49,32 +50,6 @@ Estimate estimate_of(const msg::NavEstimate& e) {
   Estimate x{e.x_m(), e.y_m(), {}};
   for (const auto& s : e.extra()) x.extra.push_back({s.name().to_string(), s.value(), s.sigma()});
   return x;
-}
-
-/// How far the extra states of `b` are from those of `a`, per state name (value and sigma
-/// alike, in the state's unit): 0 when both are equal bit for bit or both NaN, infinity when
-/// a state is in one only (a state that came or went is a divergence).
-void extra_divergence(const Estimate& a, const Estimate& b, std::map<std::string, double>& worst) {
-  auto diff = [](double x, double y) {
-    if (std::isnan(x) && std::isnan(y)) return 0.0;
-    const double d = std::fabs(x - y);
-    return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
-  };
-  auto find = [](const Estimate& e, const std::string& name) -> const est::ExtraState* {
-    for (const auto& s : e.extra)
-      if (s.name == name) return &s;
-    return nullptr;
-  };
-  for (const auto* one : {&a, &b}) {
-    for (const auto& s : one->extra) {
-      const auto* x = find(a, s.name);
-      const auto* y = find(b, s.name);
-      const double d = x && y ? std::max(diff(x->value, y->value), diff(x->sigma, y->sigma))
-                              : std::numeric_limits<double>::infinity();
-      double& w = worst[s.name];
-      w = std::max(w, d);
-    }
-  }
 }
 
 /// Truth of one vehicle by stamp.
@@ -156,7 +131,7 @@ int report_replay(const fs::path& out, const std::string& bag, double tolerance,
         const double d = std::hypot(it->second.x_m - e.x_m, it->second.y_m - e.y_m);
         max_d = std::max(max_d, d);
         sum_sq += d * d;
-        extra_divergence(e, it->second, extra_d);
+        extra_divergence(e.extra, it->second.extra, extra_d);
       }
       double max_extra_d = 0.0;
       nlohmann::json extra_j = nlohmann::json::object();

@@ -114,3 +114,9 @@ target_compile_definitions(sbnav_extra_state_bag_tests PRIVATE SBNAV_SOURCE_DIR=
 add_dependencies(sbnav_extra_state_bag_tests sbnav)
 gtest_discover_tests(sbnav_extra_state_bag_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "bag."
                      PROPERTIES LABELS dds)
+
+# The replay's divergence check of extra states (header-only, cli/replay_extras.hpp).
+add_executable(sbnav_replay_extras_tests test_replay_extras.cpp)
+target_include_directories(sbnav_replay_extras_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+target_link_libraries(sbnav_replay_extras_tests PRIVATE sbnav_estimator_core GTest::gtest_main sbnav_warnings)
+gtest_discover_tests(sbnav_replay_extras_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "cli.")

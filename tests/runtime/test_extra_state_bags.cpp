@@ -234,6 +234,46 @@ void write_old_schema_copy(const fs::path& in, const fs::path& out) {
   w->close();
 }
 
+/// `in` with an extra state added to every recorded "ekf" estimate: what a replay of the
+/// unchanged EKF (which carries none) must call a divergence.
+void write_copy_with_recorded_extras(const fs::path& in, const fs::path& out) {
+  auto r = bag::open_mcap_reader(in.string());
+  auto w = bag::open_mcap_writer(out.string());
+  std::map<bag::ChannelId, bag::ChannelId> ids;
+  std::set<bag::ChannelId> nav;
+  for (const auto& c : r->channels()) {
+    ids[c.id] = w->add_channel(c.channel);
+    if (c.channel.schema.name == "sbnav::msg::NavEstimate") nav.insert(c.id);
+  }
+  for (const auto& [name, values] : r->metadata()) w->add_metadata(name, values);
+  r->read([&](const bag::MessageView& m) {
+    bag::MessageView v = m;
+    v.channel = ids.at(m.channel);
+    std::vector<std::uint8_t> bytes;
+    if (nav.count(m.channel)) {
+      msg::NavEstimatePubSubType pst;
+      eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(m.size));
+      std::memcpy(payload.data, m.data, m.size);
+      payload.length = static_cast<std::uint32_t>(m.size);
+      msg::NavEstimate e;
+      EXPECT_TRUE(pst.deserialize(&payload, &e));
+      if (e.estimator().to_string() == "ekf") {
+        std::vector<msg::ExtraState> xs(1);
+        xs[0].name("speed_bias_mps");
+        xs[0].value(0.01);
+        xs[0].sigma(0.001);
+        e.extra(xs);
+        bytes = serialize<msg::NavEstimatePubSubType>(e);
+        v.data = bytes.data();
+        v.size = bytes.size();
+      }
+    }
+    w->write(v);
+    return true;
+  });
+  w->close();
+}
+
 // A mission recorded by sbnav run, its nav and truth topics turned into the old schema: the
 // dynamic decoder reads them, the replay compares every recorded estimate and finds none
 // changed, and the renderer draws them.
@@ -279,6 +319,26 @@ TEST(ExtraStateBags, a_bag_recorded_before_the_extra_states_replays_with_zero_di
   ASSERT_EQ(img.status, 0) << img.output;
   EXPECT_TRUE(fs::exists(d / "img" / "auv1" / "errors.png"));
   EXPECT_FALSE(fs::exists(d / "img" / "auv1" / "states.png"));
+
+  // Recorded estimates with an extra state the replayed EKF does not give back: a divergence.
+  const fs::path extras = d / "extras.mcap";
+  write_copy_with_recorded_extras(d / "run" / "mission.mcap", extras);
+  const Outcome rx = sbnav_cmd("replay " + extras.string() + " --out " + (d / "replay_x").string());
+  EXPECT_EQ(rx.status, 1) << rx.output;
+  EXPECT_NE(rx.output.find("extra states diverge"), std::string::npos) << rx.output;
+  std::ifstream inx(d / "replay_x" / "replay.json");
+  const auto jx = nlohmann::json::parse(inx);
+  EXPECT_FALSE(jx["ok"].get<bool>());
+  bool seen = false;
+  for (const auto& [topic, ests] : jx["estimators"].items()) {
+    if (!ests.contains("ekf")) continue;
+    const auto& e = ests["ekf"];
+    if (!e.contains("max_extra_state_divergence")) continue;
+    seen = true;
+    EXPECT_EQ(e["max_divergence_m"].get<double>(), 0.0) << "the position is the same";
+    EXPECT_EQ(e["max_extra_state_divergence"]["speed_bias_mps"], "only in one of them") << e.dump();
+  }
+  EXPECT_TRUE(seen) << jx.dump(2);
   fs::remove_all(d);
 }
 
