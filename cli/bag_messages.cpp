@@ -10,23 +10,23 @@ namespace {
 
 template <class Set>
 void number(const nlohmann::json& j, const char* key, Set set) {
-  if (const auto it = j.find(key); it != j.end()) set(schema::as_double(*it));
+  if (const auto it = j.find(key); it != j.end()) set(recorder::schema::as_double(*it));
 }
 
 }  // namespace
 
-BagMessages::BagMessages(const std::vector<bag::ChannelStats>& channels) {
+BagMessages::BagMessages(const std::vector<recorder::storage::ChannelStats>& channels) {
   for (const auto& c : channels) schemas_[c.id] = c.channel.schema;
 }
 
-const schema::MessageDecoder* BagMessages::embedded(bag::ChannelId id) {
+const recorder::schema::MessageDecoder* BagMessages::embedded(recorder::storage::ChannelId id) {
   auto it = decoders_.find(id);
   if (it == decoders_.end()) {
-    std::unique_ptr<schema::MessageDecoder> d;
+    std::unique_ptr<recorder::schema::MessageDecoder> d;
     const auto s = schemas_.find(id);
     if (s != schemas_.end() && s->second.encoding == "omgidl") {
       try {
-        d = std::make_unique<schema::MessageDecoder>(s->second.data, s->second.name);
+        d = std::make_unique<recorder::schema::MessageDecoder>(s->second.data, s->second.name);
       } catch (const std::exception&) {
         // A schema that does not parse: the messages stay undecodable.
       }
@@ -36,7 +36,7 @@ const schema::MessageDecoder* BagMessages::embedded(bag::ChannelId id) {
   return it->second.get();
 }
 
-bool BagMessages::nav(const bag::MessageView& m, msg::NavEstimate& out) {
+bool BagMessages::nav(const recorder::storage::MessageView& m, msg::NavEstimate& out) {
   if (cdr_.decode<msg::NavEstimate, msg::NavEstimatePubSubType>(m.data, m.size, out)) {
     if (out.extra().size() <= kMaxExtraStates) return true;
     ++over_bound_;
@@ -54,7 +54,7 @@ bool BagMessages::nav(const bag::MessageView& m, msg::NavEstimate& out) {
   return true;
 }
 
-bool BagMessages::truth(const bag::MessageView& m, msg::GroundTruth& out) {
+bool BagMessages::truth(const recorder::storage::MessageView& m, msg::GroundTruth& out) {
   if (cdr_.decode<msg::GroundTruth, msg::GroundTruthPubSubType>(m.data, m.size, out)) return true;
   const auto* d = embedded(m.channel);
   if (!d) return false;
@@ -95,8 +95,8 @@ void nav_from_json(const nlohmann::json& j, msg::NavEstimate& m) {
     for (const auto& x : j.at("extra")) {
       msg::ExtraState s;
       s.name(x.at("name").get<std::string>());
-      s.value(schema::as_double(x.at("value")));
-      s.sigma(schema::as_double(x.at("sigma")));
+      s.value(recorder::schema::as_double(x.at("value")));
+      s.sigma(recorder::schema::as_double(x.at("sigma")));
       xs.push_back(s);
     }
     m.extra(xs);

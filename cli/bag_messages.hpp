@@ -14,29 +14,29 @@
 #include <memory>
 #include <string>
 
-#include "sbnav/bag/storage.hpp"
-#include "sbnav/runtime/cdr.hpp"
-#include "sbnav/schema/cdr.hpp"
+#include "sbnav/recorder/storage/storage.hpp"
+#include "sbnav/runtime/dds/cdr.hpp"
+#include "sbnav/recorder/schema/cdr.hpp"
 
 namespace sbnav::cli {
 
 class BagMessages {
  public:
   /// The channels of the bag the messages come from (for their schemas).
-  explicit BagMessages(const std::vector<bag::ChannelStats>& channels);
+  explicit BagMessages(const std::vector<recorder::storage::ChannelStats>& channels);
   /// False when the bytes decode with neither schema, or (counted in over_bound()) when they
   /// hold more extra states than NavEstimate's bound: the generated type does not check it.
-  bool nav(const bag::MessageView& m, msg::NavEstimate& out);
-  bool truth(const bag::MessageView& m, msg::GroundTruth& out);
+  bool nav(const recorder::storage::MessageView& m, msg::NavEstimate& out);
+  bool truth(const recorder::storage::MessageView& m, msg::GroundTruth& out);
   /// Messages read through their bag's own schema (an older version of the type).
   std::uint64_t old_schema_messages() const { return old_schema_; }
   std::uint64_t over_bound() const { return over_bound_; }
 
  private:
-  const schema::MessageDecoder* embedded(bag::ChannelId id);
-  rt::CdrDecoder cdr_;
-  std::map<bag::ChannelId, bag::Schema> schemas_;
-  std::map<bag::ChannelId, std::unique_ptr<schema::MessageDecoder>> decoders_;  // null: unusable
+  const recorder::schema::MessageDecoder* embedded(recorder::storage::ChannelId id);
+  runtime::dds::CdrDecoder cdr_;
+  std::map<recorder::storage::ChannelId, recorder::storage::Schema> schemas_;
+  std::map<recorder::storage::ChannelId, std::unique_ptr<recorder::schema::MessageDecoder>> decoders_;  // null: unusable
   std::uint64_t old_schema_ = 0, over_bound_ = 0;
 };
 

@@ -12,7 +12,7 @@
 #include "bag_scene.hpp"
 #include "commands.hpp"
 #include "options.hpp"
-#include "sbnav/bag/mcap.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
 #include "sbnav/render/render.hpp"
 
 namespace sbnav::cli {
@@ -44,7 +44,7 @@ int render_bags(const std::vector<std::string>& bag_paths, const std::string& ou
   const auto t0 = std::chrono::steady_clock::now();
   render::Scene scene;
   for (const auto& bag_path : bag_paths) {
-    auto reader = bag::open_mcap_reader(bag_path);
+    auto reader = recorder::mcap::open_mcap_reader(bag_path);
     render::Scene one = scene_from_bag(*reader, fs::path(bag_path).stem().string());
     if (bag_paths.size() == 1) scene = std::move(one);
     else merge_scene(scene, std::move(one));
@@ -108,7 +108,7 @@ int cmd_render(int argc, char** argv) {
   try {
     return render_bags(p.vm["file"].as<std::vector<std::string>>(), p.vm["out"].as<std::string>(), opt,
                        p.vm["quiet"].as<bool>(), p.vm["stats"].as<std::string>());
-  } catch (const bag::BagError& e) {
+  } catch (const recorder::storage::BagError& e) {
     std::cerr << "sbnav render: " << e.what() << "\n";
     return 1;
   } catch (const render::RenderError& e) {

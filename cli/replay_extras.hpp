@@ -15,14 +15,14 @@ namespace sbnav::cli {
 /// state's unit), folded into `worst` (its largest so far): 0 when both are equal or both NaN,
 /// infinity when a state is in one only (a state that came or went is a divergence) or only
 /// one of the two is NaN.
-inline void extra_divergence(const std::vector<est::ExtraState>& a, const std::vector<est::ExtraState>& b,
+inline void extra_divergence(const std::vector<estimator::ExtraState>& a, const std::vector<estimator::ExtraState>& b,
                              std::map<std::string, double>& worst) {
   auto diff = [](double x, double y) {
     if (std::isnan(x) && std::isnan(y)) return 0.0;
     const double d = std::fabs(x - y);
     return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
   };
-  auto find = [](const std::vector<est::ExtraState>& v, const std::string& name) -> const est::ExtraState* {
+  auto find = [](const std::vector<estimator::ExtraState>& v, const std::string& name) -> const estimator::ExtraState* {
     for (const auto& s : v)
       if (s.name == name) return &s;
     return nullptr;

@@ -93,34 +93,34 @@ class ExtraStates : public testing::Test {
 };
 
 TEST_F(ExtraStates, a_type_registered_at_run_time_is_found_and_a_second_registration_is_refused) {
-  const auto* t = est::find_estimator_type("extras_test");
+  const auto* t = estimator::find_estimator_type("extras_test");
   ASSERT_NE(t, nullptr);
-  EXPECT_NE(est::estimator_type_names().find("extras_test"), std::string::npos);
-  EXPECT_EQ(est::estimator_types().front().name, "dr") << "built-in types first";
-  EXPECT_THROW(est::register_estimator_type(test::extras_test_type()), std::invalid_argument);
-  est::EstimatorType nameless = test::extras_test_type();
+  EXPECT_NE(estimator::estimator_type_names().find("extras_test"), std::string::npos);
+  EXPECT_EQ(estimator::estimator_types().front().name, "dr") << "built-in types first";
+  EXPECT_THROW(estimator::register_estimator_type(test::extras_test_type()), std::invalid_argument);
+  estimator::EstimatorType nameless = test::extras_test_type();
   nameless.name = "";
-  EXPECT_THROW(est::register_estimator_type(nameless), std::invalid_argument);
-  est::EstimatorType no_make = test::extras_test_type();
+  EXPECT_THROW(estimator::register_estimator_type(nameless), std::invalid_argument);
+  estimator::EstimatorType no_make = test::extras_test_type();
   no_make.name = "extras_test_without_make";
   no_make.make = nullptr;
-  EXPECT_THROW(est::register_estimator_type(no_make), std::invalid_argument);
-  EXPECT_EQ(est::find_estimator_type("extras_test_without_make"), nullptr);
+  EXPECT_THROW(estimator::register_estimator_type(no_make), std::invalid_argument);
+  EXPECT_EQ(estimator::find_estimator_type("extras_test_without_make"), nullptr);
   // A built-in name is taken too.
-  est::EstimatorType ekf = test::extras_test_type();
+  estimator::EstimatorType ekf = test::extras_test_type();
   ekf.name = "ekf";
-  EXPECT_THROW(est::register_estimator_type(ekf), std::invalid_argument);
+  EXPECT_THROW(estimator::register_estimator_type(ekf), std::invalid_argument);
 }
 
 TEST_F(ExtraStates, a_registered_type_runs_in_a_bank_and_reports_its_states) {
-  est::BankConfig cfg;
-  est::EstimatorConfig c;
+  estimator::BankConfig cfg;
+  estimator::EstimatorConfig c;
   c.name = "xt";
   c.type = "extras_test";
   cfg.estimators.push_back(c);
-  est::EstimatorBank bank(cfg);
+  estimator::EstimatorBank bank(cfg);
   for (int i = 0; i <= 20; ++i) bank.add_dr({i * 100'000'000LL, 1.0, 0.0, 10.0});
-  est::RangeObs obs;
+  estimator::RangeObs obs;
   obs.stamp_ns = 1'000'000'000;
   obs.beacon_m = {0.0, 100.0, 1.0};
   obs.range_m = 100.0;
@@ -161,8 +161,8 @@ TEST_F(ExtraStates, the_truth_has_every_state_the_simulator_knows_and_nan_for_ot
   x.current_n_mps = 4;
   x.current_e_mps = 5;
   x.range_scale = 6;
-  for (int s = 0; s < est::kAugStateCount; ++s)
-    EXPECT_EQ(x.value(est::aug_state_name(static_cast<est::AugState>(s))), s + 1.0) << s;
+  for (int s = 0; s < estimator::kAugStateCount; ++s)
+    EXPECT_EQ(x.value(estimator::aug_state_name(static_cast<estimator::AugState>(s))), s + 1.0) << s;
   EXPECT_TRUE(std::isnan(x.value("mystery_state")));
   EXPECT_TRUE(std::isnan(x.value("")));
 }

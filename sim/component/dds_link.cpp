@@ -13,7 +13,7 @@
 
 #include "sbnav/common/units.hpp"
 
-namespace sbnav::simc {
+namespace sbnav::sim {
 
 template <class W, class M>
 void DdsLink::put(W& w, const M& m) {
@@ -21,7 +21,7 @@ void DdsLink::put(W& w, const M& m) {
   else w->write(m, &stop_);
 }
 
-DdsLink::DdsLink(rt::Participant& p, const sim::Mission& m, const std::string& world, const std::string& ns,
+DdsLink::DdsLink(runtime::dds::Participant& p, const sim::Mission& m, const std::string& world, const std::string& ns,
                  const std::atomic<bool>& stop, LinkClock clock, bool sensors,
                  std::int64_t truth_period_ns, std::chrono::milliseconds timeout, nlohmann::json* traffic,
                  std::unique_ptr<Journal> journal, std::deque<JournalRecord> replay)
@@ -30,20 +30,20 @@ DdsLink::DdsLink(rt::Participant& p, const sim::Mission& m, const std::string& w
       replay_records_(replay_.size()) {
   for (const auto& a : m.auvs) {
     auto v = std::make_unique<Vehicle>();
-    v->truth = std::make_unique<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, rt::topic_name(ns, a.name, "truth"));
+    v->truth = std::make_unique<runtime::dds::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, runtime::dds::topic_name(ns, a.name, "truth"));
     if (!sensors_) {
       vehicles_.push_back(std::move(v));
       continue;
     }
-    v->dvl = std::make_unique<rt::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(p, rt::topic_name(ns, a.name, "dvl"));
-    v->attitude = std::make_unique<rt::Writer<msg::Attitude, msg::AttitudePubSubType>>(p, rt::topic_name(ns, a.name, "attitude"));
-    v->depth = std::make_unique<rt::Writer<msg::Depth, msg::DepthPubSubType>>(p, rt::topic_name(ns, a.name, "depth"));
-    v->range = std::make_unique<rt::Writer<msg::AcousticRange, msg::AcousticRangePubSubType>>(p, rt::topic_name(ns, a.name, "range"));
+    v->dvl = std::make_unique<runtime::dds::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(p, runtime::dds::topic_name(ns, a.name, "dvl"));
+    v->attitude = std::make_unique<runtime::dds::Writer<msg::Attitude, msg::AttitudePubSubType>>(p, runtime::dds::topic_name(ns, a.name, "attitude"));
+    v->depth = std::make_unique<runtime::dds::Writer<msg::Depth, msg::DepthPubSubType>>(p, runtime::dds::topic_name(ns, a.name, "depth"));
+    v->range = std::make_unique<runtime::dds::Writer<msg::AcousticRange, msg::AcousticRangePubSubType>>(p, runtime::dds::topic_name(ns, a.name, "range"));
     Vehicle* raw = v.get();
-    v->nav = std::make_unique<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
-        p, rt::topic_name(ns, a.name, "nav"), [this, raw](const msg::NavEstimate& e) {
+    v->nav = std::make_unique<runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
+        p, runtime::dds::topic_name(ns, a.name, "nav"), [this, raw](const msg::NavEstimate& e) {
           std::lock_guard<std::mutex> lock(mutex_);
-          est::Estimate x;
+          estimator::Estimate x;
           x.estimator = e.estimator();
           x.stamp_ns = e.stamp_ns();
           x.x_m = {e.x_m(), e.y_m()};
@@ -58,8 +58,8 @@ DdsLink::DdsLink(rt::Participant& p, const sim::Mission& m, const std::string& w
   }
   for (const auto& b : m.beacons) {
     Beacon bw;
-    if (sensors_) bw.gnss = std::make_unique<rt::Writer<msg::GnssFix, msg::GnssFixPubSubType>>(p, rt::topic_name(ns, b.name, "gnss"));
-    bw.truth = std::make_unique<rt::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, rt::topic_name(ns, b.name, "truth"));
+    if (sensors_) bw.gnss = std::make_unique<runtime::dds::Writer<msg::GnssFix, msg::GnssFixPubSubType>>(p, runtime::dds::topic_name(ns, b.name, "gnss"));
+    bw.truth = std::make_unique<runtime::dds::Writer<msg::GroundTruth, msg::GroundTruthPubSubType>>(p, runtime::dds::topic_name(ns, b.name, "truth"));
     beacons_.push_back(std::move(bw));
   }
 }
@@ -67,14 +67,14 @@ DdsLink::DdsLink(rt::Participant& p, const sim::Mission& m, const std::string& w
 void DdsLink::wait_for_peers(int readers, int other_readers, std::chrono::milliseconds timeout) {
   for (auto& v : vehicles_) {
     if (other_readers > 0 && !v->truth->wait_for_readers(other_readers, timeout))
-      throw rt::DdsError("fewer than " + std::to_string(other_readers) + " readers on " +
+      throw runtime::dds::DdsError("fewer than " + std::to_string(other_readers) + " readers on " +
                          v->truth->topic() + " within the timeout");
   }
   for (auto& b : beacons_) {
     if (b.gnss && !b.gnss->wait_for_readers(other_readers, timeout))
-      throw rt::DdsError("no recorder on " + b.gnss->topic() + " within the timeout");
+      throw runtime::dds::DdsError("no recorder on " + b.gnss->topic() + " within the timeout");
     if (!b.truth->wait_for_readers(other_readers, timeout))
-      throw rt::DdsError("fewer than " + std::to_string(other_readers) + " readers on " +
+      throw runtime::dds::DdsError("fewer than " + std::to_string(other_readers) + " readers on " +
                          b.truth->topic() + " within the timeout");
   }
   if (!sensors_) return;
@@ -82,7 +82,7 @@ void DdsLink::wait_for_peers(int readers, int other_readers, std::chrono::millis
     for (bool ok : {v->dvl->wait_for_readers(readers, timeout), v->attitude->wait_for_readers(readers, timeout),
                     v->depth->wait_for_readers(readers, timeout), v->range->wait_for_readers(readers, timeout),
                     v->nav->wait_for_writers(1, timeout)}) {
-      if (!ok) throw rt::DdsError("estimator processes not discovered within the timeout (" +
+      if (!ok) throw runtime::dds::DdsError("estimator processes not discovered within the timeout (" +
                                   v->dvl->topic() + ")");
     }
   }
@@ -99,7 +99,7 @@ void DdsLink::start_clock(std::int64_t epoch_ns) {
   }
 }
 
-void DdsLink::dr_sample(std::size_t auv, const est::DrSample& s) {
+void DdsLink::dr_sample(std::size_t auv, const estimator::DrSample& s) {
   if (!sensors_) return pace(s.stamp_ns);
   if (!replaying()) pace(s.stamp_ns);
   Vehicle& v = *vehicles_[auv];
@@ -130,7 +130,7 @@ void DdsLink::schedule(std::size_t auv, int beacon, std::int64_t first) {
 }
 
 void DdsLink::ping(std::size_t auv, int beacon, std::int64_t t, std::int64_t next,
-                   const std::optional<est::RangeObs>& obs) {
+                   const std::optional<estimator::RangeObs>& obs) {
   if (!sensors_) return;
   msg::AcousticRange r;
   r.transmit_ns(at(t));
@@ -205,7 +205,7 @@ void DdsLink::beacon_fix(std::size_t b, std::int64_t t, const Eigen::Vector2d& /
   put(beacons_[b].gnss, f);
 }
 
-std::optional<est::Estimate> DdsLink::estimate(std::size_t auv, const std::string& name,
+std::optional<estimator::Estimate> DdsLink::estimate(std::size_t auv, const std::string& name,
                                                std::int64_t t_mission) {
   if (!sensors_) return std::nullopt;  // the estimator is beyond the devices, out of reach
   const std::int64_t t = at(t_mission);
@@ -217,7 +217,7 @@ std::optional<est::Estimate> DdsLink::estimate(std::size_t auv, const std::strin
   const auto deadline = std::chrono::steady_clock::now() + timeout_;
   if (t <= v.skip_through_ns) return skip(v, auv, name, t_mission, false);
   while (est.find(key) == est.end()) {
-    if (stop_) throw rt::DdsError("stopped");
+    if (stop_) throw runtime::dds::DdsError("stopped");
     // A new estimator process (the launcher restarted a dead one) has matched the nav topic
     // and the sensor topics: it only sees samples from now on, so it will never publish
     // this instant. Skip it (reported as a gap) and go on; the restarted estimator resumes
@@ -232,13 +232,13 @@ std::optional<est::Estimate> DdsLink::estimate(std::size_t auv, const std::strin
     const auto wake = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(20));
     if (cv_.wait_until(lock, wake) == std::cv_status::timeout && std::chrono::steady_clock::now() >= deadline &&
         est.find(key) == est.end())
-      throw rt::DdsError("no " + name + " estimate for t = " + std::to_string(ns_to_s(t_mission)) +
+      throw runtime::dds::DdsError("no " + name + " estimate for t = " + std::to_string(ns_to_s(t_mission)) +
                          " s from " + v.nav->topic());
   }
   // Estimates came: a replaced estimator process (if any) delivers, nothing to skip.
   v.nav_matches_seen = v.nav->matches_total();
   v.range_matches_seen = std::max(v.range_matches_seen, v.range->matches_total());
-  est::Estimate e = est[key];
+  estimator::Estimate e = est[key];
   e.stamp_ns = t_mission;
   if (journal_) journal_->append({auv, name, t_mission, e, false});
   // Estimates of earlier instants are no longer needed by this world.
@@ -313,19 +313,19 @@ DdsLink::~DdsLink() {
   }
 }
 
-std::optional<est::Estimate> DdsLink::skip(Vehicle& v, std::size_t auv, const std::string& name,
+std::optional<estimator::Estimate> DdsLink::skip(Vehicle& v, std::size_t auv, const std::string& name,
                                            std::int64_t t_mission, bool restart) {
   v.skipped[name].insert(t_mission);  // asked for by the planner and the evaluation: once
   if (journal_) journal_->append({auv, name, t_mission, std::nullopt, restart});
   return std::nullopt;
 }
 
-std::optional<est::Estimate> DdsLink::replay_next(Vehicle& v, std::size_t auv, const std::string& name,
+std::optional<estimator::Estimate> DdsLink::replay_next(Vehicle& v, std::size_t auv, const std::string& name,
                                                   std::int64_t t_mission) {
   JournalRecord r = std::move(replay_.front());
   replay_.pop_front();
   if (r.auv != auv || r.estimator != name || r.t_ns != t_mission)
-    throw rt::DdsError(journal_->path() + " does not match the mission: it has " + r.estimator + " of AUV " +
+    throw runtime::dds::DdsError(journal_->path() + " does not match the mission: it has " + r.estimator + " of AUV " +
                        std::to_string(r.auv) + " at " + std::to_string(r.t_ns) + " ns where the world asks for " +
                        name + " of AUV " + std::to_string(auv) + " at " + std::to_string(t_mission) + " ns");
   if (!r.estimate) {
@@ -368,4 +368,4 @@ void DdsLink::pace(std::int64_t t_ns) {
   std::this_thread::sleep_until(due);
 }
 
-}  // namespace sbnav::simc
+}  // namespace sbnav::sim

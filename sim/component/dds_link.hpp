@@ -28,13 +28,13 @@
 #include <vector>
 
 #include "journal.hpp"
-#include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
 #include "sbnav/sim/world.hpp"
 
-namespace sbnav::simc {
+namespace sbnav::sim {
 
 template <class T, class PST>
-using WriterPtr = std::unique_ptr<rt::Writer<T, PST>>;
+using WriterPtr = std::unique_ptr<runtime::dds::Writer<T, PST>>;
 
 /// How a link stamps and paces its messages.
 struct LinkClock {
@@ -53,7 +53,7 @@ class DdsLink : public sim::NavigationLink {
   /// `journal` (may be null) receives every answer of the estimators; `replay` are the answers
   /// of a previous instance of this simulator, which the link gives back without publishing
   /// anything until they are used up (a restart resuming silently).
-  DdsLink(rt::Participant& p, const sim::Mission& m, const std::string& world, const std::string& ns,
+  DdsLink(runtime::dds::Participant& p, const sim::Mission& m, const std::string& world, const std::string& ns,
           const std::atomic<bool>& stop, LinkClock clock, bool sensors,
           std::int64_t truth_period_ns, std::chrono::milliseconds timeout, nlohmann::json* traffic,
           std::unique_ptr<Journal> journal = nullptr, std::deque<JournalRecord> replay = {});
@@ -65,17 +65,17 @@ class DdsLink : public sim::NavigationLink {
   /// `epoch_ns`: UTC of mission time 0 (utc clock only).
   void start_clock(std::int64_t epoch_ns);
 
-  void dr_sample(std::size_t auv, const est::DrSample& s) override;
+  void dr_sample(std::size_t auv, const estimator::DrSample& s) override;
   void schedule(std::size_t auv, int beacon, std::int64_t first) override;
   void ping(std::size_t auv, int beacon, std::int64_t t, std::int64_t next,
-            const std::optional<est::RangeObs>& obs) override;
+            const std::optional<estimator::RangeObs>& obs) override;
   void truth(std::size_t auv, std::int64_t t, const sim::AuvState& s, const sim::ExtraTruth& extra) override;
   void beacon_truth(std::size_t b, std::int64_t t, const Eigen::Vector2d& true_m) override;
   void beacon_fix(std::size_t b, std::int64_t t, const Eigen::Vector2d& true_m,
                   const Eigen::Vector2d& fix_m, double sigma_m) override;
-  std::optional<est::Estimate> estimate(std::size_t auv, const std::string& name,
+  std::optional<estimator::Estimate> estimate(std::size_t auv, const std::string& name,
                                         std::int64_t t_mission) override;
-  est::BankCounters counters(std::size_t) const override { return {}; }
+  estimator::BankCounters counters(std::size_t) const override { return {}; }
 
   ~DdsLink() override;
 
@@ -86,15 +86,15 @@ class DdsLink : public sim::NavigationLink {
     WriterPtr<msg::Depth, msg::DepthPubSubType> depth;
     WriterPtr<msg::AcousticRange, msg::AcousticRangePubSubType> range;
     WriterPtr<msg::GroundTruth, msg::GroundTruthPubSubType> truth;
-    std::unique_ptr<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>> nav;
-    std::map<std::pair<std::string, std::int64_t>, est::Estimate> estimates;
+    std::unique_ptr<runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>> nav;
+    std::map<std::pair<std::string, std::int64_t>, estimator::Estimate> estimates;
     // Restarted estimators: matches seen so far, instants skipped (mission time) by estimator.
     std::uint64_t nav_matches_seen = 0, range_matches_seen = 0, restarts_seen = 0;
     std::int64_t skip_through_ns = INT64_MIN;
     std::map<std::string, std::set<std::int64_t>> skipped;
   };
 
-  std::optional<est::Estimate> skip(Vehicle& v, std::size_t auv, const std::string& name, std::int64_t t_mission,
+  std::optional<estimator::Estimate> skip(Vehicle& v, std::size_t auv, const std::string& name, std::int64_t t_mission,
                                     bool restart);
 
   bool replaying() const { return !replay_.empty(); }
@@ -105,7 +105,7 @@ class DdsLink : public sim::NavigationLink {
 
   /// The previous instance's answer for this instant (the same questions come in the same
   /// order: the simulation is deterministic). The last one switches the link to live.
-  std::optional<est::Estimate> replay_next(Vehicle& v, std::size_t auv, const std::string& name,
+  std::optional<estimator::Estimate> replay_next(Vehicle& v, std::size_t auv, const std::string& name,
                                            std::int64_t t_mission);
 
   /// A mission time as stamped on the wire.
@@ -140,4 +140,4 @@ class DdsLink : public sim::NavigationLink {
   std::vector<Beacon> beacons_;
 };
 
-}  // namespace sbnav::simc
+}  // namespace sbnav::sim

@@ -13,7 +13,7 @@
 #include <sstream>
 #include <vector>
 
-namespace sbnav::simc {
+namespace sbnav::sim {
 namespace {
 
 std::string sys_error(const std::string& what, const std::string& path) {
@@ -105,7 +105,7 @@ JournalRecord parse(const std::string& line) {
     r.restart = to_int(f[4], 0, 1) == 1;
     return r;
   }
-  est::Estimate e;
+  estimator::Estimate e;
   e.estimator = r.estimator;
   e.stamp_ns = r.t_ns;
   e.x_m = {to_double(f[4]), to_double(f[5])};
@@ -201,7 +201,7 @@ void Journal::append(const JournalRecord& r) {
   line += r.estimate ? "E " : "S ";
   line += std::to_string(r.auv) + " " + r.estimator + " " + std::to_string(r.t_ns);
   if (r.estimate) {
-    const est::Estimate& e = *r.estimate;
+    const estimator::Estimate& e = *r.estimate;
     put_double(line, e.x_m.x());
     put_double(line, e.x_m.y());
     put_double(line, e.p_m2(0, 0));
@@ -227,4 +227,4 @@ void Journal::append(const JournalRecord& r) {
   if (n != static_cast<ssize_t>(line.size())) throw JournalError(sys_error("cannot append to the journal", path_));
 }
 
-}  // namespace sbnav::simc
+}  // namespace sbnav::sim

@@ -21,8 +21,8 @@
 
 #include "estimator_component.hpp"
 #include "nav_message.hpp"
-#include "sbnav/runtime/component.hpp"
-#include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/dds/component.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
 
 #include "../support/extras_estimator.hpp"
 #include "../support/inbox.hpp"
@@ -44,15 +44,15 @@ std::optional<std::uint64_t> counter(const msg::Health& h, const std::string& na
 struct Driver {
   Driver(const std::string& ns, const std::string& component)
       : p("extras_test_driver_" + ns),
-        nav(p, rt::topic_name(ns, "auv1", "nav"), [this](const msg::NavEstimate& m) { navs.push(m); }),
+        nav(p, runtime::dds::topic_name(ns, "auv1", "nav"), [this](const msg::NavEstimate& m) { navs.push(m); }),
         health(p, "rt/sbnav/health",
                [this, component](const msg::Health& h) {
                  if (h.component_name().to_string() == component) healths.push(h);
                }),
-        dvl(p, rt::topic_name(ns, "auv1", "dvl")),
-        attitude(p, rt::topic_name(ns, "auv1", "attitude")),
-        depth(p, rt::topic_name(ns, "auv1", "depth")),
-        range(p, rt::topic_name(ns, "auv1", "range")) {}
+        dvl(p, runtime::dds::topic_name(ns, "auv1", "dvl")),
+        attitude(p, runtime::dds::topic_name(ns, "auv1", "attitude")),
+        depth(p, runtime::dds::topic_name(ns, "auv1", "depth")),
+        range(p, runtime::dds::topic_name(ns, "auv1", "range")) {}
   bool connect() {
     return dvl.wait_for_readers(1, 10s) && attitude.wait_for_readers(1, 10s) && depth.wait_for_readers(1, 10s) &&
            range.wait_for_readers(1, 10s) && nav.wait_for_writers(1, 10s);
@@ -104,17 +104,17 @@ struct Driver {
   }
   test::Inbox<msg::NavEstimate> navs;
   test::Inbox<msg::Health> healths;
-  rt::Participant p;
-  rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType> nav;
-  rt::Reader<msg::Health, msg::HealthPubSubType> health;
-  rt::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType> dvl;
-  rt::Writer<msg::Attitude, msg::AttitudePubSubType> attitude;
-  rt::Writer<msg::Depth, msg::DepthPubSubType> depth;
-  rt::Writer<msg::AcousticRange, msg::AcousticRangePubSubType> range;
+  runtime::dds::Participant p;
+  runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType> nav;
+  runtime::dds::Reader<msg::Health, msg::HealthPubSubType> health;
+  runtime::dds::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType> dvl;
+  runtime::dds::Writer<msg::Attitude, msg::AttitudePubSubType> attitude;
+  runtime::dds::Writer<msg::Depth, msg::DepthPubSubType> depth;
+  runtime::dds::Writer<msg::AcousticRange, msg::AcousticRangePubSubType> range;
 };
 
 struct ReleaseGuard {
-  rt::Component* c;
+  runtime::dds::Component* c;
   ~ReleaseGuard() {
     if (c) c->release();
   }
@@ -152,8 +152,8 @@ class EstimatorExtras : public ::testing::Test {
                      << mode << "\n";
     return f.string();
   }
-  rt::Params params(const std::string& mode, const std::string& extra = "") const {
-    return rt::Params::from_text("estimators: \"" + estimators_file(mode) + "\"\nvehicle: auv1\nns: " + ns_ +
+  runtime::dds::Params params(const std::string& mode, const std::string& extra = "") const {
+    return runtime::dds::Params::from_text("estimators: \"" + estimators_file(mode) + "\"\nvehicle: auv1\nns: " + ns_ +
                                      "\nhealth_period_s: 0.05\n" + extra,
                                  "test_estimator_extras");
   }
@@ -166,7 +166,7 @@ TEST_F(EstimatorExtras, nav_estimate_carries_the_extra_states_and_their_sigmas) 
   Driver d(ns_, component_);
   auto comp = estimator::make_estimator_component();
   ReleaseGuard guard{comp.get()};
-  rt::Params p = params("normal");
+  runtime::dds::Params p = params("normal");
   comp->configure(p);
   comp->activate();
   ASSERT_TRUE(d.connect());
@@ -198,7 +198,7 @@ TEST_F(EstimatorExtras, extra_states_over_the_bounds_are_refused_and_counted_nan
     Driver d(ns, "estimator/" + ns + "/auv1");
     auto comp = estimator::make_estimator_component();
     ReleaseGuard guard{comp.get()};
-    rt::Params p = rt::Params::from_text("estimators: \"" + estimators_file(mode) + "\"\nvehicle: auv1\nns: " + ns +
+    runtime::dds::Params p = runtime::dds::Params::from_text("estimators: \"" + estimators_file(mode) + "\"\nvehicle: auv1\nns: " + ns +
                                              "\nhealth_period_s: 0.05\n",
                                          "test");
     comp->configure(p);
@@ -236,7 +236,7 @@ TEST_F(EstimatorExtras, a_restarted_process_resumes_the_extra_states_from_its_ch
     Driver d(ns_, component_);
     auto comp = estimator::make_estimator_component();
     ReleaseGuard guard{comp.get()};
-    rt::Params p = params("normal", opts);
+    runtime::dds::Params p = params("normal", opts);
     comp->configure(p);
     comp->activate();
     ASSERT_TRUE(d.connect());
@@ -268,7 +268,7 @@ TEST_F(EstimatorExtras, a_restarted_process_resumes_the_extra_states_from_its_ch
   Driver d(ns_, component_);
   auto comp = estimator::make_estimator_component();
   ReleaseGuard guard{comp.get()};
-  rt::Params p = params("normal", opts);
+  runtime::dds::Params p = params("normal", opts);
   comp->configure(p);
   comp->activate();
   ASSERT_TRUE(d.connect());
@@ -289,14 +289,14 @@ TEST_F(EstimatorExtras, a_restarted_process_resumes_the_extra_states_from_its_ch
 // The checkpoint's reader: extras round-trip (NaN as null), a checkpoint of before extras
 // states had none resumes without, a bad one is an error naming it.
 TEST(EstimatorCheckpoint, extras_round_trip_and_old_or_bad_checkpoints_are_handled) {
-  est::Estimate e;
+  estimator::Estimate e;
   e.estimator = "xt";
   e.stamp_ns = 5;
   e.extra = {{"speed_bias_mps", 0.0125, 1e-4}, {"range_scale", std::nan(""), 0.5}};
   std::map<std::string, msg::NavEstimate> last{{"xt", estimator::to_msg(e)}};
-  const auto j = estimator::checkpoint_json(last, est::DrSample{5, 1.0, 0.0, 3.0});
+  const auto j = estimator::checkpoint_json(last, estimator::DrSample{5, 1.0, 0.0, 3.0});
   EXPECT_TRUE(j["estimators"]["xt"]["extra"][1]["value"].is_null());
-  const est::ResumeState r = estimator::resume_from(nlohmann::json::parse(j.dump()));
+  const estimator::ResumeState r = estimator::resume_from(nlohmann::json::parse(j.dump()));
   const auto& x = r.estimators.at("xt").extra;
   ASSERT_EQ(x.size(), 2u);
   EXPECT_EQ(x[0].name, "speed_bias_mps");
@@ -322,7 +322,7 @@ TEST(EstimatorCheckpoint, extras_round_trip_and_old_or_bad_checkpoints_are_handl
 }
 
 TEST(EstimatorCheckpoint, to_msg_leaves_out_extra_states_over_the_bounds) {
-  est::Estimate e;
+  estimator::Estimate e;
   e.estimator = "xt";
   e.extra.assign(9, {"s", 1.0, 1.0});
   EXPECT_NE(estimator::extra_states_problem(e.extra), "");

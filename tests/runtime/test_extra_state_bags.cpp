@@ -21,8 +21,8 @@
 #include <set>
 #include <string>
 
-#include "sbnav/bag/mcap.hpp"
-#include "sbnav/schema/builtin.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
+#include "sbnav/recorder/schema/builtin.hpp"
 #include "../support/process.hpp"
 
 namespace {
@@ -42,8 +42,8 @@ std::vector<std::uint8_t> serialize(T& m) {
   return {payload.data, payload.data + payload.length};
 }
 
-bag::ChannelId channel(bag::Writer& w, const std::string& topic, const std::string& type) {
-  const std::string* idl = schema::find_builtin_idl(type);
+recorder::storage::ChannelId channel(recorder::storage::Writer& w, const std::string& topic, const std::string& type) {
+  const std::string* idl = recorder::schema::find_builtin_idl(type);
   EXPECT_NE(idl, nullptr) << type;
   return w.add_channel({topic, "cdr", {type, "omgidl", idl ? *idl : ""}, {}});
 }
@@ -52,12 +52,12 @@ bag::ChannelId channel(bag::Writer& w, const std::string& topic, const std::stri
 // and "xt" with two every 10 s; one xt value is NaN (skipped and counted by the renderer),
 // and once a "big" one over NavEstimate's bound of 8 (skipped and counted).
 void write_bag(const fs::path& path) {
-  auto w = bag::open_mcap_writer(path.string());
+  auto w = recorder::mcap::open_mcap_writer(path.string());
   const auto nav = channel(*w, "rt/sbnav/auv1/nav", "sbnav::msg::NavEstimate");
   const auto truth = channel(*w, "rt/sbnav/auv1/truth", "sbnav::msg::GroundTruth");
   std::uint32_t seq = 0;
-  auto put = [&](bag::ChannelId c, std::int64_t t, const std::vector<std::uint8_t>& bytes) {
-    bag::MessageView m;
+  auto put = [&](recorder::storage::ChannelId c, std::int64_t t, const std::vector<std::uint8_t>& bytes) {
+    recorder::storage::MessageView m;
     m.channel = c;
     m.sequence = ++seq;
     m.log_time_ns = static_cast<std::uint64_t>(t);
@@ -177,7 +177,7 @@ struct GroundTruth {
 
 /// The NavEstimate IDL without its appended ExtraState and `extra`: the text of 38bd2d3.
 std::string old_nav_idl() {
-  const std::string* now = schema::find_builtin_idl("sbnav::msg::NavEstimate");
+  const std::string* now = recorder::schema::find_builtin_idl("sbnav::msg::NavEstimate");
   std::string s = now ? *now : "";
   const auto a = s.find("// A state beyond");
   const auto b = s.find("// A position estimate");
@@ -192,12 +192,12 @@ std::string old_nav_idl() {
 /// old bytes (a NavEstimate without extras is the old one plus the empty sequence's 4-byte
 /// length; a GroundTruth the old one plus 6 doubles).
 void write_old_schema_copy(const fs::path& in, const fs::path& out) {
-  auto r = bag::open_mcap_reader(in.string());
-  auto w = bag::open_mcap_writer(out.string());
-  std::map<bag::ChannelId, bag::ChannelId> ids;
-  std::map<bag::ChannelId, std::size_t> cut;
+  auto r = recorder::mcap::open_mcap_reader(in.string());
+  auto w = recorder::mcap::open_mcap_writer(out.string());
+  std::map<recorder::storage::ChannelId, recorder::storage::ChannelId> ids;
+  std::map<recorder::storage::ChannelId, std::size_t> cut;
   for (const auto& c : r->channels()) {
-    bag::Channel ch = c.channel;
+    recorder::storage::Channel ch = c.channel;
     if (ch.schema.name == "sbnav::msg::NavEstimate") {
       ch.schema.data = old_nav_idl();
       cut[c.id] = 4;
@@ -208,8 +208,8 @@ void write_old_schema_copy(const fs::path& in, const fs::path& out) {
     ids[c.id] = w->add_channel(ch);
   }
   for (const auto& [name, values] : r->metadata()) w->add_metadata(name, values);
-  r->read([&](const bag::MessageView& m) {
-    bag::MessageView v = m;
+  r->read([&](const recorder::storage::MessageView& m) {
+    recorder::storage::MessageView v = m;
     v.channel = ids.at(m.channel);
     if (const auto it = cut.find(m.channel); it != cut.end()) {
       EXPECT_GT(m.size, it->second + 4);
@@ -237,17 +237,17 @@ void write_old_schema_copy(const fs::path& in, const fs::path& out) {
 /// `in` with an extra state added to every recorded "ekf" estimate: what a replay of the
 /// unchanged EKF (which carries none) must call a divergence.
 void write_copy_with_recorded_extras(const fs::path& in, const fs::path& out) {
-  auto r = bag::open_mcap_reader(in.string());
-  auto w = bag::open_mcap_writer(out.string());
-  std::map<bag::ChannelId, bag::ChannelId> ids;
-  std::set<bag::ChannelId> nav;
+  auto r = recorder::mcap::open_mcap_reader(in.string());
+  auto w = recorder::mcap::open_mcap_writer(out.string());
+  std::map<recorder::storage::ChannelId, recorder::storage::ChannelId> ids;
+  std::set<recorder::storage::ChannelId> nav;
   for (const auto& c : r->channels()) {
     ids[c.id] = w->add_channel(c.channel);
     if (c.channel.schema.name == "sbnav::msg::NavEstimate") nav.insert(c.id);
   }
   for (const auto& [name, values] : r->metadata()) w->add_metadata(name, values);
-  r->read([&](const bag::MessageView& m) {
-    bag::MessageView v = m;
+  r->read([&](const recorder::storage::MessageView& m) {
+    recorder::storage::MessageView v = m;
     v.channel = ids.at(m.channel);
     std::vector<std::uint8_t> bytes;
     if (nav.count(m.channel)) {

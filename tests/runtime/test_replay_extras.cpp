@@ -7,7 +7,7 @@
 
 namespace {
 using sbnav::cli::extra_divergence;
-using sbnav::est::ExtraState;
+using sbnav::estimator::ExtraState;
 
 TEST(ReplayExtras, equal_states_do_not_diverge_a_changed_or_missing_one_does) {
   const std::vector<ExtraState> rec = {{"speed_bias_mps", 0.01, 1e-4}, {"range_scale", std::nan(""), 0.5}};

@@ -12,9 +12,9 @@
 #include "journal.hpp"
 
 namespace fs = std::filesystem;
-using sbnav::simc::Journal;
-using sbnav::simc::JournalError;
-using sbnav::simc::JournalRecord;
+using sbnav::sim::Journal;
+using sbnav::sim::JournalError;
+using sbnav::sim::JournalRecord;
 
 namespace {
 
@@ -25,7 +25,7 @@ fs::path temp_file(const std::string& name) {
 }
 
 JournalRecord with_extras(std::int64_t t) {
-  sbnav::est::Estimate e;
+  sbnav::estimator::Estimate e;
   e.estimator = "ekf_aug";
   e.stamp_ns = t;
   e.x_m = {1.0 / 3.0, -2.0};

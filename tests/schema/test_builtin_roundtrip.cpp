@@ -24,10 +24,10 @@
 #include "sbnav/msg/HealthPubSubTypes.h"
 #include "sbnav/msg/NavEstimatePubSubTypes.h"
 #include "sbnav/msg/ParticleCloudPubSubTypes.h"
-#include "sbnav/schema/builtin.hpp"
-#include "sbnav/schema/cdr.hpp"
+#include "sbnav/recorder/schema/builtin.hpp"
+#include "sbnav/recorder/schema/cdr.hpp"
 
-namespace sch = sbnav::schema;
+namespace sch = sbnav::recorder::schema;
 namespace msg = sbnav::msg;
 using json = nlohmann::json;
 

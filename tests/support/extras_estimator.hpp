@@ -1,6 +1,6 @@
 #pragma once
 // A test estimator with extra states of known values, made known at run time through
-// est::register_estimator_type (type "extras_test"): the outputs (NavEstimate, summary.json,
+// estimator::register_estimator_type (type "extras_test"): the outputs (NavEstimate, summary.json,
 // estimates.csv, checkpoints, replay, states.png) are tested without the augmented filters.
 //
 // Position: dead reckoning from the prior (every predict adds its displacement). Extra states
@@ -28,25 +28,25 @@ struct ExtrasTestConfig {
   std::string mode = "normal";
 };
 
-class ExtrasTestEstimator : public est::Estimator {
+class ExtrasTestEstimator : public estimator::Estimator {
  public:
-  ExtrasTestEstimator(const ExtrasTestConfig& c, const est::Prior& prior) : cfg_(c), x_m_(prior.x_m) {
+  ExtrasTestEstimator(const ExtrasTestConfig& c, const estimator::Prior& prior) : cfg_(c), x_m_(prior.x_m) {
     p_m2_ = prior.sigma_m * prior.sigma_m * Eigen::Matrix2d::Identity();
   }
-  void predict(const est::Displacement& d) override {
+  void predict(const estimator::Displacement& d) override {
     x_m_ += d.d_m;
     p_m2_ += d.cov_m2;
   }
-  est::UpdateResult update(const est::RangeObs& obs, double) override {
-    est::UpdateResult r;
+  estimator::UpdateResult update(const estimator::RangeObs& obs, double) override {
+    estimator::UpdateResult r;
     r.accepted = std::isfinite(obs.range_m);
     if (r.accepted) ++u_;
     else r.reason = "invalid";
     return r;
   }
-  est::EstimatorState estimate(const est::DeadReckoner& dr, std::int64_t updated_ns, std::int64_t t_ns) const override {
-    const est::Displacement d = dr.between(updated_ns, t_ns);
-    est::EstimatorState s;
+  estimator::EstimatorState estimate(const estimator::DeadReckoner& dr, std::int64_t updated_ns, std::int64_t t_ns) const override {
+    const estimator::Displacement d = dr.between(updated_ns, t_ns);
+    estimator::EstimatorState s;
     s.x_m = x_m_ + d.d_m;
     s.p_m2 = p_m2_ + d.cov_m2;
     const double u = static_cast<double>(u_);
@@ -58,7 +58,7 @@ class ExtrasTestEstimator : public est::Estimator {
       for (int i = 0; i < 7; ++i) s.extra.push_back({"filler_" + std::to_string(i), 0.0, 1.0});
     return s;
   }
-  void resume(const est::Checkpoint& c) override {
+  void resume(const estimator::Checkpoint& c) override {
     x_m_ = c.x_m;
     p_m2_ = c.p_m2;
     for (const auto& x : c.extra)
@@ -72,16 +72,16 @@ class ExtrasTestEstimator : public est::Estimator {
   long long u_ = 0;
 };
 
-inline est::EstimatorType extras_test_type() {
-  est::EstimatorType t;
+inline estimator::EstimatorType extras_test_type() {
+  estimator::EstimatorType t;
   t.name = "extras_test";
   t.read = [](yaml::Section& s) {
     ExtrasTestConfig c;
     c.mode = s.choice("mode", "normal", {"normal", "nan", "unknown_name", "too_many", "long_name"});
-    return est::make_settings(c);
+    return estimator::make_settings(c);
   };
-  t.model = [](const est::EstimatorConfig&) { return est::AugModelConfig{}; };
-  t.make = [](const est::EstimatorConfig& c, const est::Prior& prior) -> std::unique_ptr<est::Estimator> {
+  t.model = [](const estimator::EstimatorConfig&) { return estimator::AugModelConfig{}; };
+  t.make = [](const estimator::EstimatorConfig& c, const estimator::Prior& prior) -> std::unique_ptr<estimator::Estimator> {
     return std::make_unique<ExtrasTestEstimator>(c.settings_or_default<ExtrasTestConfig>(), prior);
   };
   return t;
@@ -89,7 +89,7 @@ inline est::EstimatorType extras_test_type() {
 
 /// Registers "extras_test" once per process (later calls do nothing).
 inline void register_extras_test_type() {
-  if (!est::find_estimator_type("extras_test")) est::register_estimator_type(extras_test_type());
+  if (!estimator::find_estimator_type("extras_test")) estimator::register_estimator_type(extras_test_type());
 }
 
 }  // namespace sbnav::test

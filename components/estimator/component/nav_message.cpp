@@ -12,7 +12,7 @@ double number_from(const nlohmann::json& j) { return j.is_null() ? std::nan("") 
 
 }  // namespace
 
-std::string extra_states_problem(const std::vector<est::ExtraState>& extra) {
+std::string extra_states_problem(const std::vector<estimator::ExtraState>& extra) {
   if (extra.size() > kMaxExtraStates)
     return std::to_string(extra.size()) + " extra states, NavEstimate carries at most " + std::to_string(kMaxExtraStates);
   for (const auto& x : extra)
@@ -21,7 +21,7 @@ std::string extra_states_problem(const std::vector<est::ExtraState>& extra) {
   return "";
 }
 
-msg::NavEstimate to_msg(const est::Estimate& e) {
+msg::NavEstimate to_msg(const estimator::Estimate& e) {
   msg::NavEstimate m;
   m.stamp_ns(e.stamp_ns);
   m.estimator(e.estimator);
@@ -55,7 +55,7 @@ msg::NavEstimate to_msg(const est::Estimate& e) {
   return m;
 }
 
-nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& last, const est::DrSample& dr) {
+nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& last, const estimator::DrSample& dr) {
   nlohmann::json j;
   j["stamp_ns"] = last.begin()->second.stamp_ns();
   j["speed_mps"] = dr.speed_mps;
@@ -76,14 +76,14 @@ nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& la
   return j;
 }
 
-est::ResumeState resume_from(const nlohmann::json& j) {
-  est::ResumeState r;
+estimator::ResumeState resume_from(const nlohmann::json& j) {
+  estimator::ResumeState r;
   try {
     r.stamp_ns = j.at("stamp_ns").get<std::int64_t>();
     r.speed_mps = j.at("speed_mps").get<double>();
     r.heading_rad = j.at("heading_rad").get<double>();
     for (const auto& [name, e] : j.at("estimators").items()) {
-      est::ResumeState::Entry x;
+      estimator::ResumeState::Entry x;
       x.x_m = {e.at("x_m").get<double>(), e.at("y_m").get<double>()};
       const auto& c = e.at("cov_m2");
       x.p_m2 << c.at(0).get<double>(), c.at(1).get<double>(), c.at(1).get<double>(), c.at(2).get<double>();

@@ -20,18 +20,18 @@ inline constexpr std::size_t kMaxExtraNameChars = 32;
 
 /// Why an estimate's extra states cannot go out (more than the bound, a name empty or longer
 /// than its bound), or "" when they can.
-std::string extra_states_problem(const std::vector<est::ExtraState>& extra);
+std::string extra_states_problem(const std::vector<estimator::ExtraState>& extra);
 
 /// The message of `e`. Extra states with a problem are left out (the position still goes out;
 /// the caller counts it), non-finite values and sigmas go out as they are: "not known".
-msg::NavEstimate to_msg(const est::Estimate& e);
+msg::NavEstimate to_msg(const estimator::Estimate& e);
 
 /// The checkpoint of an instant: the estimates last published (extra states included) and the
 /// DR velocity, as JSON (doubles printed round-trip exact; NaN as null).
-nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& last, const est::DrSample& dr);
+nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& last, const estimator::DrSample& dr);
 
 /// Reads a checkpoint back; throws std::runtime_error naming what is wrong. A checkpoint
 /// written before extra states existed has none: the estimators resume without.
-est::ResumeState resume_from(const nlohmann::json& j);
+estimator::ResumeState resume_from(const nlohmann::json& j);
 
 }  // namespace sbnav::estimator

@@ -62,7 +62,7 @@ nlohmann::json extra_states_json(const Series& s) {
   const Sample& last = s.samples.back();
   nlohmann::json out = nlohmann::json::object();
   for (std::size_t i = 0; i < last.extra.size(); ++i) {
-    const est::ExtraState& x = last.extra[i];
+    const estimator::ExtraState& x = last.extra[i];
     const double truth = i < last.extra_truth.size() ? last.extra_truth[i] : std::nan("");
     auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
     nlohmann::json e;

@@ -2,7 +2,7 @@
 
 #include <mutex>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 // Each defined in src/estimators/<type>.cpp.
 EstimatorType dr_estimator_type();
@@ -66,4 +66,4 @@ std::unique_ptr<Estimator> make_estimator(const EstimatorConfig& c, const Prior&
   return t->make(c, prior);
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -30,12 +30,12 @@ struct Sample {
   double n_eff = 0.0;
   /// The estimator's states beyond the position (none for the paper's filters), and the truth
   /// of each, in the same order: NaN for a state the simulator does not know by that name.
-  std::vector<est::ExtraState> extra;
+  std::vector<estimator::ExtraState> extra;
   std::vector<double> extra_truth;
 };
 
 /// The true values of the states the augmented estimators carry, for one AUV at one instant,
-/// in est::AugState order (names by est::aug_state_name).
+/// in estimator::AugState order (names by estimator::aug_state_name).
 struct ExtraTruth {
   double speed_bias_mps = 0.0;    ///< the speed sensor's bias
   double speed_scale = 0.0;       ///< the DVL's scale factor - 1
@@ -69,7 +69,7 @@ struct WorldReport {
   std::string world;
   std::string vehicle;
   AcousticCounters acoustic;
-  est::BankCounters bank;
+  estimator::BankCounters bank;
 };
 
 struct MissionResult {

@@ -16,7 +16,7 @@
 #include "sbnav/estimator/aug_model.hpp"
 #include "sbnav/estimator/estimator.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 struct EstimatorType {
   std::string name;  ///< as written in `type:`
@@ -56,4 +56,4 @@ std::string estimator_type_names();
 /// Builds `c` by its type; throws UnknownEstimatorType naming the known types.
 std::unique_ptr<Estimator> make_estimator(const EstimatorConfig& c, const Prior& prior);
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator
