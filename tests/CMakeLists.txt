@@ -21,6 +21,7 @@ add_executable(sbnav_core_tests
   components/estimator/core/test_estimators.cpp
   components/estimator/core/test_ekf_aug.cpp
   components/estimator/core/test_pf_aug.cpp
+  components/estimator/core/test_extra_states.cpp
   components/beacon_planner/core/test_planner.cpp
   sim/core/test_mission_loader.cpp
   sim/core/test_sim_models.cpp

@@ -77,3 +77,22 @@ add_test(NAME mission_bag.every_process_log_says_what_it_did
 set_tests_properties(mission_bag.every_process_log_says_what_it_did PROPERTIES
   FIXTURES_REQUIRED mission_bag LABELS dds)
 
+
+# Bags with and without extra states (the old schema of tests/data/bags) through render,
+# bag cat and replay.
+add_executable(sbnav_extra_state_bag_tests test_extra_state_bags.cpp)
+target_link_libraries(sbnav_extra_state_bag_tests PRIVATE sbnav_recorder_mcap sbnav_recorder_schema_builtin
+                      sbnav_runtime_dds nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs
+                      GTest::gtest_main sbnav_warnings)
+target_include_directories(sbnav_extra_state_bag_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(sbnav_extra_state_bag_tests PRIVATE SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_extra_state_bag_tests sbnav)
+gtest_discover_tests(sbnav_extra_state_bag_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "bag."
+                     PROPERTIES LABELS dds)
+
+# The replay's divergence check of extra states (header-only, cli/replay_extras.hpp).
+add_executable(sbnav_replay_extras_tests test_replay_extras.cpp)
+target_include_directories(sbnav_replay_extras_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+target_link_libraries(sbnav_replay_extras_tests PRIVATE sbnav_estimator_core GTest::gtest_main sbnav_warnings)
+gtest_discover_tests(sbnav_replay_extras_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "cli.")
