@@ -69,7 +69,10 @@ estimators:
     resample_threshold: 0.5
     estimate: mean
   # The augmented EKF (docs/architecture.md, "Augmented EKF"): the biases are states, so it gets
-  # the sensors' true sigmas, no inflation; the bias priors are the true bias magnitudes.
+  # the sensors' true sigmas, no inflation.
+  # Both augmented filters take bias priors of 3 times the datasheet biases (0.01 m/s,
+  # 0.1 deg): a sensor three times worse than its datasheet is still within 1 sigma
+  # (missions/paper_sim_bias3x.yaml, the same settings).
   # At a constant speed a scale and a bias move the position alike: only s + b_v / v is seen.
   - name: ekf_aug
     type: ekf_aug
@@ -77,6 +80,19 @@ estimators:
     range_model: {sigma_m: 0.0, fraction: 0.001}
     gate_nis: 25
     states:
-      speed_bias: {sigma_mps: 0.01}
+      speed_bias: {sigma_mps: 0.03}
       speed_scale: {sigma: 0.01}        # a DVL datasheet's scale accuracy, 1 %
-      heading_bias: {sigma_deg: 0.1}
+      heading_bias: {sigma_deg: 0.3}
+  # The augmented particle filter (docs/architecture.md, "Augmented particle filter"): full-state
+  # particles over the same states as ekf_aug, the same true sensor sigmas.
+  - name: pf_aug
+    type: pf_aug
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.01, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.1, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.0, fraction: 0.001}
+    particles: 10000
+    init: disc
+    disc_radius_m: 2
+    states:
+      speed_bias: {sigma_mps: 0.03}
+      heading_bias: {sigma_deg: 0.3}
+      speed_scale: {sigma: 0.02}
