@@ -23,7 +23,7 @@ struct PaperBank {
     c.initial_m = initial_m;
     c.initial_sigma_m = initial_sigma_m;
     auto add = [&](const char* name, std::shared_ptr<const est::EstimatorSettings> s, std::uint64_t seed) {
-      c.estimators.push_back({name, name, dr_model, range_model, std::move(s), seed});
+      c.estimators.push_back({name, name, dr_model, range_model, std::move(s), seed, std::nullopt});
     };
     if (dr) add("dr", nullptr, 1);
     if (ekf) add("ekf", est::make_settings(ekf_config), 1);

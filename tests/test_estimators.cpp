@@ -107,10 +107,10 @@ TEST(EstimatorBank, refuses_two_estimators_of_the_same_name) {
 // Every estimator dead reckons with its own DR model: the same positions, its own covariance.
 TEST(EstimatorBank, each_estimator_assumes_its_own_dr_model) {
   est::BankConfig bc;
-  bc.estimators.push_back({"dr", "dr", {}, {}, nullptr, 1});
+  bc.estimators.push_back({"dr", "dr", {}, {}, nullptr, 1, std::nullopt});
   est::DrErrorModel wide;
   wide.speed_bias_sigma_mps = 0.1;
-  bc.estimators.push_back({"dr_wide", "dr", wide, {}, nullptr, 1});
+  bc.estimators.push_back({"dr_wide", "dr", wide, {}, nullptr, 1, std::nullopt});
   est::EstimatorBank bank(bc);
   for (std::int64_t k = 0; k <= 100; ++k) bank.add_dr({k * 100'000'000, 1.0, 0.3, 50.0});
   const auto a = bank.estimate_at("dr", 10'000'000'000);

@@ -3,8 +3,7 @@ add_library(sbnav_sim_core
   src/models.cpp
   src/simulator.cpp
   src/report.cpp
-  src/sweep.cpp
-  src/sound_speed.cpp)
+  src/sweep.cpp)
 target_include_directories(sbnav_sim_core PUBLIC include)
 target_link_libraries(sbnav_sim_core
   PUBLIC sbnav_estimator_core sbnav_beacon_planner_core sbnav_common nlohmann_json::nlohmann_json

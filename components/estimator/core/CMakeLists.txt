@@ -8,6 +8,8 @@ add_library(sbnav_estimator_core
   src/estimator_set.cpp
   src/registry.cpp
   src/aug_model.cpp
+  src/sound_speed.cpp
+  src/sound_speed_correction.cpp
   # One file per estimator type (listed in src/registry.cpp).
   src/estimators/dr.cpp
   src/estimators/ekf_estimator.cpp

@@ -13,6 +13,7 @@
 #include "sbnav/common/units.hpp"
 #include "sbnav/common/yaml_schema.hpp"
 #include "sbnav/estimator/registry.hpp"
+#include "sbnav/estimator/sound_speed_correction.hpp"
 
 namespace sbnav::sim {
 namespace {
@@ -252,38 +253,6 @@ BeaconSpec read_beacon(Section& s, std::int64_t duration_ns) {
   return b;
 }
 
-/// `sound_speed_profile`: a CSV file (relative to the mission file) or a list of
-/// {depth_m, c_mps}.
-SoundSpeedProfile read_profile(Section& a, const std::string& source) {
-  const YAML::Node n = a.node()["sound_speed_profile"];
-  if (n.IsScalar()) {
-    const std::string file = a.string("sound_speed_profile", "");
-    std::filesystem::path path(file);
-    if (path.is_relative()) path = std::filesystem::path(source).parent_path() / path;
-    try {
-      return load_profile_csv(path.string());
-    } catch (const ProfileError& e) {
-      a.fail_key("sound_speed_profile", e.what());
-    }
-  }
-  if (!n.IsSequence())
-    a.fail_key("sound_speed_profile", "must be a CSV file name or a list of {depth_m, c_mps}");
-  std::vector<SoundSpeedProfile::Point> points;
-  double previous = std::numeric_limits<double>::quiet_NaN();
-  for (auto& p : a.sections("sound_speed_profile", true)) {
-    SoundSpeedProfile::Point pt;
-    pt.depth_m = p.required("depth_m", {});
-    pt.c_mps = p.required("c_mps", {});
-    const auto why = SoundSpeedProfile::check_point(pt, previous);
-    if (!why.key.empty()) p.fail_key(why.key, why.message);
-    previous = pt.depth_m;
-    p.done();
-    points.push_back(pt);
-  }
-  if (points.empty()) a.fail_key("sound_speed_profile", "needs at least one point");
-  return SoundSpeedProfile(std::move(points));
-}
-
 Mission read(const YAML::Node& root, const std::string& source) {
   Section top(root, "", &source, "mission");
   Mission m;
@@ -312,7 +281,7 @@ Mission read(const YAML::Node& root, const std::string& source) {
       if (a.has("sound_speed_true_mps"))
         a.fail_key("sound_speed_profile",
                    "give sound_speed_true_mps or sound_speed_profile, not both");
-      ac.sound_speed_profile = read_profile(a, source);
+      ac.sound_speed_profile = est::read_profile(a, "sound_speed_profile");
     } else {
       a.take("sound_speed_profile");
     }

@@ -60,6 +60,29 @@ double exact_degrees(double rad) {
 }
 }  // namespace
 
+namespace {
+/// The entries' sound speed profile files as lists (max_digits10: the same bits): a vehicle's
+/// estimators file is read from another folder than the mission's.
+YAML::Node inline_profiles(const Mission& m, YAML::Node list) {
+  if (!list.IsSequence()) return list;
+  for (std::size_t i = 0; i < list.size() && i < m.estimators.size(); ++i) {
+    const auto& ss = m.estimators[i].sound_speed;
+    YAML::Node r = list[i]["range_model"];
+    if (!ss || !ss->profile || !r.IsMap() || !r["sound_speed_profile"].IsScalar()) continue;
+    YAML::Node points(YAML::NodeType::Sequence);
+    for (const auto& p : ss->profile->points()) {
+      YAML::Node q(YAML::NodeType::Map);
+      q.SetStyle(YAML::EmitterStyle::Flow);
+      q["depth_m"] = p.depth_m;
+      q["c_mps"] = p.c_mps;
+      points.push_back(q);
+    }
+    r["sound_speed_profile"] = points;
+  }
+  return list;
+}
+}  // namespace
+
 std::string vehicle_estimators_yaml(const Mission& m, const est::VehicleEstimators& v) {
   YAML::Emitter out;
   out.SetDoublePrecision(17);  // every double reads back bit for bit
@@ -85,7 +108,7 @@ std::string vehicle_estimators_yaml(const Mission& m, const est::VehicleEstimato
     if (v.run.count(e.name)) out << e.name;
   out << YAML::EndSeq;
   if (!m.estimators_yaml.empty())
-    out << YAML::Key << "estimators" << YAML::Value << YAML::Load(m.estimators_yaml);
+    out << YAML::Key << "estimators" << YAML::Value << inline_profiles(m, YAML::Load(m.estimators_yaml));
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -94,6 +94,18 @@ std::vector<RangeOutcome> EstimatorBank::add_range(const RangeObs& obs) {
   return drain();
 }
 
+std::string EstimatorBank::add_sound_speed(std::int64_t stamp_ns, const std::vector<double>& depth_m,
+                                           const std::vector<double>& c_mps) {
+  std::string why = sound_speed_.add(stamp_ns, depth_m, c_mps);
+  if (!why.empty()) {
+    ++counters_.sound_speed_rejected;
+    return why;
+  }
+  ++counters_.sound_speed_profiles;
+  if (ranges_applied_ && stamp_ns <= last_update_ns_) ++counters_.sound_speed_late;
+  return "";
+}
+
 std::vector<RangeOutcome> EstimatorBank::drain() {
   std::vector<RangeOutcome> out;
   std::size_t used = 0;
@@ -122,10 +134,12 @@ void EstimatorBank::apply(const RangeObs& in, std::vector<RangeOutcome>& out) {
     if (!s.estimator->uses_ranges()) continue;
     RangeObs obs = in;
     obs.sigma_m = s.config.range_model.sigma_at(obs.range_m);  // R_k from the assumed model
+    if (s.config.sound_speed) correct_for_sound_speed(*s.config.sound_speed, sound_speed_.at(obs.stamp_ns), z, obs);
     s.estimator->predict(drs_[s.dr].between(last_update_ns_, obs.stamp_ns));
     record(s.config.name, obs.stamp_ns, s.estimator->update(obs, z), out);
   }
   last_update_ns_ = in.stamp_ns;
+  ranges_applied_ = true;
   for (auto& dr : drs_) dr.forget_before(last_update_ns_);
 }
 

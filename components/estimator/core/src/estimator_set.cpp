@@ -6,6 +6,7 @@
 #include "sbnav/common/rng.hpp"
 #include "sbnav/common/units.hpp"
 #include "sbnav/estimator/registry.hpp"
+#include "sbnav/estimator/sound_speed_correction.hpp"
 
 namespace sbnav::est {
 namespace {
@@ -28,7 +29,10 @@ std::optional<DrErrorModel> read_dr_model(Section& s) {
   return m;
 }
 
-std::optional<RangeErrorModel> read_range_model(Section& s) {
+/// `sound_speed`: where an estimator entry's sound speed keys go; null where they are not
+/// allowed (a vehicle file's shared range_model: a profile is an estimator's choice).
+std::optional<RangeErrorModel> read_range_model(Section& s,
+                                                std::optional<SoundSpeedConfig>* sound_speed = nullptr) {
   if (!s.has("range_model")) {
     s.take("range_model");
     return std::nullopt;
@@ -38,6 +42,7 @@ std::optional<RangeErrorModel> read_range_model(Section& s) {
   m.abs_sigma_m = r.number("sigma_m", 0.0, yaml::kNonNegative);
   m.fraction = r.number("fraction", 0.001, {0.0, 0.1});
   if (!(m.abs_sigma_m > 0.0 || m.fraction > 0.0)) r.fail(r.node(), "sigma_m or fraction must be > 0");
+  if (sound_speed) *sound_speed = read_sound_speed(r);
   r.done();
   return m;
 }
@@ -63,9 +68,9 @@ std::vector<EstimatorEntry> read_map_form(Section& s) {
   const auto range_model = read_range_model(s);
   s.done();
   std::vector<EstimatorEntry> out;
-  if (dr) out.push_back({"dr", "dr", dr_model, range_model, nullptr});
-  if (ekf) out.push_back({"ekf", "ekf", dr_model, range_model, ekf_settings});
-  if (pf) out.push_back({"pf", "pf", dr_model, range_model, pf_settings});
+  if (dr) out.push_back({"dr", "dr", dr_model, range_model, nullptr, std::nullopt});
+  if (ekf) out.push_back({"ekf", "ekf", dr_model, range_model, ekf_settings, std::nullopt});
+  if (pf) out.push_back({"pf", "pf", dr_model, range_model, pf_settings, std::nullopt});
   if (out.empty()) s.fail(s.node(), "every estimator is disabled");
   return out;
 }
@@ -90,7 +95,7 @@ std::vector<EstimatorEntry> read_estimators(Section& parent, const std::string& 
       s.fail_key(s.has("type") ? "type" : "name",
                  "unknown estimator type '" + e.type + "' (known: " + estimator_type_names() + ")");
     e.dr_model = read_dr_model(s);
-    e.range_model = read_range_model(s);
+    e.range_model = read_range_model(s, &e.sound_speed);
     e.settings = t->read(s);
     s.done();
     out.push_back(std::move(e));
@@ -122,6 +127,7 @@ BankConfig bank_config(const std::vector<EstimatorEntry>& set, const std::set<st
     x.dr_model = e.dr_model.value_or(vehicle_dr);
     x.range_model = e.range_model.value_or(channel_range);
     x.settings = e.settings;
+    x.sound_speed = e.sound_speed;
     x.seed = stream_seed(mission_seed, random_stream(set, i, vehicle));
     c.estimators.push_back(std::move(x));
   }

@@ -17,6 +17,7 @@
 #include "sbnav/estimator/dead_reckoning.hpp"
 #include "sbnav/estimator/estimator.hpp"
 #include "sbnav/estimator/range_model.hpp"
+#include "sbnav/estimator/sound_speed_correction.hpp"
 
 namespace sbnav::est {
 
@@ -66,6 +67,11 @@ struct BankCounters {
   std::map<std::string, std::uint64_t> accepted;
   std::map<std::string, std::map<std::string, std::uint64_t>> rejected;  ///< by reason
   std::uint64_t pf_resamples = 0;  ///< resamplings, summed over the estimators that resample
+  std::uint64_t sound_speed_profiles = 0;  ///< taken from the topic (add_sound_speed)
+  std::uint64_t sound_speed_rejected = 0;  ///< invalid: not taken
+  /// Stamped before a range already applied: those ranges kept the old profile (a replay,
+  /// which has the profile from the start, differs there).
+  std::uint64_t sound_speed_late = 0;
 };
 
 /// Where each estimator stood at a checkpoint, for a restarted estimator process to carry on.
@@ -100,6 +106,11 @@ class EstimatorBank {
   /// Queues a range; it is applied once DR covers its stamp.
   std::vector<RangeOutcome> add_range(const RangeObs& obs);
 
+  /// A sound speed profile (from a CTD) for every estimator with a sound_speed config, from
+  /// `stamp_ns` on (sound_speed_correction.hpp). Returns why it was rejected (counted), or "".
+  std::string add_sound_speed(std::int64_t stamp_ns, const std::vector<double>& depth_m,
+                              const std::vector<double>& c_mps);
+
   /// Names of the estimators, in the order of the config.
   const std::vector<std::string>& names() const { return names_; }
   /// Estimate of each estimator at `t_ns` (must be covered by DR).
@@ -133,6 +144,8 @@ class EstimatorBank {
   std::optional<ResumeState> resume_;
   void apply_resume(std::int64_t t_ns);
   BankCounters counters_;
+  ProfileTimeline sound_speed_;  // from the topic
+  bool ranges_applied_ = false;  // last_update_ns_ is then the last applied range's stamp
   std::map<std::string, RangeOutcome> last_outcome_;  // per estimator; all at or before any
                                                       // instant estimate_at() accepts
 };

@@ -9,11 +9,13 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "sbnav/estimator/dead_reckoning.hpp"
 #include "sbnav/estimator/range_model.hpp"
+#include "sbnav/estimator/sound_speed_correction.hpp"
 
 namespace sbnav::est {
 
@@ -66,6 +68,9 @@ struct EstimatorConfig {
   RangeErrorModel range_model;  ///< R_k it assumes
   std::shared_ptr<const EstimatorSettings> settings;  ///< its type's; null: the type's defaults
   std::uint64_t seed = 1;  ///< of its random stream (estimators that draw)
+  /// Ranges corrected for the sound speed before update (sound_speed_correction.hpp); none:
+  /// the ranges as measured.
+  std::optional<SoundSpeedConfig> sound_speed;
 
   /// The settings as `Config`, or `Config{}` when none (or another type's) are held.
   template <class Config>

@@ -34,6 +34,9 @@ struct EstimatorEntry {
   std::optional<DrErrorModel> dr_model;        ///< absent: the vehicle's own sensor errors
   std::optional<RangeErrorModel> range_model;  ///< absent: the acoustic channel's noise
   std::shared_ptr<const EstimatorSettings> settings;  ///< read by the type
+  /// From the entry's range_model (sound_speed_assumed_mps, sound_speed_profile); none: the
+  /// ranges as measured.
+  std::optional<SoundSpeedConfig> sound_speed;
 };
 
 /// Reads `key` of `parent`: a list of entries, or the map form (see the file comment). Absent:

@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "sbnav/estimator/bank.hpp"
@@ -67,6 +68,14 @@ class FusionEstimator {
   void on_attitude(std::int64_t stamp_ns, double heading_rad);
   void on_depth(std::int64_t stamp_ns, double depth_m);
   void on_range(const RangeInput& r);
+
+  /// A sound speed profile from a CTD, from `stamp_ns` on (EstimatorBank::add_sound_speed):
+  /// the ranges waiting here are corrected by their own stamps, so the outcome does not depend
+  /// on when it arrived among them. Returns why it was refused (counted), or "".
+  std::string on_sound_speed(std::int64_t stamp_ns, const std::vector<double>& depth_m,
+                             const std::vector<double>& c_mps) {
+    return bank_.add_sound_speed(stamp_ns, depth_m, c_mps);
+  }
 
   /// Estimates that became ready since the last call, in stamp order (all estimators per
   /// instant).

@@ -1,4 +1,4 @@
-#include "sbnav/sim/sound_speed.hpp"
+#include "sbnav/estimator/sound_speed.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <limits>
 #include <sstream>
 
-namespace sbnav::sim {
+namespace sbnav::est {
 namespace {
 
 constexpr double kMinC_mps = 1300.0, kMaxC_mps = 1800.0, kMaxDepth_m = 11000.0;
@@ -152,4 +152,4 @@ SoundSpeedProfile load_profile_csv(const std::string& path) {
   return parse_profile_csv(ss.str(), path);
 }
 
-}  // namespace sbnav::sim
+}  // namespace sbnav::est
