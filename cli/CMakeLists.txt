@@ -1,6 +1,6 @@
 add_executable(sbnav main.cpp cmd_sim.cpp cmd_bench.cpp cmd_launch.cpp cmd_component.cpp cmd_run.cpp
                cmd_bag.cpp cmd_replay.cpp cmd_bench_record.cpp
-               cmd_render.cpp bag_scene.cpp cmd_soundspeed.cpp replay_config.cpp)
+               cmd_render.cpp bag_scene.cpp cmd_soundspeed.cpp cmd_soundspeed_publish.cpp replay_config.cpp)
 target_compile_definitions(sbnav PRIVATE SBNAV_VERSION="${PROJECT_VERSION}")
 target_link_libraries(sbnav PRIVATE sbnav_sim_core sbnav_estimator_core sbnav_launch
                       sbnav_sim_component sbnav_estimator_component sbnav_recorder_component

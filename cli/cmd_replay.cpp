@@ -164,6 +164,24 @@ int report_replay(const fs::path& out, const std::string& bag, double tolerance,
 
 }  // namespace
 
+/// The bag's sound speed profiles of the replayed vehicles, all before the sensors (and
+/// acknowledged): an estimator applies each from its stamp on, whenever it came.
+static void play_sound_speed_first(bag::Reader& reader, const BagTopics& topics,
+                            const std::set<std::pair<std::string, std::string>>& vehicles,
+                            const recorder::PlayOptions& sensors) {
+  recorder::PlayOptions po = sensors;
+  po.topics.clear();
+  for (const auto& s : topics.sound_speed_topics) {
+    const auto name = rt::parse_topic_name(s);
+    if (vehicles.count({name->ns, name->vehicle})) po.topics.push_back(s);
+  }
+  if (po.topics.empty()) return;
+  po.participant_name = "replay_sound_speed";
+  const auto ps = recorder::play(reader, po);
+  std::fprintf(stderr, "replay: played %llu sound speed profiles first\n",
+               static_cast<unsigned long long>(ps.published));
+}
+
 int cmd_replay(int argc, char** argv) {
   po::options_description desc("options");
   desc.add_options()("file", po::value<std::string>()->required(), "bag recorded by sbnav run or a vehicle's recorder")(
@@ -339,6 +357,7 @@ int cmd_replay(int argc, char** argv) {
     po_.wait_for_readers = 1;
     po_.wait_timeout = timeout;
     po_.participant_name = "replay_player";
+    play_sound_speed_first(*reader, topics, replayed_vehicles, po_);
     const auto ps = recorder::play(*reader, po_);
     // Wait for as many estimates as were recorded (or for the estimators to fall silent).
     std::size_t last_count = 0;

@@ -3,15 +3,17 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "commands.hpp"
 #include "options.hpp"
-#include "sbnav/sim/sound_speed.hpp"
+#include "sbnav/estimator/sound_speed.hpp"
 
 namespace sbnav::cli {
 
 int cmd_soundspeed(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "publish") return cmd_soundspeed_publish(argc - 1, argv + 1);
   po::options_description desc("options");
   desc.add_options()("profile", po::value<std::string>()->required(),
                      "CSV file of depth_m,c_mps rows")(
@@ -19,7 +21,8 @@ int cmd_soundspeed(int argc, char** argv) {
       "two depths A B (m, positive down)");
   po::positional_options_description pos;
   pos.add("profile", 1);
-  const std::string usage = "sbnav soundspeed PROFILE.csv --depths A B";
+  const std::string usage =
+      "sbnav soundspeed PROFILE.csv --depths A B\n       sbnav soundspeed publish PROFILE.csv --auv NAME (see publish --help)";
   auto p = parse_options(argc, argv, usage, desc, pos,
                          "Prints the effective sound speed of a straight acoustic path between "
                          "depths A and B:\nthe harmonic mean of c over depth, 1 / (integral of "
@@ -40,13 +43,13 @@ int cmd_soundspeed(int argc, char** argv) {
     }
   }
   try {
-    const sim::SoundSpeedProfile profile = sim::load_profile_csv(p.vm["profile"].as<std::string>());
+    const est::SoundSpeedProfile profile = est::load_profile_csv(p.vm["profile"].as<std::string>());
     const double a = depths[0], b = depths[1];
     std::printf(
         "%.3f m/s  effective (harmonic mean) between %g m and %g m; c(%g m) = %.3f, "
         "c(%g m) = %.3f m/s\n",
         profile.effective_mps(a, b), a, b, a, profile.c_at(a), b, profile.c_at(b));
-  } catch (const sim::ProfileError& e) {
+  } catch (const est::ProfileError& e) {
     std::cerr << "sbnav soundspeed: invalid profile: " << e.what() << "\n";
     return 2;
   }

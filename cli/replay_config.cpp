@@ -53,6 +53,8 @@ BagTopics scan_bag_topics(const std::vector<bag::ChannelStats>& channels) {
       t.sensor_topics.insert(c.channel.topic);
       t.sensor_vehicles.insert({name->ns, name->vehicle});
     }
+    if (name->stream == "sound_speed" && c.channel.schema.name == "sbnav::msg::SoundSpeedProfile")
+      t.sound_speed_topics.insert(c.channel.topic);
     if (name->stream == "nav" && c.channel.schema.name == "sbnav::msg::NavEstimate")
       t.nav_channels[c.id] = c.channel.topic;
     if (name->stream == "truth" && c.channel.schema.name == "sbnav::msg::GroundTruth") {

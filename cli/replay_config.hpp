@@ -37,6 +37,9 @@ struct BagTopics {
   std::map<bag::ChannelId, std::string> nav_channels;             ///< NavEstimate channels
   std::map<bag::ChannelId, std::string> truth_channels;           ///< GroundTruth channels
   std::set<std::string> truth_topics;
+  /// SoundSpeedProfile topics: played before the sensors, so that each profile is in the
+  /// estimators before any range it covers (they apply it by stamp: the run's result).
+  std::set<std::string> sound_speed_topics;
 };
 
 BagTopics scan_bag_topics(const std::vector<bag::ChannelStats>& channels);

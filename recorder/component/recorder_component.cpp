@@ -34,22 +34,28 @@ std::string next_free_path(const std::string& path) {
 
 namespace {
 
-/// The files a mission names by a path relative to it (today: acoustic.sound_speed_profile),
-/// with their text. A file that cannot be read is left out: the mission loader reports it.
+/// The files a mission names by a path relative to it (acoustic.sound_speed_profile, and an
+/// estimator entry's range_model.sound_speed_profile), with their text. A file that cannot be
+/// read is left out: the mission loader reports it.
 std::map<std::string, std::string> referenced_files(const std::string& mission_path,
                                                     const std::string& mission_text) {
   std::map<std::string, std::string> out;
-  try {
-    const YAML::Node root = YAML::Load(mission_text);
-    const YAML::Node p = root["acoustic"] ? root["acoustic"]["sound_speed_profile"] : YAML::Node();
-    if (!p || !p.IsScalar()) return out;
+  auto add = [&](const YAML::Node& p) {
+    if (!p || !p.IsScalar() || p.Scalar() == "ctd") return;
     const fs::path rel = p.Scalar();
-    if (rel.is_absolute()) return out;
+    if (rel.is_absolute()) return;
     std::ifstream in(fs::path(mission_path).parent_path() / rel);
-    if (!in) return out;
+    if (!in) return;
     std::ostringstream s;
     s << in.rdbuf();
     out[rel.string()] = s.str();
+  };
+  try {
+    const YAML::Node root = YAML::Load(mission_text);
+    if (root["acoustic"]) add(root["acoustic"]["sound_speed_profile"]);
+    if (root["estimators"] && root["estimators"].IsSequence())
+      for (const auto& e : root["estimators"])
+        if (e.IsMap() && e["range_model"] && e["range_model"].IsMap()) add(e["range_model"]["sound_speed_profile"]);
   } catch (const YAML::Exception&) {
   }
   return out;

@@ -12,6 +12,15 @@ target_compile_definitions(sbnav_estimator_component_tests PRIVATE
 gtest_discover_tests(sbnav_estimator_component_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS dds)
 
+# Its SoundSpeedProfile topic, fed by `sbnav soundspeed publish` (the CTD stand-in).
+add_executable(sbnav_estimator_sound_speed_tests test_estimator_sound_speed.cpp)
+target_link_libraries(sbnav_estimator_sound_speed_tests PRIVATE sbnav_estimator_component
+                      sbnav_runtime GTest::gtest_main sbnav_warnings)
+target_compile_definitions(sbnav_estimator_sound_speed_tests PRIVATE SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_estimator_sound_speed_tests sbnav)
+gtest_discover_tests(sbnav_estimator_sound_speed_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS dds)
+
 # The recorder's DDS side (raw readers from discovery) against an in-memory storage.
 add_executable(sbnav_recorder_tests test_recorder.cpp)
 target_link_libraries(sbnav_recorder_tests PRIVATE sbnav_recorder GTest::gtest_main sbnav_warnings)

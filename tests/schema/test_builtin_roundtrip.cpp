@@ -24,6 +24,7 @@
 #include "sbnav/msg/HealthPubSubTypes.h"
 #include "sbnav/msg/NavEstimatePubSubTypes.h"
 #include "sbnav/msg/ParticleCloudPubSubTypes.h"
+#include "sbnav/msg/SoundSpeedProfilePubSubTypes.h"
 #include "sbnav/schema/builtin.hpp"
 #include "sbnav/schema/cdr.hpp"
 
@@ -278,6 +279,18 @@ Sample particle_cloud() {
                                                   {"weight", ws}});
 }
 
+Sample sound_speed_profile() {
+  msg::SoundSpeedProfile m;
+  m.stamp_ns(-7);
+  m.source("ctd");
+  m.depth_m({0.0, 12.5, 500.0});
+  m.c_mps({1520.25, kNaN, 1482.0});
+  return sample<msg::SoundSpeedProfilePubSubType>(m, {{"stamp_ns", m.stamp_ns()},
+                                                      {"source", "ctd"},
+                                                      {"depth_m", {d(0.0), d(12.5), d(500.0)}},
+                                                      {"c_mps", {d(1520.25), d(kNaN), d(1482.0)}}});
+}
+
 // One entry per type in builtin_idl(); a new IDL file needs one here.
 const std::map<std::string, std::function<Sample()>>& cases() {
   static const std::map<std::string, std::function<Sample()>> table = {
@@ -291,7 +304,8 @@ const std::map<std::string, std::function<Sample()>>& cases() {
       {"sbnav::msg::GroundTruth", ground_truth},
       {"sbnav::msg::Health", health},
       {"sbnav::msg::NavEstimate", nav_estimate},
-      {"sbnav::msg::ParticleCloud", particle_cloud}};
+      {"sbnav::msg::ParticleCloud", particle_cloud},
+      {"sbnav::msg::SoundSpeedProfile", sound_speed_profile}};
   return table;
 }
 

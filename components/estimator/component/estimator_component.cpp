@@ -9,6 +9,7 @@
 #include <sbnav/msg/DvlVelocityPubSubTypes.h>
 #include <sbnav/msg/HealthPubSubTypes.h>
 #include <sbnav/msg/NavEstimatePubSubTypes.h>
+#include <sbnav/msg/SoundSpeedProfilePubSubTypes.h>
 
 #include <nlohmann/json.hpp>
 
@@ -188,6 +189,7 @@ class EstimatorComponent : public rt::Component {
         *participant_, rt::topic_name(ns_, vehicle_, "range"), [this, feed](const msg::AcousticRange& m) {
           feed([&] { fusion_->on_range(to_core(m)); });
         });
+    subscribe_sound_speed(feed);
     // Last, so that a reader that cannot be created leaves no thread behind.
     publisher_ = std::thread([this] { publish_loop(); });
   }
@@ -197,12 +199,14 @@ class EstimatorComponent : public rt::Component {
     if (attitude_) received_[attitude_->topic()] = attitude_->received();
     if (depth_) received_[depth_->topic()] = depth_->received();
     if (range_) received_[range_->topic()] = range_->received();
+    if (sound_speed_) received_[sound_speed_->topic()] = sound_speed_->received();
     {
       std::lock_guard<std::mutex> lock(readers_mutex_);
       dvl_.reset();
       attitude_.reset();
       depth_.reset();
       range_.reset();
+      sound_speed_.reset();
     }
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -235,6 +239,24 @@ class EstimatorComponent : public rt::Component {
   }
 
  private:
+  /// Sound speed profiles (a CTD): applied by stamp with the ranges (fusion.hpp), so a replay
+  /// that feeds them first gives the same estimates. An invalid one is counted and logged.
+  template <class Feed>
+  void subscribe_sound_speed(Feed feed) {
+    sound_speed_ = std::make_unique<rt::Reader<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType>>(
+        *participant_, rt::topic_name(ns_, vehicle_, "sound_speed"), [this, feed](const msg::SoundSpeedProfile& m) {
+          feed([&] {
+            const std::string why = fusion_->on_sound_speed(m.stamp_ns(), m.depth_m(), m.c_mps());
+            if (!why.empty())
+              spdlog::warn("estimator {}: sound speed profile of {} (stamp {} ns) rejected: {}", vehicle_,
+                           m.source().to_string(), m.stamp_ns(), why);
+            else
+              spdlog::info("estimator {}: sound speed profile of {} with {} points from {} ns", vehicle_,
+                           m.source().to_string(), m.depth_m().size(), m.stamp_ns());
+          });
+        });
+  }
+
   void publish_loop() {
     using Clock = std::chrono::steady_clock;
     auto next_health = Clock::now();
@@ -383,6 +405,9 @@ class EstimatorComponent : public rt::Component {
       c["ranges_late"] = b.ranges_late;
       c["ranges_invalid"] = b.ranges_invalid;
       c["dr_rejected"] = b.dr_rejected;
+      c["sound_speed_profiles"] = b.sound_speed_profiles;
+      c["sound_speed_rejected"] = b.sound_speed_rejected;
+      c["sound_speed_late"] = b.sound_speed_late;
       c["estimates_unsent"] = unsent_;
       c["checkpoints"] = checkpoints_;
       c["checkpoint_failures"] = checkpoint_failures_;
@@ -391,7 +416,7 @@ class EstimatorComponent : public rt::Component {
       for (const auto& [e, why] : b.rejected)
         for (const auto& [r, n] : why) c[e + ".rejected." + r] = n;
     }
-    const bool degraded = c["inputs_rejected"] + c["ranges_invalid"] + c["dr_rejected"] + c["checkpoint_failures"] > 0 ||
+    const bool degraded = c["inputs_rejected"] + c["ranges_invalid"] + c["dr_rejected"] + c["checkpoint_failures"] + c["sound_speed_rejected"] > 0 ||
                           !checkpoint_error_.empty();
     health_->publish(degraded ? rt::HealthState::kDegraded : rt::HealthState::kNormal, c,
                      !checkpoint_error_.empty() ? checkpoint_error_ : degraded ? "rejected inputs, see counters" : "");
@@ -429,6 +454,7 @@ class EstimatorComponent : public rt::Component {
   std::unique_ptr<rt::Reader<msg::Attitude, msg::AttitudePubSubType>> attitude_;
   std::unique_ptr<rt::Reader<msg::Depth, msg::DepthPubSubType>> depth_;
   std::unique_ptr<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>> range_;
+  std::unique_ptr<rt::Reader<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType>> sound_speed_;
   mutable std::mutex mutex_;
   std::mutex readers_mutex_;  // the sensor readers' lifetime against the publish thread
   std::condition_variable cv_;

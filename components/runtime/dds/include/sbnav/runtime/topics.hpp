@@ -3,7 +3,7 @@
 /// sbnav's topic names, built and parsed in one place: "rt/sbnav/[<ns>/]<vehicle>/<stream>"
 /// (ROS 2 naming: the "rt/" prefix is what ROS 2 gives its topics on DDS). `ns` is a world
 /// (the simulator's per-estimator worlds) or empty; `stream` is dvl, attitude, depth, range,
-/// gnss, nav, nav_relay or truth. Health, shared by every component, is `kHealthTopic`.
+/// gnss, nav, nav_relay, truth or sound_speed. Health, shared by every component, is `kHealthTopic`.
 
 #include <optional>
 #include <string>
