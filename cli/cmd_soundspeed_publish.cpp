@@ -26,7 +26,9 @@ int cmd_soundspeed_publish(int argc, char** argv) {
       "instant it applies from (ns; default: now, UTC, as a vehicle's clock; a simulation's "
       "mission time starts at 0)")(
       "source", po::value<std::string>()->default_value("ctd"), "who measured it (64 characters at most)")(
-      "readers", po::value<int>()->default_value(1), "wait for this many readers (the estimators)")(
+      "readers", po::value<int>()->default_value(1),
+      "wait for this many readers: the vehicle's estimator, plus a recorder if one runs (2 in "
+      "sbnav run); the topic is volatile, so a reader that matches later misses the profile")(
       "timeout", po::value<double>()->default_value(10.0), "seconds to wait for them and their acknowledgment");
   po::positional_options_description pos;
   pos.add("profile", 1);

@@ -21,6 +21,15 @@ add_dependencies(sbnav_estimator_sound_speed_tests sbnav)
 gtest_discover_tests(sbnav_estimator_sound_speed_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS dds)
 
+# A bag with a cast published mid-run (sbnav run + sbnav soundspeed publish) replays exactly.
+add_executable(sbnav_replay_sound_speed_tests test_replay_sound_speed.cpp)
+target_link_libraries(sbnav_replay_sound_speed_tests PRIVATE GTest::gtest_main sbnav_warnings)
+target_compile_definitions(sbnav_replay_sound_speed_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_replay_sound_speed_tests sbnav)
+gtest_discover_tests(sbnav_replay_sound_speed_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS dds TIMEOUT 300)
+
 # The recorder's DDS side (raw readers from discovery) against an in-memory storage.
 add_executable(sbnav_recorder_tests test_recorder.cpp)
 target_link_libraries(sbnav_recorder_tests PRIVATE sbnav_recorder GTest::gtest_main sbnav_warnings)
