@@ -25,11 +25,11 @@
 #include "estimator_component.hpp"
 #include "options.hpp"
 #include "replay_config.hpp"
-#include "sbnav/bag/mcap.hpp"
-#include "sbnav/recorder/player.hpp"
-#include "sbnav/recorder/recorder.hpp"
-#include "sbnav/runtime/cdr.hpp"
-#include "sbnav/runtime/dds.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
+#include "sbnav/recorder/dds/player.hpp"
+#include "sbnav/recorder/dds/recorder.hpp"
+#include "sbnav/runtime/dds/cdr.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
 #include "sbnav/sim/world.hpp"
 
 namespace sbnav::cli {
@@ -77,7 +77,7 @@ nlohmann::json errors_against(const std::map<Key, Estimate>& series, const std::
           {"final_m", final_m}};
 }
 
-std::optional<msg::NavEstimate> decode_nav(rt::CdrDecoder& dec, const uint8_t* data,
+std::optional<msg::NavEstimate> decode_nav(runtime::dds::CdrDecoder& dec, const uint8_t* data,
                                            std::size_t size) {
   msg::NavEstimate e;
   if (!dec.decode<msg::NavEstimate, msg::NavEstimatePubSubType>(data, size, e)) return std::nullopt;
@@ -166,18 +166,18 @@ int report_replay(const fs::path& out, const std::string& bag, double tolerance,
 
 /// The bag's sound speed profiles of the replayed vehicles, all before the sensors (and
 /// acknowledged): an estimator applies each from its stamp on, whenever it came.
-static void play_sound_speed_first(bag::Reader& reader, const BagTopics& topics,
+static void play_sound_speed_first(recorder::storage::Reader& reader, const BagTopics& topics,
                             const std::set<std::pair<std::string, std::string>>& vehicles,
-                            const recorder::PlayOptions& sensors) {
-  recorder::PlayOptions po = sensors;
+                            const recorder::dds::PlayOptions& sensors) {
+  recorder::dds::PlayOptions po = sensors;
   po.topics.clear();
   for (const auto& s : topics.sound_speed_topics) {
-    const auto name = rt::parse_topic_name(s);
+    const auto name = runtime::dds::parse_topic_name(s);
     if (vehicles.count({name->ns, name->vehicle})) po.topics.push_back(s);
   }
   if (po.topics.empty()) return;
   po.participant_name = "replay_sound_speed";
-  const auto ps = recorder::play(reader, po);
+  const auto ps = recorder::dds::play(reader, po);
   std::fprintf(stderr, "replay: played %llu sound speed profiles first\n",
                static_cast<unsigned long long>(ps.published));
 }
@@ -222,10 +222,10 @@ int cmd_replay(int argc, char** argv) {
     std::cerr << "sbnav replay: --tolerance must be >= 0 and --timeout > 0\n";
     return 2;
   }
-  std::unique_ptr<bag::Reader> reader;
+  std::unique_ptr<recorder::storage::Reader> reader;
   try {
-    reader = bag::open_mcap_reader(p.vm["file"].as<std::string>());
-  } catch (const bag::BagError& e) {
+    reader = recorder::mcap::open_mcap_reader(p.vm["file"].as<std::string>());
+  } catch (const recorder::storage::BagError& e) {
     std::cerr << "sbnav replay: " << e.what() << "\n";
     return 2;
   }
@@ -281,10 +281,10 @@ int cmd_replay(int argc, char** argv) {
   // Recorded estimates by nav topic, and the truth by truth topic.
   std::map<std::string, std::map<Key, Estimate>> recorded;
   std::map<std::string, Track> truth;
-  rt::CdrDecoder dec;
+  runtime::dds::CdrDecoder dec;
   std::set<std::string> wanted_nav;
   for (const auto& t : targets) wanted_nav.insert(t.nav_topic);
-  reader->read([&](const bag::MessageView& v) {
+  reader->read([&](const recorder::storage::MessageView& v) {
     if (auto it = topics.nav_channels.find(v.channel); it != topics.nav_channels.end()) {
       if (!wanted_nav.count(it->second)) return true;
       if (auto e = decode_nav(dec, v.data, v.size))
@@ -298,15 +298,15 @@ int cmd_replay(int argc, char** argv) {
   });
 
   // Fresh estimators, one per target.
-  std::vector<std::unique_ptr<rt::Component>> estimators;
-  std::vector<rt::Params> params;
+  std::vector<std::unique_ptr<runtime::dds::Component>> estimators;
+  std::vector<runtime::dds::Params> params;
   std::mutex mutex;
   std::map<std::string, std::map<Key, Estimate>> replayed;
-  std::vector<std::unique_ptr<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>> collectors;
-  rt::Participant collect("replay_collector");
+  std::vector<std::unique_ptr<runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>> collectors;
+  runtime::dds::Participant collect("replay_collector");
   for (const auto& t : targets) {
     const std::string topic = t.nav_topic;
-    collectors.push_back(std::make_unique<rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
+    collectors.push_back(std::make_unique<runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType>>(
         collect, topic, [&, topic](const msg::NavEstimate& e) {
           std::lock_guard<std::mutex> lock(mutex);
           replayed[topic][Key{e.estimator().to_string(), e.stamp_ns()}] = Estimate{e.x_m(), e.y_m()};
@@ -316,19 +316,19 @@ int cmd_replay(int argc, char** argv) {
     std::ostringstream y;
     y << "estimators: " << quoted(estimators_file.string()) << "\nvehicle: " << quoted(t.vehicle) << "\nns: " << quoted(t.ns)
       << "\nnav_readers: 2\nmatch_timeout_s: " << p.vm["timeout"].as<double>() << "\n";
-    params.push_back(rt::Params::from_text(y.str(), "replay estimator " + topic));
+    params.push_back(runtime::dds::Params::from_text(y.str(), "replay estimator " + topic));
     estimators.push_back(estimator::make_estimator_component());
   }
-  auto writer = bag::open_mcap_writer((out / "replay.mcap").string());
+  auto writer = recorder::mcap::open_mcap_writer((out / "replay.mcap").string());
   std::map<std::string, std::string> replay_md = {
       {"version", SBNAV_VERSION}, {"seed", seed},
       {"replay_of", fs::absolute(p.vm["file"].as<std::string>()).string()}};
   if (has_mission) replay_md["mission_yaml"] = md.at("sbnav").at("mission_yaml");
   writer->add_metadata("sbnav", replay_md);
-  recorder::RecorderOptions ro;
+  recorder::dds::RecorderOptions ro;
   ro.topics.assign(wanted_nav.begin(), wanted_nav.end());
   ro.participant_name = "replay_recorder";
-  auto rec = std::make_unique<recorder::Recorder>(ro, *writer);
+  auto rec = std::make_unique<recorder::dds::Recorder>(ro, *writer);
   std::string failure;
   try {
     for (std::size_t i = 0; i < estimators.size(); ++i) estimators[i]->configure(params[i]);
@@ -346,19 +346,19 @@ int cmd_replay(int argc, char** argv) {
     for (auto& t : starts) t.join();
     for (const auto& e : errors)
       if (!e.empty()) throw std::runtime_error(e);
-    recorder::PlayOptions po_;
+    recorder::dds::PlayOptions po_;
     po_.fast = true;
     std::set<std::pair<std::string, std::string>> replayed_vehicles;
     for (const auto& t : targets) replayed_vehicles.insert({t.ns, t.vehicle});
     for (const auto& s : topics.sensor_topics) {
-      const auto name = rt::parse_topic_name(s);  // sensor topics are sbnav names
+      const auto name = runtime::dds::parse_topic_name(s);  // sensor topics are sbnav names
       if (replayed_vehicles.count({name->ns, name->vehicle})) po_.topics.push_back(s);
     }
     po_.wait_for_readers = 1;
     po_.wait_timeout = timeout;
     po_.participant_name = "replay_player";
     play_sound_speed_first(*reader, topics, replayed_vehicles, po_);
-    const auto ps = recorder::play(*reader, po_);
+    const auto ps = recorder::dds::play(*reader, po_);
     // Wait for as many estimates as were recorded (or for the estimators to fall silent).
     std::size_t last_count = 0;
     auto last_change = std::chrono::steady_clock::now();

@@ -43,13 +43,13 @@ int cmd_soundspeed(int argc, char** argv) {
     }
   }
   try {
-    const est::SoundSpeedProfile profile = est::load_profile_csv(p.vm["profile"].as<std::string>());
+    const estimator::SoundSpeedProfile profile = estimator::load_profile_csv(p.vm["profile"].as<std::string>());
     const double a = depths[0], b = depths[1];
     std::printf(
         "%.3f m/s  effective (harmonic mean) between %g m and %g m; c(%g m) = %.3f, "
         "c(%g m) = %.3f m/s\n",
         profile.effective_mps(a, b), a, b, a, profile.c_at(a), b, profile.c_at(b));
-  } catch (const est::ProfileError& e) {
+  } catch (const estimator::ProfileError& e) {
     std::cerr << "sbnav soundspeed: invalid profile: " << e.what() << "\n";
     return 2;
   }

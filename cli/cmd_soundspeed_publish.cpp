@@ -12,8 +12,8 @@
 #include "commands.hpp"
 #include "options.hpp"
 #include "sbnav/estimator/sound_speed.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/topics.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/topics.hpp"
 
 namespace sbnav::cli {
 
@@ -50,7 +50,7 @@ int cmd_soundspeed_publish(int argc, char** argv) {
   }
   msg::SoundSpeedProfile m;
   try {
-    const est::SoundSpeedProfile profile = est::load_profile_csv(p.vm["profile"].as<std::string>());
+    const estimator::SoundSpeedProfile profile = estimator::load_profile_csv(p.vm["profile"].as<std::string>());
     std::vector<double> depth, c;
     for (const auto& pt : profile.points()) {
       depth.push_back(pt.depth_m);
@@ -58,7 +58,7 @@ int cmd_soundspeed_publish(int argc, char** argv) {
     }
     m.depth_m(depth);
     m.c_mps(c);
-  } catch (const est::ProfileError& e) {
+  } catch (const estimator::ProfileError& e) {
     std::cerr << "sbnav soundspeed publish: invalid profile: " << e.what() << "\n";
     return 2;
   }
@@ -68,10 +68,10 @@ int cmd_soundspeed_publish(int argc, char** argv) {
                                           .count());
   m.source(source);
   const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000.0));
-  const std::string topic = rt::topic_name(p.vm["ns"].as<std::string>(), p.vm["auv"].as<std::string>(), "sound_speed");
+  const std::string topic = runtime::dds::topic_name(p.vm["ns"].as<std::string>(), p.vm["auv"].as<std::string>(), "sound_speed");
   try {
-    rt::Participant part("ctd");
-    rt::Writer<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType> w(part, topic);
+    runtime::dds::Participant part("ctd");
+    runtime::dds::Writer<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType> w(part, topic);
     if (readers > 0 && !w.wait_for_readers(readers, timeout)) {
       std::cerr << "sbnav soundspeed publish: fewer than " << readers << " readers on " << topic << "\n";
       return 1;

@@ -6,7 +6,7 @@
 
 #include "sbnav/common/yaml_schema.hpp"
 #include "sbnav/estimator/estimator_set.hpp"
-#include "sbnav/runtime/topics.hpp"
+#include "sbnav/runtime/dds/topics.hpp"
 #include "sbnav/sim/world.hpp"
 
 namespace sbnav::cli {
@@ -43,11 +43,11 @@ YAML::Node list_entry(YAML::Node list, const std::string& part, const std::strin
 
 }  // namespace
 
-BagTopics scan_bag_topics(const std::vector<bag::ChannelStats>& channels) {
+BagTopics scan_bag_topics(const std::vector<recorder::storage::ChannelStats>& channels) {
   static const std::set<std::string> sensor_streams = {"dvl", "attitude", "depth", "range"};
   BagTopics t;
   for (const auto& c : channels) {
-    const auto name = rt::parse_topic_name(c.channel.topic);
+    const auto name = runtime::dds::parse_topic_name(c.channel.topic);
     if (!name) continue;
     if (sensor_streams.count(name->stream)) {
       t.sensor_topics.insert(c.channel.topic);
@@ -128,10 +128,10 @@ std::vector<ReplayTarget> replay_targets(const BagTopics& topics, const sim::Mis
   std::set<std::string> given;
   for (const auto& file : estimators_files) {
     std::string text;
-    est::VehicleEstimators v;
+    estimator::VehicleEstimators v;
     try {
       text = yaml::read_file(file, "estimators file");
-      v = est::parse_vehicle_estimators(text, file);
+      v = estimator::parse_vehicle_estimators(text, file);
     } catch (const std::exception& e) {
       throw ReplayConfigError(e.what());
     }
@@ -166,13 +166,13 @@ std::vector<ReplayTarget> replay_targets(const BagTopics& topics, const sim::Mis
                         ": no estimators file and no mission in the bag: not replayed");
   }
   for (auto& t : targets) {
-    t.nav_topic = rt::topic_name(t.ns, t.vehicle, "nav");
-    const std::string truth = rt::topic_name(t.ns, t.vehicle, "truth");
+    t.nav_topic = runtime::dds::topic_name(t.ns, t.vehicle, "nav");
+    const std::string truth = runtime::dds::topic_name(t.ns, t.vehicle, "truth");
     if (topics.truth_topics.count(truth)) t.truth_topic = truth;
     for (const auto& s : sets) t.estimators_yaml = apply_set(t.estimators_yaml, s);
     if (!sets.empty()) {
       try {
-        est::parse_vehicle_estimators(t.estimators_yaml, "the estimators of " + t.nav_topic +
+        estimator::parse_vehicle_estimators(t.estimators_yaml, "the estimators of " + t.nav_topic +
                                                              " after --set");
       } catch (const std::exception& e) {
         throw ReplayConfigError(e.what());

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// What `sbnav replay` re-runs: one estimator process per (namespace, vehicle) of the bag, each
-/// with a vehicle estimators file (est::VehicleEstimators), either derived from the mission the
+/// with a vehicle estimators file (estimator::VehicleEstimators), either derived from the mission the
 /// bag carries or given with --estimators, then changed by --set overrides.
 
 #include <map>
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sbnav/bag/storage.hpp"
+#include "sbnav/recorder/storage/storage.hpp"
 #include "sbnav/sim/mission.hpp"
 
 namespace sbnav::cli {
@@ -34,15 +34,15 @@ struct ReplayTarget {
 struct BagTopics {
   std::set<std::string> sensor_topics;  ///< dvl, attitude, depth, range
   std::set<std::pair<std::string, std::string>> sensor_vehicles;  ///< (ns, vehicle) with sensors
-  std::map<bag::ChannelId, std::string> nav_channels;             ///< NavEstimate channels
-  std::map<bag::ChannelId, std::string> truth_channels;           ///< GroundTruth channels
+  std::map<recorder::storage::ChannelId, std::string> nav_channels;             ///< NavEstimate channels
+  std::map<recorder::storage::ChannelId, std::string> truth_channels;           ///< GroundTruth channels
   std::set<std::string> truth_topics;
   /// SoundSpeedProfile topics: played before the sensors, so that each profile is in the
   /// estimators before any range it covers (they apply it by stamp: the run's result).
   std::set<std::string> sound_speed_topics;
 };
 
-BagTopics scan_bag_topics(const std::vector<bag::ChannelStats>& channels);
+BagTopics scan_bag_topics(const std::vector<recorder::storage::ChannelStats>& channels);
 
 /// The targets: with a mission, one per world and AUV as `sbnav run` starts them (their files
 /// from the mission, `seed` for the PF streams); without, one per vehicle with sensor topics

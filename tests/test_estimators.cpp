@@ -78,40 +78,40 @@ void expect_same_series(const Series& a, const Series& b) {
 }
 
 TEST(EstimatorRegistry, knows_dr_ekf_and_pf_and_refuses_an_unknown_type_naming_the_known_ones) {
-  EXPECT_EQ(est::estimator_type_names(), "dr, ekf, pf");
-  ASSERT_NE(est::find_estimator_type("pf"), nullptr);
-  EXPECT_FALSE(est::find_estimator_type("dr")->uses_ranges);
-  EXPECT_TRUE(est::find_estimator_type("ekf")->uses_ranges);
-  EXPECT_EQ(est::find_estimator_type("kalman"), nullptr);
-  est::EstimatorConfig c;
+  EXPECT_EQ(estimator::estimator_type_names(), "dr, ekf, pf");
+  ASSERT_NE(estimator::find_estimator_type("pf"), nullptr);
+  EXPECT_FALSE(estimator::find_estimator_type("dr")->uses_ranges);
+  EXPECT_TRUE(estimator::find_estimator_type("ekf")->uses_ranges);
+  EXPECT_EQ(estimator::find_estimator_type("kalman"), nullptr);
+  estimator::EstimatorConfig c;
   c.name = "k1";
   c.type = "kalman";
   try {
-    est::make_estimator(c, {});
+    estimator::make_estimator(c, {});
     FAIL() << "no exception";
-  } catch (const est::UnknownEstimatorType& e) {
+  } catch (const estimator::UnknownEstimatorType& e) {
     EXPECT_NE(std::string(e.what()).find("'kalman'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("known: dr, ekf, pf"), std::string::npos) << e.what();
   }
-  est::BankConfig bc;
+  estimator::BankConfig bc;
   bc.estimators.push_back(c);
-  EXPECT_THROW(est::EstimatorBank{bc}, est::UnknownEstimatorType);
+  EXPECT_THROW(estimator::EstimatorBank{bc}, estimator::UnknownEstimatorType);
 }
 
 TEST(EstimatorBank, refuses_two_estimators_of_the_same_name) {
-  est::BankConfig bc = test::PaperBank{};
+  estimator::BankConfig bc = test::PaperBank{};
   bc.estimators.push_back(bc.estimators.back());
-  EXPECT_THROW(est::EstimatorBank{bc}, std::invalid_argument);
+  EXPECT_THROW(estimator::EstimatorBank{bc}, std::invalid_argument);
 }
 
 // Every estimator dead reckons with its own DR model: the same positions, its own covariance.
 TEST(EstimatorBank, each_estimator_assumes_its_own_dr_model) {
-  est::BankConfig bc;
+  estimator::BankConfig bc;
   bc.estimators.push_back({"dr", "dr", {}, {}, nullptr, 1, std::nullopt});
-  est::DrErrorModel wide;
+  estimator::DrErrorModel wide;
   wide.speed_bias_sigma_mps = 0.1;
   bc.estimators.push_back({"dr_wide", "dr", wide, {}, nullptr, 1, std::nullopt});
-  est::EstimatorBank bank(bc);
+  estimator::EstimatorBank bank(bc);
   for (std::int64_t k = 0; k <= 100; ++k) bank.add_dr({k * 100'000'000, 1.0, 0.3, 50.0});
   const auto a = bank.estimate_at("dr", 10'000'000'000);
   const auto b = bank.estimate_at("dr_wide", 10'000'000'000);
@@ -148,8 +148,8 @@ TEST(EstimatorList, a_second_pf_leaves_the_first_ones_numbers_unchanged) {
 )", "one_pf.yaml");
   const MissionResult a = run_mission(two, 4), b = run_mission(one, 4);
   for (const std::string e : {"dr", "ekf", "pf"}) expect_same_series(series(a, e), series(b, e));
-  EXPECT_EQ(est::random_stream(two.estimators, 2, "auv1"), "pf/auv1");
-  EXPECT_EQ(est::random_stream(two.estimators, 3, "auv1"), "estimator/pf3k/auv1");
+  EXPECT_EQ(estimator::random_stream(two.estimators, 2, "auv1"), "pf/auv1");
+  EXPECT_EQ(estimator::random_stream(two.estimators, 3, "auv1"), "estimator/pf3k/auv1");
 }
 
 // Per-estimator worlds are named after the filters, whatever their names; DR runs in each and
@@ -217,21 +217,21 @@ class FileBankLink : public NavigationLink {
   FileBankLink(const Mission& m, std::uint64_t seed, const WorldPlan& plan) {
     for (const auto& a : m.auvs) {
       const std::string text = vehicle_estimators_yaml(m, vehicle_estimators(m, a, seed, plan.enabled));
-      banks_.emplace_back(est::parse_vehicle_estimators(text, "vehicle.yaml").bank());
+      banks_.emplace_back(estimator::parse_vehicle_estimators(text, "vehicle.yaml").bank());
     }
   }
-  void dr_sample(std::size_t auv, const est::DrSample& s) override { banks_[auv].add_dr(s); }
+  void dr_sample(std::size_t auv, const estimator::DrSample& s) override { banks_[auv].add_dr(s); }
   void schedule(std::size_t, int, std::int64_t) override {}
-  void ping(std::size_t auv, int, std::int64_t, std::int64_t, const std::optional<est::RangeObs>& obs) override {
+  void ping(std::size_t auv, int, std::int64_t, std::int64_t, const std::optional<estimator::RangeObs>& obs) override {
     if (obs) banks_[auv].add_range(*obs);
   }
-  std::optional<est::Estimate> estimate(std::size_t auv, const std::string& e, std::int64_t t) override {
+  std::optional<estimator::Estimate> estimate(std::size_t auv, const std::string& e, std::int64_t t) override {
     return banks_[auv].estimate_at(e, t);
   }
-  est::BankCounters counters(std::size_t auv) const override { return banks_[auv].counters(); }
+  estimator::BankCounters counters(std::size_t auv) const override { return banks_[auv].counters(); }
 
  private:
-  std::vector<est::EstimatorBank> banks_;
+  std::vector<estimator::EstimatorBank> banks_;
 };
 
 class VehicleFile : public ::testing::TestWithParam<std::string> {};
@@ -244,7 +244,7 @@ TEST_P(VehicleFile, written_from_the_mission_gives_the_simulators_numbers_bit_fo
   for (const auto& plan : plan_worlds(m))
     for (const auto& a : m.auvs) {
       const auto v = vehicle_estimators(m, a, 2, plan.enabled);
-      const auto back = est::parse_vehicle_estimators(vehicle_estimators_yaml(m, v), "v.yaml");
+      const auto back = estimator::parse_vehicle_estimators(vehicle_estimators_yaml(m, v), "v.yaml");
       EXPECT_EQ(back.prior.x_m, v.prior.x_m);
       EXPECT_EQ(back.prior.sigma_m, v.prior.sigma_m);
       EXPECT_EQ(back.dr_model.heading_bias_sigma_rad, v.dr_model.heading_bias_sigma_rad);
@@ -273,8 +273,8 @@ TEST(VehicleFile, errors_name_file_line_column_and_key) {
   const std::string head = "output_period_s: 5\nprior: {x_m: 0, y_m: 0}\n";
   auto error_of = [](const std::string& yaml) {
     try {
-      est::parse_vehicle_estimators(yaml, "v.yaml");
-    } catch (const est::VehicleConfigError& e) {
+      estimator::parse_vehicle_estimators(yaml, "v.yaml");
+    } catch (const estimator::VehicleConfigError& e) {
       return std::string(e.what());
     }
     return std::string();

@@ -49,7 +49,7 @@ TEST(SoundSpeedCorrection, a_simulated_range_is_corrected_to_the_true_slant_rang
   sim::AcousticSpec spec;
   spec.noise.fraction = 0.0;
   spec.noise.abs_sigma_m = 0.0;
-  spec.sound_speed_profile = est::load_profile_csv(kFig6);
+  spec.sound_speed_profile = estimator::load_profile_csv(kFig6);
   spec.sound_speed_assumed_mps = 1500.0;
   sim::AcousticChannel ch(spec, 1, "b/a");
   sim::AuvState auv;
@@ -63,52 +63,52 @@ TEST(SoundSpeedCorrection, a_simulated_range_is_corrected_to_the_true_slant_rang
   const double measured = out.obs->range_m;
   ASSERT_GT(std::fabs(measured - out.true_slant_m), 5.0) << "the profile makes the range ~0.9 % long";
 
-  est::SoundSpeedConfig c;
+  estimator::SoundSpeedConfig c;
   c.assumed_mps = 1500.0;
-  c.profile = std::make_shared<const est::SoundSpeedProfile>(est::load_profile_csv(kFig6));
-  est::RangeObs obs = *out.obs;
+  c.profile = std::make_shared<const estimator::SoundSpeedProfile>(estimator::load_profile_csv(kFig6));
+  estimator::RangeObs obs = *out.obs;
   obs.sigma_m = 0.7;
-  est::correct_for_sound_speed(c, nullptr, auv.depth_m, obs);
+  estimator::correct_for_sound_speed(c, nullptr, auv.depth_m, obs);
   EXPECT_NEAR(obs.range_m, out.true_slant_m, 1e-9 * out.true_slant_m);
   EXPECT_DOUBLE_EQ(obs.sigma_m, 0.7 * obs.range_m / measured) << "the sigma scales as the range";
 
   // A coarser cast (every other point): off by no more than its interpolation error, the
   // largest difference between the two c(z), relative to the slowest water.
-  std::vector<est::SoundSpeedProfile::Point> coarse;
+  std::vector<estimator::SoundSpeedProfile::Point> coarse;
   const auto& fine = c.profile->points();
   double max_dc = 0.0;
   for (std::size_t i = 0; i < fine.size(); i += 2) coarse.push_back(fine[i]);
   if (coarse.back().depth_m != fine.back().depth_m) coarse.push_back(fine.back());
-  const est::SoundSpeedProfile cast(coarse);
+  const estimator::SoundSpeedProfile cast(coarse);
   for (double z = 0.0; z <= 600.0; z += 0.25)
     max_dc = std::max(max_dc, std::fabs(cast.c_at(z) - c.profile->c_at(z)));
   ASSERT_GT(max_dc, 0.1) << "the cast must differ for the test to mean something";
-  c.profile = std::make_shared<const est::SoundSpeedProfile>(cast);
-  est::RangeObs from_cast = *out.obs;
-  est::correct_for_sound_speed(c, nullptr, auv.depth_m, from_cast);
+  c.profile = std::make_shared<const estimator::SoundSpeedProfile>(cast);
+  estimator::RangeObs from_cast = *out.obs;
+  estimator::correct_for_sound_speed(c, nullptr, auv.depth_m, from_cast);
   EXPECT_LE(std::fabs(from_cast.range_m - out.true_slant_m), out.true_slant_m * max_dc / 1480.0);
   EXPECT_NE(from_cast.range_m, obs.range_m);
 }
 
 TEST(SoundSpeedCorrection, the_topic_profile_wins_and_without_any_the_range_is_untouched) {
-  est::SoundSpeedConfig c;
+  estimator::SoundSpeedConfig c;
   c.assumed_mps = 1500.0;
-  est::RangeObs obs;
+  estimator::RangeObs obs;
   obs.range_m = 700.0;
   obs.sigma_m = 0.7;
   obs.beacon_m = {0.0, 0.0, 1.0};
-  est::correct_for_sound_speed(c, nullptr, 500.0, obs);  // `ctd` before the first cast
+  estimator::correct_for_sound_speed(c, nullptr, 500.0, obs);  // `ctd` before the first cast
   EXPECT_TRUE(same_bits(obs.range_m, 700.0));
   EXPECT_TRUE(same_bits(obs.sigma_m, 0.7));
-  c.profile = std::make_shared<const est::SoundSpeedProfile>(
-      est::SoundSpeedProfile({{0.0, 1500.0}, {1000.0, 1500.0}}));
-  const est::SoundSpeedProfile cast({{0.0, 1470.0}, {1000.0, 1470.0}});
-  est::correct_for_sound_speed(c, &cast, 500.0, obs);
+  c.profile = std::make_shared<const estimator::SoundSpeedProfile>(
+      estimator::SoundSpeedProfile({{0.0, 1500.0}, {1000.0, 1500.0}}));
+  const estimator::SoundSpeedProfile cast({{0.0, 1470.0}, {1000.0, 1470.0}});
+  estimator::correct_for_sound_speed(c, &cast, 500.0, obs);
   EXPECT_NEAR(obs.range_m, 700.0 * 1470.0 / 1500.0, 1e-9);
 }
 
 TEST(ProfileTimeline, a_profile_applies_from_its_stamp_and_bad_ones_are_refused) {
-  est::ProfileTimeline t;
+  estimator::ProfileTimeline t;
   EXPECT_EQ(t.at(0), nullptr);
   EXPECT_EQ(t.add(100, {0.0, 50.0}, {1500.0, 1490.0}), "");
   EXPECT_EQ(t.at(99), nullptr);
@@ -168,7 +168,7 @@ TEST(SoundSpeedConfig, an_entry_takes_a_file_a_list_or_ctd_and_the_others_take_n
   EXPECT_FALSE(m.estimators[0].sound_speed);
   ASSERT_TRUE(m.estimators[1].sound_speed);
   EXPECT_EQ(m.estimators[1].sound_speed->assumed_mps, 1500.0);
-  const auto fig6 = est::load_profile_csv(kFig6).points();
+  const auto fig6 = estimator::load_profile_csv(kFig6).points();
   ASSERT_EQ(m.estimators[1].sound_speed->profile->points().size(), fig6.size());
   for (std::size_t i = 0; i < fig6.size(); ++i)
     EXPECT_EQ(m.estimators[1].sound_speed->profile->points()[i].c_mps, fig6[i].c_mps);
@@ -190,8 +190,8 @@ TEST(SoundSpeedConfig, the_vehicle_file_written_for_a_run_carries_the_profile_bi
       "    range_model: {fraction: 0.001, sound_speed_assumed_mps: 1500, sound_speed_profile: profiles/fig6_like.csv}\n");
   const auto v = sim::vehicle_estimators(m, m.auvs[0], 1, {"ekf_ctd"});
   // Read from another folder than the mission's: the file cannot name the CSV.
-  const est::VehicleEstimators back =
-      est::parse_vehicle_estimators(sim::vehicle_estimators_yaml(m, v), "/nonexistent/auv1.yaml");
+  const estimator::VehicleEstimators back =
+      estimator::parse_vehicle_estimators(sim::vehicle_estimators_yaml(m, v), "/nonexistent/auv1.yaml");
   ASSERT_TRUE(back.estimators[0].sound_speed);
   const auto& a = m.estimators[0].sound_speed->profile->points();
   const auto& b = back.estimators[0].sound_speed->profile->points();
@@ -236,13 +236,13 @@ TEST(SoundSpeedConfig, errors_name_the_file_line_and_key) {
 
 TEST(SoundSpeedConfig, a_vehicle_files_shared_range_model_takes_no_profile) {
   try {
-    est::parse_vehicle_estimators(
+    estimator::parse_vehicle_estimators(
         "output_period_s: 5\nprior: {x_m: 0, y_m: 0}\n"
         "range_model: {fraction: 0.001, sound_speed_assumed_mps: 1500, sound_speed_profile: ctd}\n"
         "estimators: [{name: ekf}]\n",
         "auv1.yaml");
     ADD_FAILURE() << "accepted";
-  } catch (const est::VehicleConfigError& e) {
+  } catch (const estimator::VehicleConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("auv1.yaml:3:"), std::string::npos) << e.what();
   }
 }
@@ -279,36 +279,36 @@ constexpr std::int64_t kCycle = 50 * kSec;
 constexpr double kTrueC = 1490.0, kDepth = 500.0;
 const Eigen::Vector3d kBeacon(0.0, 400.0, 1.0);
 
-using Log = std::map<std::pair<std::string, std::int64_t>, est::Estimate>;
+using Log = std::map<std::pair<std::string, std::int64_t>, estimator::Estimate>;
 
 struct Drive {
   Log estimates;
-  est::BankCounters counters;
+  estimator::BankCounters counters;
 };
 
 // An AUV going north at 1 m/s for an hour; a range every 50 s, converted with 1500 m/s through
 // water of 1490 m/s. `hook(fusion, t)` runs after the DR sample of every instant t.
-Drive drive(const std::function<void(est::FusionEstimator&, std::int64_t)>& hook) {
+Drive drive(const std::function<void(estimator::FusionEstimator&, std::int64_t)>& hook) {
   test::PaperBank pb;
   pb.dr_model.speed_bias_sigma_mps = 0.0;
   pb.dr_model.heading_bias_sigma_rad = 0.0;
   pb.pf_config.particles = 300;
-  est::BankConfig bank = pb;
+  estimator::BankConfig bank = pb;
   for (auto& e : bank.estimators) {
     if (e.name == "dr") continue;
-    est::SoundSpeedConfig c;
+    estimator::SoundSpeedConfig c;
     c.assumed_mps = 1500.0;  // `ctd`: no profile until the topic brings one
     e.sound_speed = c;
   }
-  est::FusionConfig fc;
+  estimator::FusionConfig fc;
   fc.output_period_ns = 10 * kSec;
-  est::FusionEstimator f(bank, fc);
+  estimator::FusionEstimator f(bank, fc);
   Drive run;
   auto take = [&] {
     for (auto& e : f.take_ready()) run.estimates[{e.estimator, e.stamp_ns}] = e;
   };
-  est::RangeInput sched;
-  sched.status = est::RangeInput::Status::kSchedule;
+  estimator::RangeInput sched;
+  sched.status = estimator::RangeInput::Status::kSchedule;
   sched.next_ping_ns = kCycle - kSec;
   f.on_range(sched);
   for (std::int64_t t = 0; t <= 3600 * kSec; t += kDt) {
@@ -318,7 +318,7 @@ Drive drive(const std::function<void(est::FusionEstimator&, std::int64_t)>& hook
     f.on_depth(t, kDepth);
     hook(f, t);
     if (t > 0 && t % kCycle == 0) {
-      est::RangeInput r;
+      estimator::RangeInput r;
       r.transmit_ns = t - kSec;
       r.next_ping_ns = t + kCycle - kSec;
       r.obs.stamp_ns = t;
@@ -336,19 +336,19 @@ Drive drive(const std::function<void(est::FusionEstimator&, std::int64_t)>& hook
 const std::vector<double> kCastDepth = {0.0, 1000.0}, kCastC = {kTrueC, kTrueC};
 constexpr std::int64_t kCastStamp = 1800 * kSec;  // a cycle instant: its range is corrected
 
-bool identical(const est::Estimate& a, const est::Estimate& b) {
+bool identical(const estimator::Estimate& a, const estimator::Estimate& b) {
   return a.x_m == b.x_m && a.p_m2 == b.p_m2 && a.ranges_accepted == b.ranges_accepted &&
          same_bits(a.last_range_innovation_m, b.last_range_innovation_m);
 }
 
 TEST(SoundSpeedTopic, a_cast_mid_run_changes_the_estimates_from_its_stamp_on_whenever_it_arrived) {
-  const Drive none = drive([](est::FusionEstimator&, std::int64_t) {});
-  const Drive early = drive([](est::FusionEstimator& f, std::int64_t t) {
+  const Drive none = drive([](estimator::FusionEstimator&, std::int64_t) {});
+  const Drive early = drive([](estimator::FusionEstimator& f, std::int64_t t) {
     if (t == 0) {
       EXPECT_EQ(f.on_sound_speed(kCastStamp, kCastDepth, kCastC), "");
     }
   });
-  const Drive just_in_time = drive([](est::FusionEstimator& f, std::int64_t t) {
+  const Drive just_in_time = drive([](estimator::FusionEstimator& f, std::int64_t t) {
     if (t == kCastStamp) {
       EXPECT_EQ(f.on_sound_speed(kCastStamp, kCastDepth, kCastC), "");
     }
@@ -378,14 +378,14 @@ TEST(SoundSpeedTopic, a_cast_mid_run_changes_the_estimates_from_its_stamp_on_whe
 }
 
 TEST(SoundSpeedTopic, a_late_cast_is_counted_and_bad_casts_are_refused_counted_and_change_nothing) {
-  const Drive none = drive([](est::FusionEstimator&, std::int64_t) {});
-  const Drive late = drive([](est::FusionEstimator& f, std::int64_t t) {
+  const Drive none = drive([](estimator::FusionEstimator&, std::int64_t) {});
+  const Drive late = drive([](estimator::FusionEstimator& f, std::int64_t t) {
     if (t == kCastStamp + 2 * kCycle) f.on_sound_speed(kCastStamp, kCastDepth, kCastC);
   });
   EXPECT_EQ(late.counters.sound_speed_late, 1u);
   EXPECT_EQ(late.counters.sound_speed_profiles, 1u);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const Drive bad = drive([&](est::FusionEstimator& f, std::int64_t t) {
+  const Drive bad = drive([&](estimator::FusionEstimator& f, std::int64_t t) {
     if (t != 600 * kSec) return;
     EXPECT_NE(f.on_sound_speed(0, {}, {}), "");
     EXPECT_NE(f.on_sound_speed(0, {0.0, 10.0}, {1500.0}), "");
@@ -411,15 +411,15 @@ TEST(SoundSpeedConfig, the_example_gives_the_range_scale_state_1_and_a_small_sig
   for (const auto& e : root["estimators"]) {
     yaml::Section entry(e, "estimators." + e["name"].Scalar(), &path);
     yaml::Section r = entry.section("range_model");
-    const auto ss = est::read_sound_speed(r);
+    const auto ss = estimator::read_sound_speed(r);
     ASSERT_TRUE(ss) << e["name"].Scalar();
     EXPECT_EQ(ss->assumed_mps, 1500.0);
     if (ss->profile) {
       ++with_profile;
-      EXPECT_EQ(ss->profile->points().size(), est::load_profile_csv(kFig6).points().size());
+      EXPECT_EQ(ss->profile->points().size(), estimator::load_profile_csv(kFig6).points().size());
     }
     if (!e["states"]) continue;
-    const est::AugModelConfig aug = est::read_aug_model(entry, est::DrErrorModel{});
+    const estimator::AugModelConfig aug = estimator::read_aug_model(entry, estimator::DrErrorModel{});
     ASSERT_TRUE(aug.range_scale.enabled);
     EXPECT_EQ(aug.range_scale.initial, 1.0);
     EXPECT_GT(aug.range_scale.sigma, 0.0);

@@ -1,12 +1,12 @@
 add_executable(sbnav_runtime_tests test_dds.cpp test_component.cpp)
-target_link_libraries(sbnav_runtime_tests PRIVATE sbnav_runtime GTest::gmock GTest::gtest_main
+target_link_libraries(sbnav_runtime_tests PRIVATE sbnav_runtime_dds GTest::gmock GTest::gtest_main
                       sbnav_warnings)
 gtest_discover_tests(sbnav_runtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
 
 # The estimator component over DDS, on a private domain and topic namespace per process.
 add_executable(sbnav_estimator_component_tests test_estimator_component.cpp)
 target_link_libraries(sbnav_estimator_component_tests PRIVATE sbnav_estimator_component
-                      sbnav_runtime GTest::gtest_main sbnav_warnings)
+                      sbnav_runtime_dds GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_estimator_component_tests PRIVATE
   SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sbnav_estimator_component_tests DISCOVERY_TIMEOUT 60
@@ -15,7 +15,7 @@ gtest_discover_tests(sbnav_estimator_component_tests DISCOVERY_TIMEOUT 60
 # Its SoundSpeedProfile topic, fed by `sbnav soundspeed publish` (the CTD stand-in).
 add_executable(sbnav_estimator_sound_speed_tests test_estimator_sound_speed.cpp)
 target_link_libraries(sbnav_estimator_sound_speed_tests PRIVATE sbnav_estimator_component
-                      sbnav_runtime GTest::gtest_main sbnav_warnings)
+                      sbnav_runtime_dds GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_estimator_sound_speed_tests PRIVATE SBNAV_BINARY="$<TARGET_FILE:sbnav>")
 add_dependencies(sbnav_estimator_sound_speed_tests sbnav)
 gtest_discover_tests(sbnav_estimator_sound_speed_tests DISCOVERY_TIMEOUT 60
@@ -32,14 +32,14 @@ gtest_discover_tests(sbnav_replay_sound_speed_tests DISCOVERY_TIMEOUT 60
 
 # The recorder's DDS side (raw readers from discovery) against an in-memory storage.
 add_executable(sbnav_recorder_tests test_recorder.cpp)
-target_link_libraries(sbnav_recorder_tests PRIVATE sbnav_recorder GTest::gtest_main sbnav_warnings)
+target_link_libraries(sbnav_recorder_tests PRIVATE sbnav_recorder_dds GTest::gtest_main sbnav_warnings)
 gtest_discover_tests(sbnav_recorder_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "recorder."
                      PROPERTIES LABELS dds)
 
 # sbnav bag as a user runs it (processes, kill -9, damaged and foreign files).
 add_executable(sbnav_bag_cli_tests test_bag_cli.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-target_link_libraries(sbnav_bag_cli_tests PRIVATE sbnav_mcap sbnav_runtime sbnav_launch nlohmann_json::nlohmann_json
+target_link_libraries(sbnav_bag_cli_tests PRIVATE sbnav_recorder_mcap sbnav_runtime_dds sbnav_runtime_launch nlohmann_json::nlohmann_json
                       opencv_core opencv_imgproc opencv_imgcodecs GTest::gtest_main sbnav_warnings)
 target_include_directories(sbnav_bag_cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(sbnav_bag_cli_tests PRIVATE SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -105,7 +105,7 @@ set_tests_properties(dds.discovery_with_initial_peers_unicast_profile PROPERTIES
 # fastdds-tools) with sbnav_qos_discovery_server.xml: on loopback, and across two network
 # namespaces joined by a veth (root only). Both skip when the tool (or root) is missing.
 add_executable(sbnav_discovery_server_tests test_discovery_server.cpp)
-target_link_libraries(sbnav_discovery_server_tests PRIVATE sbnav_runtime GTest::gtest sbnav_warnings)
+target_link_libraries(sbnav_discovery_server_tests PRIVATE sbnav_runtime_dds GTest::gtest sbnav_warnings)
 target_compile_definitions(sbnav_discovery_server_tests PRIVATE SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME dds.discovery_server_loopback
   COMMAND sbnav_discovery_server_tests --gtest_filter=DiscoveryServer.loopback_*)

@@ -24,8 +24,8 @@
 #include "../support/inbox.hpp"
 #include "../support/process.hpp"
 #include "estimator_component.hpp"
-#include "sbnav/runtime/component.hpp"
-#include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/dds/component.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
 
 namespace {
 using namespace sbnav;
@@ -42,7 +42,7 @@ std::optional<std::uint64_t> counter(const msg::Health& h, const std::string& na
 }
 
 struct ReleaseGuard {
-  rt::Component* c;
+  runtime::dds::Component* c;
   ~ReleaseGuard() {
     if (c) c->release();
   }
@@ -64,22 +64,22 @@ TEST(EstimatorSoundSpeed, a_published_cast_corrects_the_ranges_of_the_estimators
   test::Inbox<msg::NavEstimate> navs;
   test::Inbox<msg::Health> healths;
   const std::string component = "estimator/" + ns + "/auv1";
-  rt::Participant p("sound_speed_test_" + ns);
-  rt::Reader<msg::NavEstimate, msg::NavEstimatePubSubType> nav(
-      p, rt::topic_name(ns, "auv1", "nav"), [&](const msg::NavEstimate& m) { navs.push(m); });
-  rt::Reader<msg::Health, msg::HealthPubSubType> health(p, "rt/sbnav/health", [&](const msg::Health& h) {
+  runtime::dds::Participant p("sound_speed_test_" + ns);
+  runtime::dds::Reader<msg::NavEstimate, msg::NavEstimatePubSubType> nav(
+      p, runtime::dds::topic_name(ns, "auv1", "nav"), [&](const msg::NavEstimate& m) { navs.push(m); });
+  runtime::dds::Reader<msg::Health, msg::HealthPubSubType> health(p, "rt/sbnav/health", [&](const msg::Health& h) {
     if (h.component_name().to_string() == component) healths.push(h);
   });
-  rt::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType> dvl(p, rt::topic_name(ns, "auv1", "dvl"));
-  rt::Writer<msg::Attitude, msg::AttitudePubSubType> attitude(p, rt::topic_name(ns, "auv1", "attitude"));
-  rt::Writer<msg::Depth, msg::DepthPubSubType> depth(p, rt::topic_name(ns, "auv1", "depth"));
-  rt::Writer<msg::AcousticRange, msg::AcousticRangePubSubType> range(p, rt::topic_name(ns, "auv1", "range"));
-  rt::Writer<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType> bad_ctd(
-      p, rt::topic_name(ns, "auv1", "sound_speed"));
+  runtime::dds::Writer<msg::DvlVelocity, msg::DvlVelocityPubSubType> dvl(p, runtime::dds::topic_name(ns, "auv1", "dvl"));
+  runtime::dds::Writer<msg::Attitude, msg::AttitudePubSubType> attitude(p, runtime::dds::topic_name(ns, "auv1", "attitude"));
+  runtime::dds::Writer<msg::Depth, msg::DepthPubSubType> depth(p, runtime::dds::topic_name(ns, "auv1", "depth"));
+  runtime::dds::Writer<msg::AcousticRange, msg::AcousticRangePubSubType> range(p, runtime::dds::topic_name(ns, "auv1", "range"));
+  runtime::dds::Writer<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType> bad_ctd(
+      p, runtime::dds::topic_name(ns, "auv1", "sound_speed"));
 
   auto comp = estimator::make_estimator_component();
   ReleaseGuard guard{comp.get()};
-  rt::Params params = rt::Params::from_text("estimators: \"" + (dir / "est.yaml").string() +
+  runtime::dds::Params params = runtime::dds::Params::from_text("estimators: \"" + (dir / "est.yaml").string() +
                                                 "\"\nvehicle: auv1\nns: " + ns + "\nhealth_period_s: 0.05\n",
                                             "test");
   comp->configure(params);

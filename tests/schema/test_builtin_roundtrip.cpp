@@ -25,10 +25,10 @@
 #include "sbnav/msg/NavEstimatePubSubTypes.h"
 #include "sbnav/msg/ParticleCloudPubSubTypes.h"
 #include "sbnav/msg/SoundSpeedProfilePubSubTypes.h"
-#include "sbnav/schema/builtin.hpp"
-#include "sbnav/schema/cdr.hpp"
+#include "sbnav/recorder/schema/builtin.hpp"
+#include "sbnav/recorder/schema/cdr.hpp"
 
-namespace sch = sbnav::schema;
+namespace sch = sbnav::recorder::schema;
 namespace msg = sbnav::msg;
 using json = nlohmann::json;
 

@@ -26,17 +26,17 @@
 
 #include "sbnav/estimator/estimator_set.hpp"
 #include "sbnav/estimator/fusion.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/health.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 
 namespace sbnav::estimator {
 namespace {
 
-est::RangeInput to_core(const msg::AcousticRange& m) {
-  est::RangeInput r;
-  r.status = m.status() == 1   ? est::RangeInput::Status::kFailed
-             : m.status() == 2 ? est::RangeInput::Status::kSchedule
-                               : est::RangeInput::Status::kMeasured;
+estimator::RangeInput to_core(const msg::AcousticRange& m) {
+  estimator::RangeInput r;
+  r.status = m.status() == 1   ? estimator::RangeInput::Status::kFailed
+             : m.status() == 2 ? estimator::RangeInput::Status::kSchedule
+                               : estimator::RangeInput::Status::kMeasured;
   r.transmit_ns = m.transmit_ns();
   r.next_ping_ns = m.next_ping_ns();
   r.obs.stamp_ns = m.stamp_ns();
@@ -46,7 +46,7 @@ est::RangeInput to_core(const msg::AcousticRange& m) {
   return r;
 }
 
-msg::NavEstimate to_msg(const est::Estimate& e) {
+msg::NavEstimate to_msg(const estimator::Estimate& e) {
   msg::NavEstimate m;
   m.stamp_ns(e.stamp_ns);
   m.estimator(e.estimator);
@@ -73,7 +73,7 @@ msg::NavEstimate to_msg(const est::Estimate& e) {
 
 /// The checkpoint file: the estimates of the last published instant and the DR velocity, as
 /// JSON (doubles printed round-trip exact), replaced atomically (write, then rename).
-nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& last, const est::DrSample& dr) {
+nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& last, const estimator::DrSample& dr) {
   nlohmann::json j;
   j["stamp_ns"] = last.begin()->second.stamp_ns();
   j["speed_mps"] = dr.speed_mps;
@@ -88,14 +88,14 @@ nlohmann::json checkpoint_json(const std::map<std::string, msg::NavEstimate>& la
 }
 
 /// Throws std::runtime_error naming what is wrong.
-est::ResumeState resume_from(const nlohmann::json& j) {
-  est::ResumeState r;
+estimator::ResumeState resume_from(const nlohmann::json& j) {
+  estimator::ResumeState r;
   try {
     r.stamp_ns = j.at("stamp_ns").get<std::int64_t>();
     r.speed_mps = j.at("speed_mps").get<double>();
     r.heading_rad = j.at("heading_rad").get<double>();
     for (const auto& [name, e] : j.at("estimators").items()) {
-      est::ResumeState::Entry x;
+      estimator::ResumeState::Entry x;
       x.x_m = {e.at("x_m").get<double>(), e.at("y_m").get<double>()};
       const auto& c = e.at("cov_m2");
       x.p_m2 << c.at(0).get<double>(), c.at(1).get<double>(), c.at(1).get<double>(), c.at(2).get<double>();
@@ -111,22 +111,22 @@ est::ResumeState resume_from(const nlohmann::json& j) {
   return r;
 }
 
-class EstimatorComponent : public rt::Component {
+class EstimatorComponent : public runtime::dds::Component {
  public:
   EstimatorComponent() : Component("estimator") {}
 
  protected:
-  void on_configure(rt::Params& p) override {
-    const std::string path = p.string("estimators", "", "the vehicle's estimators file (models, prior, filters: est::VehicleEstimators; `sbnav estimators MISSION` writes one for a simulated vehicle)", true);
+  void on_configure(runtime::dds::Params& p) override {
+    const std::string path = p.string("estimators", "", "the vehicle's estimators file (models, prior, filters: estimator::VehicleEstimators; `sbnav estimators MISSION` writes one for a simulated vehicle)", true);
     vehicle_ = p.string("vehicle", "", "vehicle name", true);
-    est::VehicleEstimators v;
+    estimator::VehicleEstimators v;
     try {
-      v = est::load_vehicle_estimators(path);
-    } catch (const est::VehicleConfigError& e) {
-      throw rt::ParamError(e.what());
+      v = estimator::load_vehicle_estimators(path);
+    } catch (const estimator::VehicleConfigError& e) {
+      throw runtime::dds::ParamError(e.what());
     }
     if (v.vehicle.empty()) v.vehicle = vehicle_;
-    if (v.vehicle != vehicle_) throw rt::ParamError(path + " is the estimators file of '" + v.vehicle + "', not of '" + vehicle_ + "'");
+    if (v.vehicle != vehicle_) throw runtime::dds::ParamError(path + " is the estimators file of '" + v.vehicle + "', not of '" + vehicle_ + "'");
     ns_ = p.string("ns", "", "topic namespace");
     stats_file_ = p.string("stats_file", "", "where to write message counters at release (JSON)");
     health_period_ns_ = static_cast<std::int64_t>(1e9 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period (wall clock)"));
@@ -135,9 +135,9 @@ class EstimatorComponent : public rt::Component {
     match_timeout_ = std::chrono::milliseconds(static_cast<std::int64_t>(1000.0 * p.number("match_timeout_s", 10.0, "s", 0.0, 3600.0, "how long the first estimates wait for a nav reader to match")));
     checkpoint_file_ = p.string("checkpoint_file", "", "after each published instant, its estimates and the DR velocity go to this file (replaced atomically); a restarted process resumes from it (empty: no checkpoints)");
     resume_ = p.string("resume", "restart", "restart: resume from checkpoint_file when the launcher restarted this process (SBNAV_LAUNCH_RESTART > 0), else start from the prior and remove a stale checkpoint; always: resume whenever the file exists; never");
-    if (resume_ != "restart" && resume_ != "always" && resume_ != "never") throw rt::ParamError("resume: expected restart, always or never, got '" + resume_ + "'");
+    if (resume_ != "restart" && resume_ != "always" && resume_ != "never") throw runtime::dds::ParamError("resume: expected restart, always or never, got '" + resume_ + "'");
     gap_speed_sigma_mps_ = p.number("gap_speed_sigma_mps", 0.3, "m/s", 0.0, 10.0, "resuming: 1-sigma speed error assumed over the gap since the checkpoint (its covariance grows by (sigma * gap)^2)");
-    est::FusionConfig fc;
+    estimator::FusionConfig fc;
     fc.output_period_ns = v.output_period_ns;
     fc.max_schedule_wait_ns = static_cast<std::int64_t>(
         1e9 * p.number("max_range_wait_s", 0.0, "s", 0.0, 86400.0,
@@ -145,14 +145,14 @@ class EstimatorComponent : public rt::Component {
                        "modem's range for it has not come (0: wait for the range schedule, as "
                        "simulation and replay need)"));
     try {
-      fusion_ = std::make_unique<est::FusionEstimator>(v.bank(), fc);
+      fusion_ = std::make_unique<estimator::FusionEstimator>(v.bank(), fc);
     } catch (const std::exception& e) {  // an estimator type this build does not know
-      throw rt::ParamError(path + ": " + e.what());
+      throw runtime::dds::ParamError(path + ": " + e.what());
     }
-    participant_ = std::make_unique<rt::Participant>("estimator_" + (ns_.empty() ? "" : ns_ + "_") + vehicle_);
-    nav_ = std::make_unique<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "nav"));
-    health_ = std::make_unique<rt::HealthPublisher>(*participant_, "estimator/" + (ns_.empty() ? "" : ns_ + "/") + vehicle_);
+    participant_ = std::make_unique<runtime::dds::Participant>("estimator_" + (ns_.empty() ? "" : ns_ + "_") + vehicle_);
+    nav_ = std::make_unique<runtime::dds::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "nav"));
+    health_ = std::make_unique<runtime::dds::HealthPublisher>(*participant_, "estimator/" + (ns_.empty() ? "" : ns_ + "/") + vehicle_);
   }
 
   void on_activate() override {
@@ -162,10 +162,10 @@ class EstimatorComponent : public rt::Component {
     // Readers that must see every estimate (a recorder) match before any input can arrive:
     // the simulator starts only once the sensor readers below exist.
     if (nav_readers_ > 0 && !nav_->wait_for_readers(nav_readers_, match_timeout_))
-      throw rt::DdsError("fewer than " + std::to_string(nav_readers_) + " readers on " + nav_->topic() +
+      throw runtime::dds::DdsError("fewer than " + std::to_string(nav_readers_) + " readers on " + nav_->topic() +
                          " within match_timeout_s");
     if (health_readers_ > 0 && !health_->wait_for_readers(health_readers_, match_timeout_))
-      throw rt::DdsError("fewer than " + std::to_string(health_readers_) + " readers on " +
+      throw runtime::dds::DdsError("fewer than " + std::to_string(health_readers_) + " readers on " +
                          health_->topic() + " within match_timeout_s");
     auto feed = [this](auto&& f) {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -173,20 +173,20 @@ class EstimatorComponent : public rt::Component {
       for (auto& e : fusion_->take_ready()) outbox_.push_back(to_msg(e));
       cv_.notify_all();
     };
-    dvl_ = std::make_unique<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "dvl"), [this, feed](const msg::DvlVelocity& m) {
+    dvl_ = std::make_unique<runtime::dds::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "dvl"), [this, feed](const msg::DvlVelocity& m) {
           feed([&] { fusion_->on_velocity(m.stamp_ns(), m.vx_mps(), m.valid()); });
         });
-    attitude_ = std::make_unique<rt::Reader<msg::Attitude, msg::AttitudePubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "attitude"), [this, feed](const msg::Attitude& m) {
+    attitude_ = std::make_unique<runtime::dds::Reader<msg::Attitude, msg::AttitudePubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "attitude"), [this, feed](const msg::Attitude& m) {
           feed([&] { fusion_->on_attitude(m.stamp_ns(), m.heading_rad()); });
         });
-    depth_ = std::make_unique<rt::Reader<msg::Depth, msg::DepthPubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "depth"), [this, feed](const msg::Depth& m) {
+    depth_ = std::make_unique<runtime::dds::Reader<msg::Depth, msg::DepthPubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "depth"), [this, feed](const msg::Depth& m) {
           feed([&] { fusion_->on_depth(m.stamp_ns(), m.depth_m()); });
         });
-    range_ = std::make_unique<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "range"), [this, feed](const msg::AcousticRange& m) {
+    range_ = std::make_unique<runtime::dds::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "range"), [this, feed](const msg::AcousticRange& m) {
           feed([&] { fusion_->on_range(to_core(m)); });
         });
     subscribe_sound_speed(feed);
@@ -243,8 +243,8 @@ class EstimatorComponent : public rt::Component {
   /// that feeds them first gives the same estimates. An invalid one is counted and logged.
   template <class Feed>
   void subscribe_sound_speed(Feed feed) {
-    sound_speed_ = std::make_unique<rt::Reader<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType>>(
-        *participant_, rt::topic_name(ns_, vehicle_, "sound_speed"), [this, feed](const msg::SoundSpeedProfile& m) {
+    sound_speed_ = std::make_unique<runtime::dds::Reader<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType>>(
+        *participant_, runtime::dds::topic_name(ns_, vehicle_, "sound_speed"), [this, feed](const msg::SoundSpeedProfile& m) {
           feed([&] {
             const std::string why = fusion_->on_sound_speed(m.stamp_ns(), m.depth_m(), m.c_mps());
             if (!why.empty())
@@ -286,7 +286,7 @@ class EstimatorComponent : public rt::Component {
       // matched us before it published), it gets our last instant again. Counted in
       // `published`, and as `republished` in Health.
       lock.unlock();
-      const std::vector<rt::ParticipantId> fresh = new_sources();
+      const std::vector<runtime::dds::ParticipantId> fresh = new_sources();
       lock.lock();
       if (!fresh.empty()) {
         for (const auto& [name, m] : last_written_) {
@@ -334,15 +334,15 @@ class EstimatorComponent : public rt::Component {
   }
 
   /// Participants that now both read our nav topic and sent us inputs, not seen before.
-  std::vector<rt::ParticipantId> new_sources() {
-    std::set<rt::ParticipantId> senders;
+  std::vector<runtime::dds::ParticipantId> new_sources() {
+    std::set<runtime::dds::ParticipantId> senders;
     {
       std::lock_guard<std::mutex> lock(readers_mutex_);  // deactivation deletes the readers
       if (!dvl_ || !attitude_ || !depth_ || !range_) return {};
       for (const auto& s : {dvl_->sources(), attitude_->sources(), depth_->sources(), range_->sources()})
         senders.insert(s.begin(), s.end());
     }
-    std::vector<rt::ParticipantId> out;
+    std::vector<runtime::dds::ParticipantId> out;
     for (const auto& p : nav_->reader_participants())
       if (senders.count(p) && served_sources_.insert(p).second) out.push_back(p);
     return out;
@@ -360,7 +360,7 @@ class EstimatorComponent : public rt::Component {
     }
     std::ifstream in(checkpoint_file_);
     try {
-      est::ResumeState r = resume_from(nlohmann::json::parse(in));
+      estimator::ResumeState r = resume_from(nlohmann::json::parse(in));
       r.gap_speed_sigma_mps = gap_speed_sigma_mps_;
       std::lock_guard<std::mutex> lock(mutex_);
       fusion_->resume(r);
@@ -418,7 +418,7 @@ class EstimatorComponent : public rt::Component {
     }
     const bool degraded = c["inputs_rejected"] + c["ranges_invalid"] + c["dr_rejected"] + c["checkpoint_failures"] + c["sound_speed_rejected"] > 0 ||
                           !checkpoint_error_.empty();
-    health_->publish(degraded ? rt::HealthState::kDegraded : rt::HealthState::kNormal, c,
+    health_->publish(degraded ? runtime::dds::HealthState::kDegraded : runtime::dds::HealthState::kNormal, c,
                      !checkpoint_error_.empty() ? checkpoint_error_ : degraded ? "rejected inputs, see counters" : "");
   }
 
@@ -446,15 +446,15 @@ class EstimatorComponent : public rt::Component {
   std::string vehicle_, ns_, stats_file_;
   std::int64_t health_period_ns_ = 1'000'000'000;
   int nav_readers_ = 0, health_readers_ = 0;
-  std::unique_ptr<est::FusionEstimator> fusion_;
-  std::unique_ptr<rt::Participant> participant_;
-  std::unique_ptr<rt::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>> nav_;
-  std::unique_ptr<rt::HealthPublisher> health_;
-  std::unique_ptr<rt::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>> dvl_;
-  std::unique_ptr<rt::Reader<msg::Attitude, msg::AttitudePubSubType>> attitude_;
-  std::unique_ptr<rt::Reader<msg::Depth, msg::DepthPubSubType>> depth_;
-  std::unique_ptr<rt::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>> range_;
-  std::unique_ptr<rt::Reader<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType>> sound_speed_;
+  std::unique_ptr<estimator::FusionEstimator> fusion_;
+  std::unique_ptr<runtime::dds::Participant> participant_;
+  std::unique_ptr<runtime::dds::Writer<msg::NavEstimate, msg::NavEstimatePubSubType>> nav_;
+  std::unique_ptr<runtime::dds::HealthPublisher> health_;
+  std::unique_ptr<runtime::dds::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>> dvl_;
+  std::unique_ptr<runtime::dds::Reader<msg::Attitude, msg::AttitudePubSubType>> attitude_;
+  std::unique_ptr<runtime::dds::Reader<msg::Depth, msg::DepthPubSubType>> depth_;
+  std::unique_ptr<runtime::dds::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>> range_;
+  std::unique_ptr<runtime::dds::Reader<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType>> sound_speed_;
   mutable std::mutex mutex_;
   std::mutex readers_mutex_;  // the sensor readers' lifetime against the publish thread
   std::condition_variable cv_;
@@ -470,14 +470,14 @@ class EstimatorComponent : public rt::Component {
   double gap_speed_sigma_mps_ = 0.3;
   // The last instant published, by estimator (publish thread only: read there unlocked).
   std::map<std::string, msg::NavEstimate> last_written_;
-  std::set<rt::ParticipantId> served_sources_;  // publish thread only
+  std::set<runtime::dds::ParticipantId> served_sources_;  // publish thread only
   std::uint64_t checkpoints_ = 0, checkpoint_failures_ = 0, republished_ = 0;
   std::int64_t resumed_from_ns_ = INT64_MIN;
 };
 
 }  // namespace
 
-std::unique_ptr<rt::Component> make_estimator_component() {
+std::unique_ptr<runtime::dds::Component> make_estimator_component() {
   return std::make_unique<EstimatorComponent>();
 }
 

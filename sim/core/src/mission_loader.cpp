@@ -213,7 +213,7 @@ BeaconSpec read_beacon(Section& s, std::int64_t duration_ns) {
   if (adaptive) {
     Section a = s.section("adaptive");
     const std::string pat = a.choice("pattern", "circle", {"circle", "zigzag"});
-    b.planner.pattern = pat == "circle" ? planner::Pattern::kCircle : planner::Pattern::kZigzag;
+    b.planner.pattern = pat == "circle" ? beacon_planner::Pattern::kCircle : beacon_planner::Pattern::kZigzag;
     b.planner.radius_m = a.number("radius_m", 500.0, kLength);
     b.planner.step_rad = deg_to_rad(a.number("step_deg", 20.0, {0.0, 180.0, true}));
     b.planner.lead_m = a.number("lead_m", 0.0, kCoord);
@@ -281,7 +281,7 @@ Mission read(const YAML::Node& root, const std::string& source) {
       if (a.has("sound_speed_true_mps"))
         a.fail_key("sound_speed_profile",
                    "give sound_speed_true_mps or sound_speed_profile, not both");
-      ac.sound_speed_profile = est::read_profile(a, "sound_speed_profile");
+      ac.sound_speed_profile = estimator::read_profile(a, "sound_speed_profile");
     } else {
       a.take("sound_speed_profile");
     }
@@ -359,7 +359,7 @@ Mission read(const YAML::Node& root, const std::string& source) {
       if (!found) s.fail_key("serves", "no AUV named '" + served + "'");
     }
   }
-  m.estimators = est::read_estimators(top, "estimators");
+  m.estimators = estimator::read_estimators(top, "estimators");
   if (top.has("estimators")) m.estimators_yaml = YAML::Dump(root["estimators"]);
   auto named = [&](const std::string& n) {
     for (const auto& e : m.estimators)
@@ -372,7 +372,7 @@ Mission read(const YAML::Node& root, const std::string& source) {
     if (!guide_given && !named(m.guide)) {
       m.guide = m.estimators.front().name;
       for (const auto& e : m.estimators) {
-        const auto* t = est::find_estimator_type(e.type);
+        const auto* t = estimator::find_estimator_type(e.type);
         if (t && t->uses_ranges) {
           m.guide = e.name;
           break;

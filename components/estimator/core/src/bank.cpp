@@ -6,7 +6,7 @@
 
 #include "sbnav/estimator/registry.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 bool same_model(const DrErrorModel& a, const DrErrorModel& b) {
   return a.speed_sigma_mps == b.speed_sigma_mps && a.speed_bias_sigma_mps == b.speed_bias_sigma_mps &&
@@ -182,4 +182,4 @@ std::optional<Estimate> EstimatorBank::estimate_at(const std::string& name,
   return e;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -8,7 +8,7 @@
 #include "sbnav/estimator/registry.hpp"
 #include "sbnav/estimator/sound_speed_correction.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 using yaml::Section;
@@ -190,4 +190,4 @@ VehicleEstimators load_vehicle_estimators(const std::string& path) {
   return parse_vehicle_estimators(yaml::read_file_or<VehicleConfigError>(path, "estimators file"), path);
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

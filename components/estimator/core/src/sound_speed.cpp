@@ -8,7 +8,7 @@
 #include <limits>
 #include <sstream>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 namespace {
 
 constexpr double kMinC_mps = 1300.0, kMaxC_mps = 1800.0, kMaxDepth_m = 11000.0;
@@ -152,4 +152,4 @@ SoundSpeedProfile load_profile_csv(const std::string& path) {
   return parse_profile_csv(ss.str(), path);
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

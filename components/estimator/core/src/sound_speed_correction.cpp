@@ -8,7 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 SoundSpeedProfile read_profile(yaml::Section& a, const std::string& key) {
   const YAML::Node n = a.node()[key];
@@ -94,4 +94,4 @@ void correct_for_sound_speed(const SoundSpeedConfig& c, const SoundSpeedProfile*
   obs.sigma_m *= scale;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -7,8 +7,8 @@
 #include "sbnav/estimator/sound_speed.hpp"
 
 namespace sbnav::sim {
-using est::load_profile_csv;
-using est::parse_profile_csv;
-using est::ProfileError;
-using est::SoundSpeedProfile;
+using estimator::load_profile_csv;
+using estimator::parse_profile_csv;
+using estimator::ProfileError;
+using estimator::SoundSpeedProfile;
 }  // namespace sbnav::sim

@@ -19,7 +19,7 @@
 #include "sbnav/estimator/range_model.hpp"
 #include "sbnav/estimator/sound_speed_correction.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// The estimators of one vehicle, in the order they are reported (names unique), and the prior
 /// they share.
@@ -150,4 +150,4 @@ class EstimatorBank {
                                                       // instant estimate_at() accepts
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

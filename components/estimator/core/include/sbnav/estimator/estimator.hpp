@@ -17,7 +17,7 @@
 #include "sbnav/estimator/range_model.hpp"
 #include "sbnav/estimator/sound_speed_correction.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// A state beyond the horizontal position (a sensor bias, a current), with its 1-sigma.
 struct ExtraState {
@@ -105,4 +105,4 @@ class Estimator {
   virtual void resume(const Checkpoint& c) = 0;
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -25,7 +25,7 @@
 #include "sbnav/estimator/bank.hpp"
 #include "sbnav/estimator/estimator.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// One entry of `estimators:`, as written.
 struct EstimatorEntry {
@@ -92,4 +92,4 @@ class VehicleConfigError : public std::runtime_error {
 VehicleEstimators parse_vehicle_estimators(const std::string& yaml_text, const std::string& source);
 VehicleEstimators load_vehicle_estimators(const std::string& path);
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -35,7 +35,7 @@
 
 #include "sbnav/estimator/bank.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 struct FusionConfig {
   std::int64_t output_period_ns = 0;  ///< estimates at every multiple of it (0: none)
@@ -120,4 +120,4 @@ class FusionEstimator {
   FusionCounters counters_;
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// A profile file or table that cannot be used; the message names the file and line.
 class ProfileError : public std::runtime_error {
@@ -59,4 +59,4 @@ SoundSpeedProfile parse_profile_csv(const std::string& text, const std::string& 
 /// Same from the file at `path`.
 SoundSpeedProfile load_profile_csv(const std::string& path);
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -29,7 +29,7 @@ namespace sbnav::yaml {
 class Section;
 }
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 /// An estimator's sound speed settings (keys of its `range_model`).
 struct SoundSpeedConfig {
@@ -72,4 +72,4 @@ class ProfileTimeline {
 void correct_for_sound_speed(const SoundSpeedConfig& c, const SoundSpeedProfile* topic,
                              double z_auv_m, RangeObs& obs);
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-namespace sbnav::rt {
+namespace sbnav::runtime::dds {
 
 inline constexpr const char* kTopicPrefix = "rt/sbnav/";
 inline constexpr const char* kHealthTopic = "rt/sbnav/health";
@@ -28,4 +28,4 @@ std::string topic_name(const std::string& ns, const std::string& vehicle,
 /// nullopt for any other name (health, other software's topics).
 std::optional<TopicName> parse_topic_name(const std::string& topic);
 
-}  // namespace sbnav::rt
+}  // namespace sbnav::runtime::dds
