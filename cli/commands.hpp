@@ -20,6 +20,7 @@ int cmd_bag(int argc, char** argv);
 int cmd_replay(int argc, char** argv);
 int cmd_render(int argc, char** argv);
 int cmd_soundspeed(int argc, char** argv);
+int cmd_soundspeed_publish(int argc, char** argv);
 int bench_record(int argc, char** argv);  // sbnav bench record
 int bench_pf_aug(int argc, char** argv);  // sbnav bench pf_aug
 

@@ -37,6 +37,9 @@ struct BagTopics {
   std::map<recorder::storage::ChannelId, std::string> nav_channels;             ///< NavEstimate channels
   std::map<recorder::storage::ChannelId, std::string> truth_channels;           ///< GroundTruth channels
   std::set<std::string> truth_topics;
+  /// SoundSpeedProfile topics: played before the sensors, so that each profile is in the
+  /// estimators before any range it covers (they apply it by stamp: the run's result).
+  std::set<std::string> sound_speed_topics;
 };
 
 BagTopics scan_bag_topics(const std::vector<recorder::storage::ChannelStats>& channels);

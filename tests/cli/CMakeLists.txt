@@ -96,3 +96,12 @@ add_executable(sbnav_replay_extras_tests test_replay_extras.cpp)
 target_include_directories(sbnav_replay_extras_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 target_link_libraries(sbnav_replay_extras_tests PRIVATE sbnav_estimator_core GTest::gtest_main sbnav_warnings)
 gtest_discover_tests(sbnav_replay_extras_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "cli.")
+
+# A bag with a cast published mid-run (sbnav run + sbnav soundspeed publish) replays exactly.
+add_executable(sbnav_replay_sound_speed_tests test_replay_sound_speed.cpp)
+target_link_libraries(sbnav_replay_sound_speed_tests PRIVATE GTest::gtest_main sbnav_warnings)
+target_compile_definitions(sbnav_replay_sound_speed_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_replay_sound_speed_tests sbnav)
+gtest_discover_tests(sbnav_replay_sound_speed_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS dds TIMEOUT 300)

@@ -10,6 +10,8 @@ add_library(sbnav_estimator_core
   src/aug_model.cpp
   src/ekf_aug.cpp
   src/pf_aug.cpp
+  src/sound_speed.cpp
+  src/sound_speed_correction.cpp
   # One file per estimator type (listed in src/registry.cpp).
   src/estimators/dr.cpp
   src/estimators/ekf_estimator.cpp
