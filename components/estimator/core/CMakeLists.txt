@@ -8,6 +8,7 @@ add_library(sbnav_estimator_core
   src/estimator_set.cpp
   src/registry.cpp
   src/aug_model.cpp
+  src/bound.cpp
   # One file per estimator type (listed in src/registry.cpp).
   src/estimators/dr.cpp
   src/estimators/ekf_estimator.cpp
