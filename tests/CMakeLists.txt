@@ -14,7 +14,8 @@ add_executable(sbnav_core_tests
   test_simulator.cpp
   test_sim_realism.cpp
   test_fusion.cpp
-  test_estimators.cpp)
+  test_estimators.cpp
+  test_bound.cpp)
 target_link_libraries(sbnav_core_tests PRIVATE sbnav_sim_core GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_core_tests PRIVATE
   SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,7 +4,9 @@ add_library(sbnav_sim_core
   src/simulator.cpp
   src/report.cpp
   src/sweep.cpp
-  src/sound_speed.cpp)
+  src/sound_speed.cpp
+  src/bound_tracker.cpp
+  src/bound_report.cpp)
 target_include_directories(sbnav_sim_core PUBLIC include)
 target_link_libraries(sbnav_sim_core
   PUBLIC sbnav_estimator_core sbnav_beacon_planner_core sbnav_common nlohmann_json::nlohmann_json

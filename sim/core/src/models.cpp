@@ -138,6 +138,7 @@ est::DrSample DrSensorModel::sample(std::int64_t t_ns, const AuvState& truth) {
   if (drift_on_) course += heading_drift_.value();
   if (pushed) course += drift_angle;
   last_course_rad_ = course;
+  last_clean_speed_mps_ = speed + sensors_.speed_bias_mps;
   est::DrSample s;
   s.stamp_ns = t_ns;
   s.speed_mps = speed + sensors_.speed_bias_mps + sensors_.speed_sigma_mps * speed_rng_.normal();

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "sbnav/common/units.hpp"
+#include "sbnav/sim/bound_report.hpp"
 
 namespace sbnav::sim {
 namespace {
@@ -82,6 +83,7 @@ nlohmann::json summary_json(const Mission& m, const MissionResult& r, bool with_
     else
       e["settled_10m_s"] = nullptr;
     e["world"] = s.world;
+    append_bound_fields(e, s, m.acoustic.cycle_ns);
     vehicles[s.vehicle][s.estimator] = e;
   }
   j["vehicles"] = vehicles;

@@ -165,7 +165,7 @@ struct World::Beacon {
 };
 
 World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
-             std::unique_ptr<NavigationLink> link)
+             std::unique_ptr<NavigationLink> link, const BoundModelFn& models)
     : m_(m), plan_(std::move(plan)), link_(std::move(link)), current_(m.current, seed) {
   for (const auto& a : m.auvs) {
     auvs_.push_back({AuvMotion(a), DrSensorModel(a.sensors, seed, a.name), {}, {},
@@ -199,12 +199,18 @@ World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
     for (const auto& est : m.estimators) {
       const std::string& e = est.name;
       if (plan_.recorded.count(e) && plan_.enabled.count(e)) {
-        series_.push_back({m.auvs[i].name, e, plan_.name, {}});
+        series_.push_back({m.auvs[i].name, e, plan_.name, {}, {}, {}});
         auvs_[i].series.push_back(series_.size() - 1);
       }
     }
   }
   acoustic_.resize(auvs_.size());
+  std::vector<std::vector<std::string>> bounded(auvs_.size());
+  for (std::size_t i = 0; i < auvs_.size(); ++i)
+    for (std::size_t s : auvs_[i].series) bounded[i].push_back(series_[s].estimator);
+  bounds_ = std::make_unique<BoundTracker>(m, seed, plan_.enabled, bounded, models);
+  for (std::size_t i = 0; i < auvs_.size(); ++i)
+    for (std::size_t s : auvs_[i].series) series_[s].bound_states = bounds_->states(i, series_[s].estimator);
 }
 
 World::~World() = default;
@@ -213,6 +219,7 @@ void World::start() {
   for (std::size_t i = 0; i < auvs_.size(); ++i) {
     Auv& a = auvs_[i];
     a.last = a.sensors.sample(0, a.motion.state());
+    bounds_->dr(i, 0, a.motion.state(), a.sensors);
     if (a.steer_by_dr) a.believe(0.0);
     link_->dr_sample(i, a.last);
   }
@@ -229,6 +236,7 @@ void World::step(std::int64_t n) {
     Auv& a = auvs_[i];
     a.motion.step(dt, current, a.steer_by_dr ? &a.belief : nullptr);
     a.last = a.sensors.sample(t, a.motion.state());
+    bounds_->dr(i, t, a.motion.state(), a.sensors);
     if (a.steer_by_dr) a.believe(dt);
     link_->truth(i, t, a.motion.state());
     link_->dr_sample(i, a.last);
@@ -300,6 +308,10 @@ void World::transmit(std::size_t i, std::int64_t t) {
     case PingOutcome::Kind::kBlackout: ++c.blackout; break;
     case PingOutcome::Kind::kOutOfRange: ++c.out_of_range; break;
   }
+  // The bound learns from the clean ranges only, with the true range scale of this path.
+  if (out.kind == PingOutcome::Kind::kDelivered && out.obs && out.travel_time_s > 0.0)
+    bounds_->range(p.auv, out.obs->stamp_ns, truth,
+                   out.true_slant_m / (m_.acoustic.sound_speed_assumed_mps * out.travel_time_s));
   link_->ping(p.auv, static_cast<int>(p.beacon), t, t + m_.acoustic.cycle_ns, out.obs);
 }
 
@@ -310,6 +322,7 @@ void World::evaluate(std::int64_t t) {
       const auto e = link_->estimate(i, se.estimator, t);
       if (!e) continue;
       se.samples.push_back({t, e->x_m, auvs_[i].motion.state().xy_m, e->p_m2, e->n_eff});
+      if (const auto b = bounds_->trace_at(i, se.estimator, t)) se.bound_trace_m2.push_back(*b);
     }
   }
 }
@@ -327,10 +340,11 @@ std::int64_t output_period_ns(const Mission& m) {
 }
 
 MissionResult run_with_links(const Mission& m, std::uint64_t seed, const LinkFactory& make_link,
-                             const std::function<void(double)>& progress, int threads) {
+                             const std::function<void(double)>& progress, int threads,
+                             const BoundModelFn& models) {
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<World>> worlds;
-  for (auto& plan : plan_worlds(m)) worlds.push_back(std::make_unique<World>(m, seed, plan, make_link(plan)));
+  for (auto& plan : plan_worlds(m)) worlds.push_back(std::make_unique<World>(m, seed, plan, make_link(plan), models));
   const std::int64_t steps = m.duration_ns / m.dr_period_ns;
   const std::int64_t total = steps * static_cast<std::int64_t>(worlds.size());
   const std::int64_t report_every = std::max<std::int64_t>(total / 100, 1);
@@ -396,4 +410,13 @@ MissionResult run_mission(const Mission& m, std::uint64_t seed,
       progress);
 }
 
+}  // namespace sbnav::sim
+
+namespace sbnav::sim {
+MissionResult run_mission(const Mission& m, std::uint64_t seed, const BoundModelFn& models) {
+  return run_with_links(
+      m, seed,
+      [&](const WorldPlan& plan) { return std::make_unique<BankLink>(m, seed, plan.enabled); }, {}, 1,
+      models);
+}
 }  // namespace sbnav::sim

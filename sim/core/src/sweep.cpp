@@ -63,6 +63,20 @@ nlohmann::json describe(const std::vector<double>& v) {
           {"min", *std::min_element(v.begin(), v.end())},
           {"max", *std::max_element(v.begin(), v.end())}};
 }
+/// The bound's fields and the error after the first hour (bound_report.hpp), where every seed
+/// has them.
+void add_bound_stats(nlohmann::json& x, const std::vector<nlohmann::json>& summaries,
+                     const std::string& vehicle, const std::string& est) {
+  for (const char* key : {"rms_after_1h_m", "bound_rms_m", "bound_final_m", "bound_rms_after_1h_m"}) {
+    std::vector<double> v;
+    for (const auto& s : summaries) {
+      const auto& e = s["vehicles"][vehicle][est];
+      if (!e.contains(key) || !e[key].is_number()) break;
+      v.push_back(e[key].get<double>());
+    }
+    if (!v.empty() && v.size() == summaries.size()) x[key] = describe(v);
+  }
+}
 }  // namespace
 
 nlohmann::json sweep_json(const Mission& m, const SweepResult& r) {
@@ -90,6 +104,7 @@ nlohmann::json sweep_json(const Mission& m, const SweepResult& r) {
         nlohmann::json atj = nlohmann::json::object();
         for (const auto& [k, v] : at) atj[k] = describe(v);
         x["at_s"] = atj;
+        add_bound_stats(x, r.summaries, vehicle, est);
         stats[vehicle][est] = x;
       }
     }

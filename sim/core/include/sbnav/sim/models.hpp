@@ -97,6 +97,10 @@ class DrSensorModel {
   DvlTrack last_track() const { return last_track_; }
   /// Direction of the last sample without its white noise (what the autopilot steers by).
   double last_course_rad() const { return last_course_rad_; }
+  /// Speed of the last sample without its white noise (scale factor and bias in): with
+  /// last_course_rad(), what a noise-free DR integrates (the posterior bound's prediction).
+  double last_clean_speed_mps() const { return last_clean_speed_mps_; }
+  const AuvSensors& spec() const { return sensors_; }
   /// Current value of the drifting part of the heading bias (rad).
   double heading_bias_drift_rad() const { return heading_drift_.value(); }
 
@@ -111,6 +115,7 @@ class DrSensorModel {
   bool sampled_ = false;
   DvlTrack last_track_ = DvlTrack::kBottom;
   double last_course_rad_ = 0.0;
+  double last_clean_speed_mps_ = 0.0;
 };
 
 /// A beacon: rigid (positions versus time) or adaptive (moves towards a target point, at most

@@ -13,9 +13,11 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "sbnav/estimator/aug_model.hpp"
 #include "sbnav/estimator/bank.hpp"
 #include "sbnav/sim/mission.hpp"
 
@@ -35,6 +37,10 @@ struct Series {
   std::string estimator;
   std::string world;  ///< which world produced it ("shared" or the guiding filter's name)
   std::vector<Sample> samples;
+  /// The posterior bound of the estimator's model along this world's truth (bound_tracker.hpp):
+  /// the trace of its position block at each instant of `samples`; empty without a model.
+  std::vector<double> bound_trace_m2;
+  std::vector<std::string> bound_states;  ///< the bounded model's states, with units
 };
 
 /// What the acoustic channel did, per world and AUV.
@@ -71,5 +77,9 @@ std::vector<std::int64_t> evaluation_times(const Mission& m);
 /// fraction done, about a hundred times per run.
 MissionResult run_mission(const Mission& m, std::uint64_t seed,
                           const std::function<void(double)>& progress = {});
+/// The same, with the bounds of the models `models` gives (bound_tracker.hpp) instead of the
+/// estimator types' own: what-if bounds along the same truth (the estimates do not change).
+MissionResult run_mission(const Mission& m, std::uint64_t seed,
+                          const std::function<std::optional<est::AugModelConfig>(const est::EstimatorConfig&)>& models);
 
 }  // namespace sbnav::sim

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "sbnav/estimator/bank.hpp"
+#include "sbnav/sim/bound_tracker.hpp"
 #include "sbnav/sim/mission.hpp"
 #include "sbnav/sim/models.hpp"
 #include "sbnav/sim/simulator.hpp"
@@ -87,7 +88,9 @@ std::vector<WorldPlan> plan_worlds(const Mission& m);
 /// Every AUV and beacon of the mission, stepped at the DR rate.
 class World {
  public:
-  World(const Mission& m, std::uint64_t seed, WorldPlan plan, std::unique_ptr<NavigationLink> link);
+  /// `models`: whose posterior bounds to follow (bound_tracker.hpp; empty: the types' own).
+  World(const Mission& m, std::uint64_t seed, WorldPlan plan, std::unique_ptr<NavigationLink> link,
+        const BoundModelFn& models = {});
   ~World();
 
   std::int64_t steps() const { return m_.duration_ns / m_.dr_period_ns; }
@@ -123,6 +126,7 @@ class World {
   std::vector<Series> series_;
   std::vector<AcousticCounters> acoustic_;
   WaterCurrent current_;
+  std::unique_ptr<BoundTracker> bounds_;
 };
 
 /// Makes the link of one world.
@@ -131,7 +135,8 @@ using LinkFactory = std::function<std::unique_ptr<NavigationLink>(const WorldPla
 /// Runs every world of the mission, each through the link `make_link` gives it. Worlds run one
 /// after the other, or on `threads` threads when the links allow it.
 MissionResult run_with_links(const Mission& m, std::uint64_t seed, const LinkFactory& make_link,
-                             const std::function<void(double)>& progress = {}, int threads = 1);
+                             const std::function<void(double)>& progress = {}, int threads = 1,
+                             const BoundModelFn& models = {});
 
 /// Output period an estimator must use so that every evaluation instant of `m` (each ranging
 /// cycle and each full hour) is one of its output instants.
