@@ -7,6 +7,10 @@
 // more than 8 times the best series' is left out of the range, drawn clipped at the panel edge
 // and named in an "off scale" note with its largest error. The range is 1.1 times the largest
 // 99th percentile of the remaining series; any of them that still leaves it is noted too.
+//
+// A filter with a posterior bound (sbnav run's bags) gets it in the horizontal panel as a
+// short-dashed curve in its colour, labelled in the legend; it does not set the scale, so an
+// image without bounds is what it always was.
 
 #include <algorithm>
 #include <cmath>
@@ -198,6 +202,14 @@ Plot draw_errors(const CleanScene& scene, const CleanVehicle& v, const Options& 
   for (const auto& l : lines) items.push_back({l.s->label, l.s->colour, Glyph::line, st.line_px});
   items.push_back({"+/-3 sigma of own covariance (horizontal: 3 sqrt(largest eigenvalue))", kMuted,
                    Glyph::dashed, st.line_px});
+  const auto bound_colour = [&](const BoundCurve& b) {
+    for (const auto& l : lines)
+      if (l.s->name == b.estimator) return l.s->colour;
+    return kMuted;
+  };
+  for (const auto& b : v.bounds)
+    items.push_back({series_label(b.estimator) + " posterior bound (1 sigma, sqrt trace)", bound_colour(b),
+                     Glyph::dashed, st.line_px});
   cv::Size lsz = legend_size(items, st, true);
   cv::Rect legend_box(std::max(0, (size.width - lsz.width) / 2), title_bottom + st.px(14),
                       std::min(lsz.width, size.width), lsz.height);
@@ -269,6 +281,14 @@ Plot draw_errors(const CleanScene& scene, const CleanVehicle& v, const Options& 
       pts.reserve(l.e->size());
       for (const auto& e : *l.e) pts.emplace_back(x_of(seconds(e.stamp_ns)), p.y(value(e, p.q)));
       draw_polyline(img, r, decimate_columns(pts), bgr(l.s->colour), st.line_px);
+    }
+    if (p.q == 0) {
+      for (const auto& b : v.bounds) {
+        std::vector<cv::Point2d> pts;
+        pts.reserve(b.pts.size());
+        for (const auto& bp : b.pts) pts.emplace_back(x_of(seconds(bp.stamp_ns)), p.y(bp.sigma_m));
+        draw_dashed(img, r, pts, bgr(bound_colour(b)), st.line_px, st.px(4), st.px(4));
+      }
     }
     // Frame, value ticks, label, off-scale notes.
     cv::rectangle(img, r, bgr(kAxis), 1, cv::LINE_8);

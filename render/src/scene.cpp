@@ -314,6 +314,21 @@ CleanScene clean_scene(const Scene& scene, const Options& opt, std::vector<std::
       cv.estimates.push_back(std::move(c));
     }
 
+    for (const BoundCurve& b : v.bounds) {
+      const bool drawn = std::any_of(cv.estimates.begin(), cv.estimates.end(),
+                                     [&](const CleanSeries& c) { return c.name == b.estimator; });
+      if (!drawn) {
+        warnings.push_back(cv.name + ": a bound of " + b.estimator + ", which is not drawn; left out");
+        continue;
+      }
+      BoundCurve c{b.estimator, {}};
+      for (const BoundPoint& p : b.pts)
+        if (std::isfinite(p.sigma_m) && p.sigma_m >= 0.0 && p.sigma_m < kMaxCoordinateM) c.pts.push_back(p);
+      std::stable_sort(c.pts.begin(), c.pts.end(),
+                       [](const BoundPoint& x, const BoundPoint& y) { return x.stamp_ns < y.stamp_ns; });
+      if (!c.pts.empty()) cv.bounds.push_back(std::move(c));
+    }
+
     std::size_t bad_ranges = 0;
     for (const RangeCycle& r : v.ranges) {
       if (std::isfinite(r.beacon_x_m) && std::isfinite(r.beacon_y_m) &&

@@ -27,6 +27,7 @@ struct CleanVehicle {
   std::vector<RangeCycle> ranges;
   std::vector<std::vector<ErrorSample>> errors;  // per estimate; empty without truth
   std::vector<SeriesStats> stats;                // per estimate (same order)
+  std::vector<BoundCurve> bounds;  // of drawn estimates only: finite, sorted by stamp
 };
 
 struct CleanScene {

@@ -6,7 +6,7 @@ target_link_libraries(sbnav_render_samples PRIVATE sbnav_render sbnav_common sbn
 
 # Unit and image tests; the golden images are in tests/data/render (SBNAV_UPDATE_GOLDEN=1
 # rewrites them). The internals (ticks, decimation) are tested through render/src.
-add_executable(sbnav_render_tests test_render.cpp)
+add_executable(sbnav_render_tests test_render.cpp test_render_bound.cpp)
 target_include_directories(sbnav_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
 target_include_directories(sbnav_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(sbnav_render_tests PRIVATE sbnav_render sbnav_common opencv_core

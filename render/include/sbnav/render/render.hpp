@@ -40,12 +40,25 @@ struct RangeCycle {
   bool accepted = true;
 };
 
+/// The posterior Cramer-Rao bound of one filter's model along its world's truth: the
+/// 1-sigma-equivalent horizontal bound, sqrt of the trace of the position block, over time.
+struct BoundPoint {
+  std::int64_t stamp_ns = 0;
+  double sigma_m = 0.0;
+};
+struct BoundCurve {
+  std::string estimator;  ///< the series it belongs to
+  std::vector<BoundPoint> pts;
+};
+
 struct VehicleData {
   std::string vehicle;
   std::optional<Series> truth;
   std::vector<Series> estimates;       ///< dr, ekf, pf, any others
   std::vector<TrackPoint> gnss_fixes;  ///< real missions: fixes at dive and surfacing
   std::vector<RangeCycle> ranges;
+  /// Drawn in errors.png as a dashed curve in the filter's colour; none in older bags.
+  std::vector<BoundCurve> bounds;
 };
 
 struct BeaconTrack {
