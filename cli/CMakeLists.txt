@@ -1,4 +1,4 @@
-add_executable(sbnav main.cpp cmd_sim.cpp cmd_bench.cpp cmd_launch.cpp cmd_component.cpp cmd_run.cpp
+add_executable(sbnav main.cpp cmd_sim.cpp cmd_bound.cpp cmd_bench.cpp cmd_launch.cpp cmd_component.cpp cmd_run.cpp
                cmd_bag.cpp cmd_replay.cpp cmd_bench_record.cpp
                cmd_render.cpp bag_scene.cpp cmd_soundspeed.cpp replay_config.cpp)
 target_compile_definitions(sbnav PRIVATE SBNAV_VERSION="${PROJECT_VERSION}")

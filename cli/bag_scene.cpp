@@ -11,6 +11,7 @@
 #include <cstring>
 #include <ctime>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "sbnav/runtime/cdr.hpp"
@@ -48,6 +49,26 @@ struct WorldVehicle {
   std::vector<std::pair<std::int64_t, double>> beacon_range_dz;
   bool auv = false;
 };
+
+/// The posterior bounds `sbnav run` stores in the bag (bound.json, sbnav/sim/bound_report.hpp).
+void add_bounds(render::Scene& scene, const std::string& text) {
+  try {
+    const auto j = nlohmann::json::parse(text);
+    for (auto& v : scene.vehicles) {
+      if (!j.contains("vehicles") || !j["vehicles"].contains(v.vehicle)) continue;
+      for (const auto& [est, b] : j["vehicles"][v.vehicle].items()) {
+        const auto& t = b.at("series").at("t_s");
+        const auto& s = b.at("series").at("sqrt_trace_m");
+        render::BoundCurve c{est, {}};
+        for (std::size_t i = 0; i < t.size() && i < s.size(); ++i)
+          c.pts.push_back({static_cast<std::int64_t>(std::llround(t[i].get<double>() * 1e9)), s[i].get<double>()});
+        v.bounds.push_back(std::move(c));
+      }
+    }
+  } catch (const std::exception& e) {
+    scene.warnings.push_back(std::string("the posterior bound stored in the bag does not parse: ") + e.what());
+  }
+}
 
 }  // namespace
 
@@ -204,6 +225,8 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
     scene.vehicles.push_back(std::move(a));
   }
   if (scene.vehicles.empty()) scene.warnings.push_back("no AUV topics (nav, dvl, range) in the bag");
+  if (md.count("sbnav_bound") && md.at("sbnav_bound").count("bound_json"))
+    add_bounds(scene, md.at("sbnav_bound").at("bound_json"));
   return scene;
 }
 

@@ -91,7 +91,8 @@ int cmd_run(int argc, char** argv) {
     const std::string n = f.path().filename().string();
     const bool old_bag = n.rfind("mission.", 0) == 0 && f.path().extension() == ".mcap";
     // Also what runs before the internal/ folder left at the top.
-    if (n.rfind("stats-", 0) == 0 || n.rfind("checkpoint-", 0) == 0 || n.rfind("journal-", 0) == 0 || old_bag)
+    if (n.rfind("stats-", 0) == 0 || n.rfind("checkpoint-", 0) == 0 || n.rfind("journal-", 0) == 0 || old_bag ||
+        n == "bound.json")
       fs::remove(f.path());
   }
   if (fs::is_directory(out / "params")) {  // where those runs kept the parameter files
@@ -171,6 +172,8 @@ int cmd_run(int argc, char** argv) {
     write_yaml(internal / "params" / "recorder.yaml",
                {{"output", quoted((out / "mission.mcap").string())}, {"mission", quoted(mission_path.string())},
                 {"seed", quoted(std::to_string(seed))},
+                // The simulator writes it at its end; the recorder stores it in the bag at close.
+                {"bound_file", quoted((out / "bound.json").string())},
                 {"stats_file", quoted((internal / "stats-recorder.json").string())}});
     r.command = {"sbnav", "component", "recorder", "--params", (internal / "params" / "recorder.yaml").string()};
     spec.processes.push_back(r);

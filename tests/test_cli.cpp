@@ -29,7 +29,8 @@ TEST(Cli, every_command_has_help) {
   for (const std::string c :
        {"--help", "sim --help", "sweep --help", "bench --help", "bench pf --help", "run --help",
         "component --help", "launch --help", "component --help", "bag --help", "render --help",
-        "replay --help", "bench record --help", "soundspeed --help", "estimators --help"}) {
+        "replay --help", "bench record --help", "soundspeed --help", "estimators --help",
+        "bound --help"}) {
     const Outcome r = sbnav(c);
     EXPECT_EQ(r.status, 0) << c << ": " << r.output;
     EXPECT_NE(r.output.find("usage"), std::string::npos) << c;
@@ -163,6 +164,49 @@ TEST(Cli, sweep_writes_per_seed_summaries_and_statistics) {
   ASSERT_EQ(r1.status, 0);
   const auto j1 = nlohmann::json::parse(slurp(d / "one" / "sweep.json"));
   EXPECT_EQ(j["per_seed"].dump(), j1["per_seed"].dump());
+  fs::remove_all(d);
+}
+
+// sbnav bound: the posterior bound of each filter's model along the simulated truth.
+TEST(Cli, bound_writes_bound_json_per_vehicle_and_estimator_model) {
+  const fs::path d = temp_dir("bound");
+  const Outcome r = sbnav("bound " + kMissions + "novik_bay_2014.yaml --seed 3 --out " + (d / "b").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("rms_m"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(slurp(d / "b" / "bound.json"));
+  EXPECT_EQ(j["mission"], "novik_bay_2014");
+  EXPECT_EQ(j["seed"], 3);
+  const auto& v = j["vehicles"]["auv1"];
+  EXPECT_FALSE(v.contains("dr"));  // plain DR has no model
+  for (const std::string e : {"ekf", "pf"}) {
+    ASSERT_TRUE(v.contains(e)) << j.dump();
+    EXPECT_GT(v[e]["rms_m"].get<double>(), 0.0);
+    EXPECT_GT(v[e]["final_m"].get<double>(), 0.0);
+    EXPECT_TRUE(v[e]["rms_after_1h_m"].is_null());  // a 935 s mission
+    EXPECT_EQ(v[e]["states"], nlohmann::json::array({"x_m", "y_m"}));
+    EXPECT_EQ(v[e]["series"]["t_s"].size(), v[e]["cycles"].get<std::size_t>());
+    EXPECT_EQ(v[e]["series"]["sqrt_trace_m"].size(), v[e]["cycles"].get<std::size_t>());
+  }
+  // The same numbers as sbnav sim's summary.
+  ASSERT_EQ(sbnav("sim " + kMissions + "novik_bay_2014.yaml --seed 3 -q --out " + (d / "s").string()).status, 0);
+  const auto s = nlohmann::json::parse(slurp(d / "s" / "summary.json"));
+  EXPECT_EQ(s["vehicles"]["auv1"]["ekf"]["bound_rms_m"], v["ekf"]["rms_m"]);
+  EXPECT_EQ(s["vehicles"]["auv1"]["pf"]["bound_final_m"], v["pf"]["final_m"]);
+  EXPECT_TRUE(s["vehicles"]["auv1"]["dr"]["bound_rms_m"].is_null());
+  fs::remove_all(d);
+}
+
+TEST(Cli, bound_of_a_bad_mission_exits_2_with_the_loaders_message) {
+  const fs::path d = temp_dir("bound_bad");
+  std::ofstream(d / "bad.yaml") << "mission: bad\nduration_s: 100\nacoustic: {cycle_s: 10}\n"
+                                   "auvs:\n  - name: a\n    depth_m: -4\n    speed_mps: 1\n"
+                                   "    path: {straight: {}}\n";
+  const Outcome r = sbnav("bound " + (d / "bad.yaml").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("bad.yaml:6:"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  EXPECT_EQ(sbnav("bound").status, 2);
+  EXPECT_EQ(sbnav("bound " + kMissions + "paper_sim.yaml --sed 2").status, 2);
   fs::remove_all(d);
 }
 
