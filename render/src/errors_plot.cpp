@@ -207,15 +207,26 @@ Plot draw_errors(const CleanScene& scene, const CleanVehicle& v, const Options& 
       if (l.s->name == b.estimator) return l.s->colour;
     return kMuted;
   };
-  for (const auto& b : v.bounds)
-    items.push_back({series_label(b.estimator) + " posterior bound (1 sigma, sqrt trace)", bound_colour(b),
-                     Glyph::dashed, st.line_px});
   cv::Size lsz = legend_size(items, st, true);
   cv::Rect legend_box(std::max(0, (size.width - lsz.width) / 2), title_bottom + st.px(14),
                       std::min(lsz.width, size.width), lsz.height);
   draw_legend(img, legend_box, items, st, true);
   out.info.legend = to_pixel_rect(legend_box);
   out.info.legend_entries = legend_entries(items);
+  // The bounds on a legend row of their own, under the first one.
+  std::vector<LegendItem> bound_items;
+  for (const auto& b : v.bounds)
+    bound_items.push_back({series_label(b.estimator) + " posterior bound (1 sigma, sqrt trace)", bound_colour(b),
+                           Glyph::dashed, st.line_px});
+  if (!bound_items.empty()) {
+    const cv::Size bsz = legend_size(bound_items, st, true);
+    const cv::Rect bound_box(std::max(0, (size.width - bsz.width) / 2), legend_box.y + legend_box.height + st.px(6),
+                             std::min(bsz.width, size.width), bsz.height);
+    draw_legend(img, bound_box, bound_items, st, true);
+    legend_box |= bound_box;
+    out.info.legend = to_pixel_rect(legend_box);
+    for (const auto& e : legend_entries(bound_items)) out.info.legend_entries.push_back(e);
+  }
 
   // Panels: ranges first, since the left margin depends on their labels.
   std::vector<Panel> panels(3);
