@@ -79,7 +79,7 @@ void expect_run_matches_sim(const fs::path& mission, const fs::path& dir, std::s
   // The folder shows the results; the processes' machinery is in internal/.
   for (const auto& f : fs::directory_iterator(dir / "run")) {
     const std::string n = f.path().filename().string();
-    const bool result = n == "summary.json" || n == "estimates.csv" || n == "mission.mcap" ||
+    const bool result = n == "summary.json" || n == "estimates.csv" || n == "mission.mcap" || n == "bound.json" ||
                         n == "logs" || n == "internal" || n == "overview.png" ||
                         ja["vehicles"].contains(n);
     EXPECT_TRUE(result) << "not a result in the run folder: " << n;

@@ -91,6 +91,8 @@ class RecorderComponent : public rt::Component {
     stats_file_ = p.string("stats_file", "", "where to write the counters at release (JSON)");
     mission_file_ = p.string("mission", "", "mission file to store in the bag's metadata (replay needs it)");
     seed_ = p.string("seed", "", "mission seed, stored in the metadata");
+    bound_file_ = p.string("bound_file", "",
+                           "JSON the simulator writes at its end (bound.json), stored at close as metadata sbnav_bound");
     health_period_ns_ = static_cast<std::int64_t>(
         1e9 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period (wall clock)"));
     if (!mission_file_.empty()) {
@@ -143,6 +145,7 @@ class RecorderComponent : public rt::Component {
       recorder_->stop();
       stats_ = recorder_->stats();
     }
+    store_bound();
     try {
       if (writer_) writer_->close();
     } catch (const std::exception& e) {
@@ -187,6 +190,21 @@ class RecorderComponent : public rt::Component {
     }
   }
 
+  /// The posterior bound is known once the simulation has ended, after the last message: it
+  /// goes in at close, as metadata (an MCAP metadata record may sit anywhere before the summary).
+  void store_bound() {
+    if (bound_file_.empty() || !writer_ || !fs::exists(bound_file_)) return;
+    std::ifstream in(bound_file_);
+    std::ostringstream s;
+    s << in.rdbuf();
+    try {
+      if (in) writer_->add_metadata("sbnav_bound", {{"bound_json", s.str()}});
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      failure_ = std::string("storing the bound: ") + e.what();
+    }
+  }
+
   void write_stats() {
     if (stats_file_.empty()) return;
     nlohmann::json j = stats_.to_json();
@@ -203,7 +221,7 @@ class RecorderComponent : public rt::Component {
     std::ofstream(stats_file_) << j.dump(2) << "\n";
   }
 
-  std::string output_, path_, exclude_, stats_file_, mission_file_, mission_text_, seed_;
+  std::string output_, path_, exclude_, stats_file_, mission_file_, mission_text_, seed_, bound_file_;
   std::map<std::string, std::string> mission_files_;  // relative path -> text
   std::vector<std::string> topics_;
   bag::WriterOptions options_;

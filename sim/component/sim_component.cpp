@@ -21,6 +21,7 @@
 #include "journal.hpp"
 #include "sbnav/runtime/dds.hpp"
 #include "sbnav/runtime/health.hpp"
+#include "sbnav/sim/bound_report.hpp"
 #include "sbnav/sim/mission_loader.hpp"
 #include "sbnav/sim/report.hpp"
 #include "sbnav/sim/world.hpp"
@@ -141,7 +142,11 @@ class SimComponent : public rt::Component {
       health_->wait_for_acknowledgments(std::chrono::milliseconds(timeout_ms_));
       if (!out_.empty()) {
         // Without sensors the estimates are beyond reach: only the traffic is reported.
-        if (sensors_) sim::write_outputs(*mission_, result, out_);
+        if (sensors_) {
+          sim::write_outputs(*mission_, result, out_);
+          // For the bag (the recorder stores it at close) and the renderer's errors.png.
+          sim::write_bound_json(*mission_, result, out_ + "/bound.json");
+        }
         stats["published"][health_->topic()] = health_->published();
         std::ofstream(stats_file_.empty() ? out_ + "/stats-sim.json" : stats_file_) << stats.dump(2) << "\n";
       }
