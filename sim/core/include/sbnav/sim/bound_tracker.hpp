@@ -6,9 +6,10 @@
 /// random number and touches no estimate, so the estimates stay the same bits with or
 /// without it.
 ///
-/// Per estimator it keeps a dead reckoner fed with the samples the AUV's sensors would give
-/// without white noise (true biases, scale factor and drift in) and with the estimator's own
-/// DR model, so that a displacement's white_m2 is what that estimator assumes. Each range
+/// Per AUV it integrates eq. (1), as DeadReckoner does, over the samples the AUV's sensors would
+/// give without white noise (true biases, scale factor and drift in), keeping the white-noise
+/// part per sensor so that each estimator's displacement gets the white_m2 its own DR model
+/// assumes; one integration serves every estimator of the AUV. Each range
 /// the channel delivers clean (no loss, no false or multipath reply) is applied at its
 /// reception stamp, with the AUV's true position there (interpolated between the two steps
 /// around it), the beacon's true position at transmission, the true range scale (true over
@@ -52,9 +53,10 @@ class BoundTracker {
   /// A ping the channel delivered clean, received at `stamp_ns`.
   void range(std::size_t auv, std::int64_t stamp_ns, const Eigen::Vector3d& beacon_true_m,
              double range_scale);
-  /// The bound of `estimator` at `t_ns` (DR up to it given): its states, and the trace of its
-  /// position block; nullopt when it has no bound.
+  /// The trace of the position block of `estimator`'s bound at `t_ns`, the instant of the AUV's
+  /// newest DR sample; nullopt when it has no bound.
   std::optional<double> trace_at(std::size_t auv, const std::string& estimator, std::int64_t t_ns);
+  /// The bounded model's states (empty when it has no bound).
   std::vector<std::string> states(std::size_t auv, const std::string& estimator) const;
 
  private:
