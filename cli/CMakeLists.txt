@@ -2,9 +2,9 @@ add_executable(sbnav main.cpp cmd_sim.cpp cmd_bound.cpp cmd_bench.cpp cmd_launch
                cmd_bag.cpp cmd_replay.cpp cmd_bench_record.cpp
                cmd_render.cpp bag_scene.cpp cmd_soundspeed.cpp replay_config.cpp)
 target_compile_definitions(sbnav PRIVATE SBNAV_VERSION="${PROJECT_VERSION}")
-target_link_libraries(sbnav PRIVATE sbnav_sim_core sbnav_estimator_core sbnav_launch
+target_link_libraries(sbnav PRIVATE sbnav_sim_core sbnav_estimator_core sbnav_runtime_launch
                       sbnav_sim_component sbnav_estimator_component sbnav_recorder_component
-                      sbnav_drivers_evologics_component sbnav_drivers_pd6_component sbnav_modem_emulator_component sbnav_pd6_emulator_component
-                      sbnav_drivers_gpsd_component sbnav_nmea_emulator_component
-                      sbnav_recorder sbnav_mcap sbnav_cdr sbnav_render sbnav_runtime yaml-cpp
+                      sbnav_drivers_evologics_component sbnav_drivers_pd6_component sbnav_sim_emulators_modem_component sbnav_sim_emulators_pd6_component
+                      sbnav_drivers_gpsd_component sbnav_sim_emulators_nmea_component
+                      sbnav_recorder_dds sbnav_recorder_mcap sbnav_recorder_schema sbnav_render sbnav_runtime_dds yaml-cpp
                       Boost::program_options Threads::Threads sbnav_warnings)

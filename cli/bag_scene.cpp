@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "sbnav/runtime/cdr.hpp"
-#include "sbnav/runtime/topics.hpp"
+#include "sbnav/runtime/dds/cdr.hpp"
+#include "sbnav/runtime/dds/topics.hpp"
 #include "sbnav/sim/mission_loader.hpp"
 
 namespace sbnav::cli {
@@ -27,17 +27,17 @@ enum class Stream { kNav, kTruth, kGnss, kRange, kOther };
 class Decoder {
  public:
   template <class T, class PST>
-  bool decode(const bag::MessageView& m, T& out) {
+  bool decode(const recorder::storage::MessageView& m, T& out) {
     return cdr_.decode<T, PST>(m.data, m.size, out);
   }
 
  private:
-  rt::CdrDecoder cdr_;
+  runtime::dds::CdrDecoder cdr_;
 };
 
 struct Route {
   Stream stream = Stream::kOther;
-  rt::TopicName parts;
+  runtime::dds::TopicName parts;
 };
 
 struct WorldVehicle {
@@ -72,7 +72,7 @@ void add_bounds(render::Scene& scene, const std::string& text) {
 
 }  // namespace
 
-render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_name) {
+render::Scene scene_from_bag(recorder::storage::Reader& reader, const std::string& fallback_name) {
   render::Scene scene;
   scene.mission_name = fallback_name;
   const auto md = reader.metadata();
@@ -92,11 +92,11 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
       // Another version's mission: the estimators are drawn in name order.
     }
   }
-  std::map<bag::ChannelId, Route> routes;
+  std::map<recorder::storage::ChannelId, Route> routes;
   std::map<std::pair<std::string, std::string>, WorldVehicle> wv;  // (world, vehicle)
   std::set<std::string> worlds;
   for (const auto& c : reader.channels()) {
-    const auto parts = rt::parse_topic_name(c.channel.topic);
+    const auto parts = runtime::dds::parse_topic_name(c.channel.topic);
     if (!parts) continue;
     Route r;
     r.parts = *parts;
@@ -113,7 +113,7 @@ render::Scene scene_from_bag(bag::Reader& reader, const std::string& fallback_na
     if (r.stream != Stream::kOther) routes[c.id] = r;
   }
   Decoder dec;
-  reader.read([&](const bag::MessageView& m) {
+  reader.read([&](const recorder::storage::MessageView& m) {
     auto it = routes.find(m.channel);
     if (it == routes.end()) return true;
     const Route& r = it->second;

@@ -14,11 +14,11 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "sbnav/bag/mcap.hpp"
-#include "sbnav/bag/recover.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
+#include "sbnav/recorder/mcap/recover.hpp"
 #include "options.hpp"
-#include "sbnav/launch/supervisor.hpp"
-#include "sbnav/runtime/dds.hpp"
+#include "sbnav/runtime/launch/supervisor.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
 #include "sbnav/sim/mission_loader.hpp"
 #include "sbnav/sim/world.hpp"
 
@@ -74,8 +74,8 @@ int cmd_run(int argc, char** argv) {
     return 2;
   }
   try {
-    rt::dds_log_level();  // every process would fail on it: say so once, before any starts
-  } catch (const rt::DdsError& e) {
+    runtime::dds::dds_log_level();  // every process would fail on it: say so once, before any starts
+  } catch (const runtime::dds::DdsError& e) {
     std::cerr << "sbnav run: " << e.what() << "\n";
     return 2;
   }
@@ -103,22 +103,22 @@ int cmd_run(int argc, char** argv) {
     if (fs::is_empty(out / "params")) fs::remove(out / "params");
   }
 
-  launch::LaunchSpec spec;
+  runtime::launch::LaunchSpec spec;
   spec.name = m.name;
   spec.grace_s = 10.0;
   spec.unique_participant_ids = true;
   // A domain of its own, so that concurrent runs (tests, CI) never see each other.
   const char* dom = std::getenv("SBNAV_DOMAIN");
   spec.env["SBNAV_DOMAIN"] = dom && *dom ? dom : std::to_string(1 + ::getpid() % 200);
-  launch::ProcessSpec sim_proc;
+  runtime::launch::ProcessSpec sim_proc;
   sim_proc.name = "sim";
-  sim_proc.role = launch::Role::kMain;
+  sim_proc.role = runtime::launch::Role::kMain;
   // A killed simulator comes back, replays the mission silently up to the end of its journal
   // (the estimators' answers it had received) and goes on from there.
   sim_proc.restart.max_restarts = 3;
   sim_proc.restart.backoff_s = 0.2;
   sim_proc.restart.backoff_max_s = 1.0;
-  sim_proc.output = launch::Output::kFile;
+  sim_proc.output = runtime::launch::Output::kFile;
   sim_proc.output_path = (out / "logs" / "sim.log").string();
   write_yaml(internal / "params" / "sim.yaml",
              {{"mission", quoted(mission_path.string())}, {"seed", std::to_string(seed)},
@@ -133,15 +133,15 @@ int cmd_run(int argc, char** argv) {
   for (const auto& plan : sim::plan_worlds(m)) {
     const std::string ns = m.world_mode == sim::WorldMode::kShared ? "" : plan.name;
     for (const auto& a : m.auvs) {
-      launch::ProcessSpec e;
+      runtime::launch::ProcessSpec e;
       e.name = "estimator_" + (ns.empty() ? "" : ns + "_") + a.name;
-      e.role = launch::Role::kService;
+      e.role = runtime::launch::Role::kService;
       // A killed estimator comes back and resumes from its checkpoint (the last instant it
       // published); the simulator skips the instants it missed and reports them as a gap.
       e.restart.max_restarts = 3;
       e.restart.backoff_s = 0.2;
       e.restart.backoff_max_s = 1.0;
-      e.output = launch::Output::kFile;
+      e.output = runtime::launch::Output::kFile;
       e.output_path = (out / "logs" / (e.name + ".log")).string();
       const fs::path params = internal / "params" / (e.name + ".yaml");
       // The estimator reads its vehicle's estimators file, not the mission.
@@ -158,16 +158,16 @@ int cmd_run(int argc, char** argv) {
   }
   if (record) {
     // Stopped after everything else (stop stage 1), so it receives everybody's last samples.
-    launch::ProcessSpec r;
+    runtime::launch::ProcessSpec r;
     r.name = "recorder";
-    r.role = launch::Role::kService;
+    r.role = runtime::launch::Role::kService;
     // A killed recorder comes back and continues in mission.1.mcap; the cut file is recovered
     // below and what went unrecorded while it was away is reported.
     r.restart.max_restarts = 3;
     r.restart.backoff_s = 0.2;
     r.restart.backoff_max_s = 1.0;
     r.stop_stage = 1;
-    r.output = launch::Output::kFile;
+    r.output = runtime::launch::Output::kFile;
     r.output_path = (out / "logs" / "recorder.log").string();
     write_yaml(internal / "params" / "recorder.yaml",
                {{"output", quoted((out / "mission.mcap").string())}, {"mission", quoted(mission_path.string())},
@@ -179,10 +179,10 @@ int cmd_run(int argc, char** argv) {
     spec.processes.push_back(r);
   }
   std::ofstream launch_log(out / "logs" / "launch.log");
-  launch::SupervisorOptions opts;
+  runtime::launch::SupervisorOptions opts;
   opts.log = &launch_log;
-  launch::Supervisor sup(spec, opts);
-  const launch::LaunchReport rep = sup.run();
+  runtime::launch::Supervisor sup(spec, opts);
+  const runtime::launch::LaunchReport rep = sup.run();
   if (!rep.ok()) {
     std::cerr << "sbnav run: " << rep.message << "\n" << rep.table() << "logs in " << (out / "logs").string() << "\n";
     return rep.exit_status() == 0 ? 1 : rep.exit_status();
@@ -229,19 +229,19 @@ int cmd_run(int argc, char** argv) {
     std::sort(files.begin(), files.end());
     for (const auto& [k, path] : files) {
       nlohmann::json entry = {{"path", path.string()}, {"recovered", false}};
-      std::unique_ptr<bag::Reader> reader;
+      std::unique_ptr<recorder::storage::Reader> reader;
       try {
-        reader = bag::open_mcap_reader(path.string());
-      } catch (const bag::BagError& e) {
+        reader = recorder::mcap::open_mcap_reader(path.string());
+      } catch (const recorder::storage::BagError& e) {
         const fs::path cut = path.parent_path() / (path.stem().string() + ".cut.mcap");
         fs::rename(path, cut);
         try {
-          const auto r = bag::recover(cut.string(), path.string());
+          const auto r = recorder::mcap::recover(cut.string(), path.string());
           entry["recovered"] = true;
           entry["cut_file"] = cut.string();
-          entry["recover"] = bag::to_json(r);
-          reader = bag::open_mcap_reader(path.string());
-        } catch (const bag::BagError& e2) {
+          entry["recover"] = recorder::mcap::to_json(r);
+          reader = recorder::mcap::open_mcap_reader(path.string());
+        } catch (const recorder::storage::BagError& e2) {
           entry["error"] = std::string(e.what()) + "; recover: " + e2.what();
           bag_files.push_back(entry);
           continue;

@@ -109,7 +109,7 @@ add_dependencies(sbnav_run_tests sbnav)
 gtest_discover_tests(sbnav_run_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds RUN_SERIAL TRUE)
 # The posterior bound through sbnav run: summary, run folder, bag metadata.
 add_executable(sbnav_run_bound_tests test_run_bound.cpp)
-target_link_libraries(sbnav_run_bound_tests PRIVATE sbnav_mcap nlohmann_json::nlohmann_json GTest::gtest_main
+target_link_libraries(sbnav_run_bound_tests PRIVATE sbnav_recorder_mcap nlohmann_json::nlohmann_json GTest::gtest_main
                       sbnav_warnings)
 target_compile_definitions(sbnav_run_bound_tests PRIVATE
   SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

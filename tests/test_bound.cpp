@@ -16,13 +16,13 @@
 
 namespace {
 using namespace sbnav;
-using est::AugMatrix;
-using est::AugModel;
-using est::AugModelConfig;
-using est::AugVector;
-using est::Displacement;
-using est::DrErrorModel;
-using est::PosteriorBound;
+using estimator::AugMatrix;
+using estimator::AugModel;
+using estimator::AugModelConfig;
+using estimator::AugVector;
+using estimator::Displacement;
+using estimator::DrErrorModel;
+using estimator::PosteriorBound;
 
 DrErrorModel no_bias_noise() {
   DrErrorModel dr;
@@ -79,11 +79,11 @@ TEST(Bound, a_single_range_without_process_noise_gives_the_prior_information_plu
   const AugMatrix p0 = model.initial_covariance(2.0);
   PosteriorBound b(model, no_bias_noise(), p0);
   AugVector truth = model.initial(Eigen::Vector2d(120.0, -40.0));
-  truth(model.index(est::AugState::kRangeScale)) = 0.99;
+  truth(model.index(estimator::AugState::kRangeScale)) = 0.99;
   const Eigen::Vector3d beacon(-300.0, 250.0, 1.0);
   const double sigma = 0.7;
   ASSERT_TRUE(b.update(truth, 500.0, beacon, sigma));
-  const est::AugRow h = model.range_jacobian(truth, 500.0, beacon);
+  const estimator::AugRow h = model.range_jacobian(truth, 500.0, beacon);
   const Eigen::MatrixXd j = Eigen::MatrixXd(p0).inverse() + Eigen::MatrixXd(h.transpose() * h) / (sigma * sigma);
   const Eigen::MatrixXd want = j.inverse();
   EXPECT_LT((Eigen::MatrixXd(b.covariance()) - want).cwiseAbs().maxCoeff(), 1e-12 * want.cwiseAbs().maxCoeff());
@@ -104,8 +104,8 @@ TEST(Bound, equals_the_information_recursion_where_q_is_invertible) {
   PosteriorBound b(model, dr, p0);
   Eigen::MatrixXd j = Eigen::MatrixXd(p0).inverse();
   AugVector truth = model.initial(Eigen::Vector2d(0.0, 0.0));
-  truth(model.index(est::AugState::kSpeedBias)) = 0.01;
-  truth(model.index(est::AugState::kHeadingBias)) = deg_to_rad(0.1);
+  truth(model.index(estimator::AugState::kSpeedBias)) = 0.01;
+  truth(model.index(estimator::AugState::kHeadingBias)) = deg_to_rad(0.1);
   for (int k = 0; k < 30; ++k) {
     const double heading = 0.3 * k;
     Displacement d;
@@ -144,7 +144,7 @@ TEST(Bound, tolerates_the_singular_q_of_constant_biases) {
   d.jac_bias.col(1) = Eigen::Vector2d(0.0, 50.0);
   d.white_m2 = Eigen::Vector2d(0.1, 0.1).asDiagonal();
   AugVector truth = model.initial(Eigen::Vector2d::Zero());
-  const int iv = model.index(est::AugState::kSpeedBias);
+  const int iv = model.index(estimator::AugState::kSpeedBias);
   b.predict(d, truth);
   EXPECT_DOUBLE_EQ(b.covariance()(iv, iv), 0.01 * 0.01);
   for (int k = 0; k < 100; ++k) {
@@ -159,7 +159,7 @@ TEST(Bound, tolerates_the_singular_q_of_constant_biases) {
 
 sim::Mission paper_sim_filter(const std::string& keep) {
   sim::Mission m = sim::load_mission(SBNAV_SOURCE_DIR "/missions/paper_sim.yaml");
-  std::vector<est::EstimatorEntry> e;
+  std::vector<estimator::EstimatorEntry> e;
   for (const auto& x : m.estimators)
     if (x.name == keep) e.push_back(x);
   m.estimators = e;
@@ -171,7 +171,7 @@ sim::Mission paper_sim_filter(const std::string& keep) {
 // follows the paper's EKF (the ekf_aug filter's own world will differ a little).
 TEST(Bound, paper_sim_four_state_bound_is_near_0_6_m) {
   const sim::Mission m = paper_sim_filter("ekf");
-  const auto four = [](const est::EstimatorConfig&) { return std::optional<AugModelConfig>(four_state()); };
+  const auto four = [](const estimator::EstimatorConfig&) { return std::optional<AugModelConfig>(four_state()); };
   const sim::MissionResult r = sim::run_mission(m, 1, four);
   ASSERT_EQ(r.series.size(), 1u);
   const auto& s = r.series.front();

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "sbnav/bag/mcap.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
 #include "support/process.hpp"
 
 namespace {
@@ -33,7 +33,7 @@ TEST(RunBound, is_in_the_summary_the_run_folder_and_the_bag) {
   }
   const std::string in_folder = sbnav::test::slurp(dir / "run" / "bound.json");
   EXPECT_EQ(nlohmann::json::parse(in_folder), bound);
-  const auto reader = sbnav::bag::open_mcap_reader((dir / "run" / "mission.mcap").string());
+  const auto reader = sbnav::recorder::mcap::open_mcap_reader((dir / "run" / "mission.mcap").string());
   const auto md = reader->metadata();
   ASSERT_TRUE(md.count("sbnav_bound"));
   ASSERT_TRUE(md.at("sbnav_bound").count("bound_json"));

@@ -14,10 +14,10 @@
 
 #include <map>
 
-#include "sbnav/bag/mcap.hpp"
-#include "sbnav/recorder/recorder.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/health.hpp"
+#include "sbnav/recorder/mcap/mcap.hpp"
+#include "sbnav/recorder/dds/recorder.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 
 namespace sbnav::recorder {
 namespace fs = std::filesystem;
@@ -62,7 +62,7 @@ std::vector<std::string> split_topics(const std::string& s) {
   return out;
 }
 
-class RecorderComponent : public rt::Component {
+class RecorderComponent : public runtime::dds::Component {
  public:
   RecorderComponent() : Component("recorder") {}
 
@@ -76,11 +76,11 @@ class RecorderComponent : public rt::Component {
   }
 
  protected:
-  void on_configure(rt::Params& p) override {
+  void on_configure(runtime::dds::Params& p) override {
     output_ = p.string("output", "", "bag file to write (MCAP); if it exists, <stem>.1.mcap, ...", true);
     topics_ = split_topics(p.string("topics", "", "topics to record, separated by spaces (empty: every topic)"));
     exclude_ = p.string("exclude", "", "ECMAScript regex of topics not to record");
-    options_.compression = bag::parse_compression(p.string("compression", "zstd", "zstd, lz4 or none"));
+    options_.compression = recorder::mcap::parse_compression(p.string("compression", "zstd", "zstd, lz4 or none"));
     options_.chunk_size_bytes = static_cast<uint64_t>(
         p.integer("chunk_size_bytes", 1 << 20, 4096, 1ll << 30, "a chunk closes at this many uncompressed bytes"));
     options_.chunk_duration_ns = static_cast<uint64_t>(
@@ -97,7 +97,7 @@ class RecorderComponent : public rt::Component {
         1e9 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period (wall clock)"));
     if (!mission_file_.empty()) {
       std::ifstream in(mission_file_);
-      if (!in) throw rt::ParamError("mission: cannot read " + mission_file_);
+      if (!in) throw runtime::dds::ParamError("mission: cannot read " + mission_file_);
       std::ostringstream s;
       s << in.rdbuf();
       mission_text_ = s.str();
@@ -105,14 +105,14 @@ class RecorderComponent : public rt::Component {
     }
     // Health on a participant of its own: the recorder's participant registers every type
     // name raw, Health's included, and one participant cannot hold two types of one name.
-    health_participant_ = std::make_unique<rt::Participant>("recorder_health");
-    health_ = std::make_unique<rt::HealthPublisher>(*health_participant_, "recorder");
+    health_participant_ = std::make_unique<runtime::dds::Participant>("recorder_health");
+    health_ = std::make_unique<runtime::dds::HealthPublisher>(*health_participant_, "recorder");
   }
 
   void on_activate() override {
     path_ = next_free_path(output_);
     if (!fs::path(path_).parent_path().empty()) fs::create_directories(fs::path(path_).parent_path());
-    writer_ = bag::open_mcap_writer(path_, options_);
+    writer_ = recorder::mcap::open_mcap_writer(path_, options_);
     std::map<std::string, std::string> md{{"version", SBNAV_VERSION}};
     if (!mission_text_.empty()) {
       md["mission_file"] = mission_file_;
@@ -182,8 +182,8 @@ class RecorderComponent : public rt::Component {
                                            {"topics", s.topics.size()}, {"refused", s.refused.size()}};
     const std::string f = failure();
     try {
-      health_->publish(!f.empty() ? rt::HealthState::kError
-                                  : s.lost > 0 ? rt::HealthState::kDegraded : rt::HealthState::kNormal,
+      health_->publish(!f.empty() ? runtime::dds::HealthState::kError
+                                  : s.lost > 0 ? runtime::dds::HealthState::kDegraded : runtime::dds::HealthState::kNormal,
                        c, f);
     } catch (const std::exception&) {
       // Health is best effort here; the failure is reported through failure().
@@ -224,12 +224,12 @@ class RecorderComponent : public rt::Component {
   std::string output_, path_, exclude_, stats_file_, mission_file_, mission_text_, seed_, bound_file_;
   std::map<std::string, std::string> mission_files_;  // relative path -> text
   std::vector<std::string> topics_;
-  bag::WriterOptions options_;
+  recorder::mcap::WriterOptions options_;
   std::int64_t chunk_mission_ns_ = 1'000'000'000;
   std::int64_t health_period_ns_ = 1'000'000'000;
-  std::unique_ptr<rt::Participant> health_participant_;
-  std::unique_ptr<rt::HealthPublisher> health_;
-  std::unique_ptr<bag::Writer> writer_;
+  std::unique_ptr<runtime::dds::Participant> health_participant_;
+  std::unique_ptr<runtime::dds::HealthPublisher> health_;
+  std::unique_ptr<recorder::storage::Writer> writer_;
   std::unique_ptr<Recorder> recorder_;
   RecorderStats stats_;
   mutable std::mutex mutex_;
@@ -241,6 +241,6 @@ class RecorderComponent : public rt::Component {
 
 }  // namespace
 
-std::unique_ptr<rt::Component> make_recorder_component() { return std::make_unique<RecorderComponent>(); }
+std::unique_ptr<runtime::dds::Component> make_recorder_component() { return std::make_unique<RecorderComponent>(); }
 
 }  // namespace sbnav::recorder

@@ -19,18 +19,18 @@
 
 #include "dds_link.hpp"
 #include "journal.hpp"
-#include "sbnav/runtime/dds.hpp"
-#include "sbnav/runtime/health.hpp"
+#include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 #include "sbnav/sim/bound_report.hpp"
 #include "sbnav/sim/mission_loader.hpp"
 #include "sbnav/sim/report.hpp"
 #include "sbnav/sim/world.hpp"
 
-namespace sbnav::simc {
+namespace sbnav::sim {
 namespace {
 using namespace std::chrono_literals;
 
-class SimComponent : public rt::Component {
+class SimComponent : public runtime::dds::Component {
  public:
   SimComponent() : Component("sim") {}
   bool finishes() const override { return true; }
@@ -41,7 +41,7 @@ class SimComponent : public rt::Component {
   }
 
  protected:
-  void on_configure(rt::Params& p) override {
+  void on_configure(runtime::dds::Params& p) override {
     const std::string path = p.string("mission", "", "mission file", true);
     mission_ = std::make_unique<sim::Mission>(sim::load_mission(path));
     seed_ = static_cast<std::uint64_t>(p.integer("seed", static_cast<std::int64_t>(mission_->seed), 0, INT64_MAX, "mission seed"));
@@ -49,9 +49,9 @@ class SimComponent : public rt::Component {
     stats_file_ = p.string("stats_file", "", "where the stats go (empty: <out>/stats-sim.json)");
     rate_ = p.number("rate", 0.0, "x real time", 0.0, 1e6, "pace at this multiple of real time; 0: as fast as the readers allow");
     const std::string clock = p.string("clock", "mission", "mission: stamps are mission time (0 at the start); utc: stamps are UTC, paced at real time, as real devices and drivers need");
-    if (clock != "mission" && clock != "utc") throw rt::ParamError("clock: expected mission or utc, got '" + clock + "'");
+    if (clock != "mission" && clock != "utc") throw runtime::dds::ParamError("clock: expected mission or utc, got '" + clock + "'");
     utc_ = clock == "utc";
-    if (utc_ && rate_ != 0.0 && rate_ != 1.0) throw rt::ParamError("rate: a utc clock runs at real time (rate 1)");
+    if (utc_ && rate_ != 0.0 && rate_ != 1.0) throw runtime::dds::ParamError("rate: a utc clock runs at real time (rate 1)");
     start_delay_s_ = p.number("start_delay_s", 0.0, "s", 0.0, 3600.0, "utc clock: mission time 0 is the first whole UTC second at least this long after the peers matched (time for drivers to connect to the emulators)");
     epoch_file_ = p.string("epoch_file", "", "utc clock: file that receives the UTC of mission time 0 (ns since the Unix epoch)");
     sensors_ = p.boolean("sensors", true, "publish the sensor and range topics and wait for the estimators; false: ground truth only, for device emulators (hardware in the loop)");
@@ -63,11 +63,11 @@ class SimComponent : public rt::Component {
     threads_ = static_cast<int>(p.integer("threads", 2, 1, 64, "worlds simulated in parallel"));
     journal_dir_ = p.string("journal_dir", "", "each world journals the estimators' answers to journal-<world>.txt here, so that a restarted simulator can resume (empty: no journal)");
     resume_ = p.string("resume", "restart", "restart: when the launcher restarted this process (SBNAV_LAUNCH_RESTART > 0), replay the mission silently up to the end of the journal and go on from there, else start a new journal; never: always start anew");
-    if (resume_ != "restart" && resume_ != "never") throw rt::ParamError("resume: expected restart or never, got '" + resume_ + "'");
+    if (resume_ != "restart" && resume_ != "never") throw runtime::dds::ParamError("resume: expected restart or never, got '" + resume_ + "'");
     if (!journal_dir_.empty() && (utc_ || !sensors_))
-      throw rt::ParamError("journal_dir: only a simulator on the mission clock with sensors can resume (a utc clock cannot be replayed)");
-    participant_ = std::make_unique<rt::Participant>("sim_" + mission_->name);
-    health_ = std::make_unique<rt::HealthPublisher>(*participant_, "sim/" + mission_->name);
+      throw runtime::dds::ParamError("journal_dir: only a simulator on the mission clock with sensors can resume (a utc clock cannot be replayed)");
+    participant_ = std::make_unique<runtime::dds::Participant>("sim_" + mission_->name);
+    health_ = std::make_unique<runtime::dds::HealthPublisher>(*participant_, "sim/" + mission_->name);
     for (const auto& plan : sim::plan_worlds(*mission_)) {
       const std::string ns = mission_->world_mode == sim::WorldMode::kShared ? "" : plan.name;
       namespaces_[plan.name] = ns;
@@ -95,7 +95,7 @@ class SimComponent : public rt::Component {
     try {
       // The links are made here, not in configure: each world's writers exist before discovery.
       if (recorders_ > 0 && !health_->wait_for_readers(recorders_, std::chrono::milliseconds(timeout_ms_)))
-        throw rt::DdsError("no recorder on " + health_->topic() + " within the timeout");
+        throw runtime::dds::DdsError("no recorder on " + health_->topic() + " within the timeout");
       nlohmann::json stats;
       stats["component"] = "sim";
       stats["published"] = nlohmann::json::object();
@@ -138,7 +138,7 @@ class SimComponent : public rt::Component {
         c[k + "lost"] = w.acoustic.lost + w.acoustic.blackout + w.acoustic.out_of_range;
         c[k + "outliers"] = w.acoustic.false_responses + w.acoustic.multipath;
       }
-      health_->publish(rt::HealthState::kNormal, c, "");
+      health_->publish(runtime::dds::HealthState::kNormal, c, "");
       health_->wait_for_acknowledgments(std::chrono::milliseconds(timeout_ms_));
       if (!out_.empty()) {
         // Without sensors the estimates are beyond reach: only the traffic is reported.
@@ -156,7 +156,7 @@ class SimComponent : public rt::Component {
         failure_ = e.what();
       }
       try {
-        health_->publish(rt::HealthState::kError, {}, e.what());
+        health_->publish(runtime::dds::HealthState::kError, {}, e.what());
       } catch (const std::exception&) {
         // the failure itself is reported through failure()
       }
@@ -198,8 +198,8 @@ class SimComponent : public rt::Component {
   std::int64_t truth_period_ns_ = 0;
   int threads_ = 2;
   std::string journal_dir_, resume_;
-  std::unique_ptr<rt::Participant> participant_;
-  std::unique_ptr<rt::HealthPublisher> health_;
+  std::unique_ptr<runtime::dds::Participant> participant_;
+  std::unique_ptr<runtime::dds::HealthPublisher> health_;
   std::map<std::string, std::string> namespaces_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> done_{false};
@@ -210,6 +210,6 @@ class SimComponent : public rt::Component {
 
 }  // namespace
 
-std::unique_ptr<rt::Component> make_sim_component() { return std::make_unique<SimComponent>(); }
+std::unique_ptr<runtime::dds::Component> make_sim_component() { return std::make_unique<SimComponent>(); }
 
-}  // namespace sbnav::simc
+}  // namespace sbnav::sim

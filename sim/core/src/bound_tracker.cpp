@@ -11,16 +11,16 @@
 
 namespace sbnav::sim {
 
-std::optional<est::AugModelConfig> bound_model(const BoundModelFn& models, const est::EstimatorConfig& c) {
+std::optional<estimator::AugModelConfig> bound_model(const BoundModelFn& models, const estimator::EstimatorConfig& c) {
   if (models) return models(c);
-  const est::EstimatorType* t = est::find_estimator_type(c.type);
+  const estimator::EstimatorType* t = estimator::find_estimator_type(c.type);
   if (!t || !t->model) return std::nullopt;
   return t->model(c);
 }
 
-std::vector<std::string> bound_state_names(const est::AugModel& model) {
+std::vector<std::string> bound_state_names(const estimator::AugModel& model) {
   std::vector<std::string> out{"x_m", "y_m"};
-  for (est::AugState s : model.extras()) out.emplace_back(est::aug_state_name(s));
+  for (estimator::AugState s : model.extras()) out.emplace_back(estimator::aug_state_name(s));
   return out;
 }
 
@@ -46,8 +46,8 @@ struct Increment {
     dt_s += f * o.dt_s;
   }
   /// As DeadReckoner::between gives it for the DR model `dr`.
-  est::Displacement displacement(const est::DrErrorModel& dr) const {
-    est::Displacement d;
+  estimator::Displacement displacement(const estimator::DrErrorModel& dr) const {
+    estimator::Displacement d;
     d.d_m = d_m;
     d.dt_s = dt_s;
     d.jac_bias.col(0) = u_m;
@@ -62,9 +62,9 @@ struct Increment {
 
 struct BoundTracker::Entry {
   std::string name;
-  est::PosteriorBound bound;
-  est::DrErrorModel dr_model;
-  est::RangeErrorModel range_model;
+  estimator::PosteriorBound bound;
+  estimator::DrErrorModel dr_model;
+  estimator::RangeErrorModel range_model;
 };
 
 struct BoundTracker::Auv {
@@ -87,18 +87,18 @@ struct BoundTracker::Auv {
   double speed_bias_mps = 0.0, speed_scale = 0.0, heading_bias_rad = 0.0;
   Eigen::Vector2d current_mps = Eigen::Vector2d::Zero();
 
-  est::AugVector truth(const est::AugModel& model, const Eigen::Vector2d& xy_m, double range_scale) const {
-    est::AugVector x = est::AugVector::Zero(model.dim());
+  estimator::AugVector truth(const estimator::AugModel& model, const Eigen::Vector2d& xy_m, double range_scale) const {
+    estimator::AugVector x = estimator::AugVector::Zero(model.dim());
     x.head<2>() = xy_m;
-    auto set = [&](est::AugState s, double v) {
+    auto set = [&](estimator::AugState s, double v) {
       if (model.has(s)) x(model.index(s)) = v;
     };
-    set(est::AugState::kSpeedBias, speed_bias_mps);
-    set(est::AugState::kSpeedScale, speed_scale);
-    set(est::AugState::kHeadingBias, heading_bias_rad);
-    set(est::AugState::kCurrentN, current_mps.x());
-    set(est::AugState::kCurrentE, current_mps.y());
-    set(est::AugState::kRangeScale, range_scale);
+    set(estimator::AugState::kSpeedBias, speed_bias_mps);
+    set(estimator::AugState::kSpeedScale, speed_scale);
+    set(estimator::AugState::kHeadingBias, heading_bias_rad);
+    set(estimator::AugState::kCurrentN, current_mps.x());
+    set(estimator::AugState::kCurrentE, current_mps.y());
+    set(estimator::AugState::kRangeScale, range_scale);
     return x;
   }
 
@@ -117,15 +117,15 @@ BoundTracker::BoundTracker(const Mission& m, std::uint64_t seed, const std::set<
                            const BoundModelFn& models) {
   for (std::size_t i = 0; i < m.auvs.size(); ++i) {
     auto a = std::make_unique<Auv>();
-    const est::BankConfig bank = bank_config(m, m.auvs[i], seed, enabled);
+    const estimator::BankConfig bank = bank_config(m, m.auvs[i], seed, enabled);
     for (const std::string& name : i < estimators.size() ? estimators[i] : std::vector<std::string>{}) {
       const auto c = std::find_if(bank.estimators.begin(), bank.estimators.end(),
-                                  [&](const est::EstimatorConfig& x) { return x.name == name; });
+                                  [&](const estimator::EstimatorConfig& x) { return x.name == name; });
       if (c == bank.estimators.end()) continue;
       const auto cfg = bound_model(models, *c);
       if (!cfg) continue;
-      const est::AugModel model(*cfg);
-      a->entries.push_back({name, est::PosteriorBound(model, c->dr_model, model.initial_covariance(bank.initial_sigma_m)),
+      const estimator::AugModel model(*cfg);
+      a->entries.push_back({name, estimator::PosteriorBound(model, c->dr_model, model.initial_covariance(bank.initial_sigma_m)),
                             c->dr_model, c->range_model});
     }
     const AuvSensors& s = m.auvs[i].sensors;
@@ -189,7 +189,7 @@ void BoundTracker::dr(std::size_t auv, std::int64_t t_ns, const AuvState& truth,
     const std::int64_t at = std::max(r.stamp_ns, a.last_ns);
     const Eigen::Vector3d p = a.prev_m + f * (a.cur_m - a.prev_m);
     a.advance(at);
-    const double rho = est::expected_range(p.head<2>(), p.z(), r.beacon_m);
+    const double rho = estimator::expected_range(p.head<2>(), p.z(), r.beacon_m);
     for (Entry& e : a.entries) {
       // The sigma the estimator gives a range: its model at the range it would measure.
       e.bound.update(a.truth(e.bound.model(), p.head<2>(), r.range_scale), p.z(), r.beacon_m,

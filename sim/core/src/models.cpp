@@ -116,7 +116,7 @@ DvlTrack DrSensorModel::track_at(std::int64_t t_ns, double depth_m) const {
   return track;
 }
 
-est::DrSample DrSensorModel::sample(std::int64_t t_ns, const AuvState& truth) {
+estimator::DrSample DrSensorModel::sample(std::int64_t t_ns, const AuvState& truth) {
   if (drift_on_ && sampled_ && t_ns > last_t_ns_) heading_drift_.step(ns_to_s(t_ns - last_t_ns_));
   sampled_ = true;
   last_t_ns_ = t_ns;
@@ -139,7 +139,7 @@ est::DrSample DrSensorModel::sample(std::int64_t t_ns, const AuvState& truth) {
   if (pushed) course += drift_angle;
   last_course_rad_ = course;
   last_clean_speed_mps_ = speed + sensors_.speed_bias_mps;
-  est::DrSample s;
+  estimator::DrSample s;
   s.stamp_ns = t_ns;
   s.speed_mps = speed + sensors_.speed_bias_mps + sensors_.speed_sigma_mps * speed_rng_.normal();
   s.heading_rad = course + sensors_.heading_sigma_rad * heading_rng_.normal();
@@ -243,7 +243,7 @@ PingOutcome AcousticChannel::ping(std::int64_t t_ns, const Eigen::Vector3d& beac
     out.kind = PingOutcome::Kind::kMultipath;
     range += spec_.multipath_min_m + u_multipath * (spec_.multipath_max_m - spec_.multipath_min_m);
   }
-  est::RangeObs obs;
+  estimator::RangeObs obs;
   obs.stamp_ns = t_ns + static_cast<std::int64_t>(std::llround(tau * 1e9));
   obs.beacon_m = beacon_reported_m;
   obs.range_m = range;

@@ -17,9 +17,9 @@
 #include "sbnav/sim/world.hpp"
 
 namespace sbnav::sim {
-est::VehicleEstimators vehicle_estimators(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+estimator::VehicleEstimators vehicle_estimators(const Mission& m, const AuvSpec& a, std::uint64_t seed,
                                           const std::set<std::string>& run) {
-  est::VehicleEstimators v;
+  estimator::VehicleEstimators v;
   v.vehicle = a.name;
   v.seed = seed;
   v.output_period_ns = output_period_ns(m);
@@ -40,7 +40,7 @@ est::VehicleEstimators vehicle_estimators(const Mission& m, const AuvSpec& a, st
   return v;
 }
 
-est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+estimator::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
                             const std::set<std::string>& enabled) {
   return vehicle_estimators(m, a, seed, enabled).bank();
 }
@@ -60,7 +60,7 @@ double exact_degrees(double rad) {
 }
 }  // namespace
 
-std::string vehicle_estimators_yaml(const Mission& m, const est::VehicleEstimators& v) {
+std::string vehicle_estimators_yaml(const Mission& m, const estimator::VehicleEstimators& v) {
   YAML::Emitter out;
   out.SetDoublePrecision(17);  // every double reads back bit for bit
   out << YAML::BeginMap;
@@ -94,19 +94,19 @@ BankLink::BankLink(const Mission& m, std::uint64_t seed, const std::set<std::str
   for (const auto& a : m.auvs) banks_.emplace_back(bank_config(m, a, seed, enabled));
 }
 
-void BankLink::dr_sample(std::size_t auv, const est::DrSample& s) { banks_[auv].add_dr(s); }
+void BankLink::dr_sample(std::size_t auv, const estimator::DrSample& s) { banks_[auv].add_dr(s); }
 
 void BankLink::ping(std::size_t auv, int, std::int64_t, std::int64_t,
-                    const std::optional<est::RangeObs>& obs) {
+                    const std::optional<estimator::RangeObs>& obs) {
   if (obs) banks_[auv].add_range(*obs);
 }
 
-std::optional<est::Estimate> BankLink::estimate(std::size_t auv, const std::string& estimator,
+std::optional<estimator::Estimate> BankLink::estimate(std::size_t auv, const std::string& estimator,
                                                 std::int64_t t_ns) {
   return banks_[auv].estimate_at(estimator, t_ns);
 }
 
-est::BankCounters BankLink::counters(std::size_t auv) const { return banks_[auv].counters(); }
+estimator::BankCounters BankLink::counters(std::size_t auv) const { return banks_[auv].counters(); }
 
 std::vector<WorldPlan> plan_worlds(const Mission& m) {
   std::vector<WorldPlan> out;
@@ -120,7 +120,7 @@ std::vector<WorldPlan> plan_worlds(const Mission& m) {
   // every world: they run in each and are reported from the first.
   std::vector<std::string> filters, others;
   for (const auto& e : m.estimators) {
-    const auto* t = est::find_estimator_type(e.type);
+    const auto* t = estimator::find_estimator_type(e.type);
     (t && !t->uses_ranges ? others : filters).push_back(e.name);
   }
   if (filters.empty()) {
@@ -141,7 +141,7 @@ std::vector<WorldPlan> plan_worlds(const Mission& m) {
 struct World::Auv {
   AuvMotion motion;
   DrSensorModel sensors;
-  est::DrSample last{};
+  estimator::DrSample last{};
   std::vector<std::size_t> series;
   bool steer_by_dr = false;
   NavBelief belief;  // its own DR, integrated like eq. (1), from the dive point
@@ -158,7 +158,7 @@ struct World::Auv {
 
 struct World::Beacon {
   BeaconMotion motion;
-  planner::BeaconPlanner planner;
+  beacon_planner::BeaconPlanner planner;
   Rng gnss;      // the position sent with each ping
   Rng gnss_fix;  // the 1 Hz fixes of the ASV's receiver (a stream of its own)
   std::vector<std::size_t> served;
@@ -173,7 +173,7 @@ World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
   }
   for (std::size_t b = 0; b < m.beacons.size(); ++b) {
     const auto& spec = m.beacons[b];
-    beacons_.push_back({BeaconMotion(spec), planner::BeaconPlanner(spec.planner),
+    beacons_.push_back({BeaconMotion(spec), beacon_planner::BeaconPlanner(spec.planner),
                         Rng(stream_seed(seed, "beacon/" + spec.name + "/gnss")),
                         Rng(stream_seed(seed, "beacon/" + spec.name + "/gnss_fix")), {}});
     for (std::size_t a = 0; a < m.auvs.size(); ++a) {

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <utility>
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 PosteriorBound::PosteriorBound(AugModel model, DrErrorModel dr, const AugMatrix& p0_m2)
     : model_(std::move(model)), dr_(dr), p_(p0_m2) {
@@ -32,4 +32,4 @@ bool PosteriorBound::update(const AugVector& truth, double z_m, const Eigen::Vec
   return true;
 }
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator

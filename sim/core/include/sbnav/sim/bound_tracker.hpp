@@ -33,13 +33,13 @@ namespace sbnav::sim {
 
 /// The state model bounded for an estimator; none: no bound. The default (an empty function)
 /// is the estimator type's own model (registry.hpp).
-using BoundModelFn = std::function<std::optional<est::AugModelConfig>(const est::EstimatorConfig&)>;
+using BoundModelFn = std::function<std::optional<estimator::AugModelConfig>(const estimator::EstimatorConfig&)>;
 
 /// The model `models` gives for `c`, or its type's when `models` is empty.
-std::optional<est::AugModelConfig> bound_model(const BoundModelFn& models, const est::EstimatorConfig& c);
+std::optional<estimator::AugModelConfig> bound_model(const BoundModelFn& models, const estimator::EstimatorConfig& c);
 
 /// The names, with units, of a model's states: x_m, y_m, then its extra states.
-std::vector<std::string> bound_state_names(const est::AugModel& model);
+std::vector<std::string> bound_state_names(const estimator::AugModel& model);
 
 class BoundTracker {
  public:

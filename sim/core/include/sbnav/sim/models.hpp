@@ -92,7 +92,7 @@ class AuvMotion {
 class DrSensorModel {
  public:
   DrSensorModel(const AuvSensors& sensors, std::uint64_t seed, const std::string& name);
-  est::DrSample sample(std::int64_t t_ns, const AuvState& truth);
+  estimator::DrSample sample(std::int64_t t_ns, const AuvState& truth);
   /// Track the DVL used for the last sample.
   DvlTrack last_track() const { return last_track_; }
   /// Direction of the last sample without its white noise (what the autopilot steers by).
@@ -141,7 +141,7 @@ class BeaconMotion {
 struct PingOutcome {
   enum class Kind { kDelivered, kLost, kFalse, kMultipath, kBlackout, kOutOfRange };
   Kind kind = Kind::kLost;
-  std::optional<est::RangeObs> obs;  ///< what the AUV receives, if anything
+  std::optional<estimator::RangeObs> obs;  ///< what the AUV receives, if anything
   double true_slant_m = 0.0;
   double travel_time_s = 0.0;
 };

@@ -58,7 +58,7 @@ struct WorldReport {
   std::string world;
   std::string vehicle;
   AcousticCounters acoustic;
-  est::BankCounters bank;
+  estimator::BankCounters bank;
 };
 
 struct MissionResult {
@@ -80,6 +80,6 @@ MissionResult run_mission(const Mission& m, std::uint64_t seed,
 /// The same, with the bounds of the models `models` gives (bound_tracker.hpp) instead of the
 /// estimator types' own: what-if bounds along the same truth (the estimates do not change).
 MissionResult run_mission(const Mission& m, std::uint64_t seed,
-                          const std::function<std::optional<est::AugModelConfig>(const est::EstimatorConfig&)>& models);
+                          const std::function<std::optional<estimator::AugModelConfig>(const estimator::EstimatorConfig&)>& models);
 
 }  // namespace sbnav::sim

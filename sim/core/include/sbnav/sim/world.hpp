@@ -25,18 +25,18 @@ namespace sbnav::sim {
 class NavigationLink {
  public:
   virtual ~NavigationLink() = default;
-  virtual void dr_sample(std::size_t auv, const est::DrSample& s) = 0;
+  virtual void dr_sample(std::size_t auv, const estimator::DrSample& s) = 0;
   /// Before the first ping: beacon `beacon` will first ping `auv` at `first_ping_ns`.
   virtual void schedule(std::size_t auv, int beacon, std::int64_t first_ping_ns) = 0;
   /// A ping transmitted at `ping_ns`, the next one at `next_ping_ns`; `obs` is empty when
   /// nothing was received.
   virtual void ping(std::size_t auv, int beacon, std::int64_t ping_ns, std::int64_t next_ping_ns,
-                    const std::optional<est::RangeObs>& obs) = 0;
+                    const std::optional<estimator::RangeObs>& obs) = 0;
   /// The estimate of `estimator` for `auv` at `t_ns`, once DR up to `t_ns` has been sent.
-  virtual std::optional<est::Estimate> estimate(std::size_t auv, const std::string& estimator,
+  virtual std::optional<estimator::Estimate> estimate(std::size_t auv, const std::string& estimator,
                                                 std::int64_t t_ns) = 0;
   /// Counters of the estimators of `auv` (empty when the link cannot know them).
-  virtual est::BankCounters counters(std::size_t auv) const = 0;
+  virtual estimator::BankCounters counters(std::size_t auv) const = 0;
   /// The true state of `auv` at `t_ns`, after every step (for ground-truth topics).
   virtual void truth(std::size_t /*auv*/, std::int64_t /*t_ns*/, const AuvState& /*s*/) {}
   /// After every step: beacon `beacon`'s true position (for ground-truth topics).
@@ -52,28 +52,28 @@ class NavigationLink {
 /// AUV's own sensor errors and the channel's noise for entries without models of their own, the
 /// prior drawn from the mission seed. A vehicle's estimator component reads the same from a
 /// file (vehicle_estimators_yaml).
-est::VehicleEstimators vehicle_estimators(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+estimator::VehicleEstimators vehicle_estimators(const Mission& m, const AuvSpec& a, std::uint64_t seed,
                                           const std::set<std::string>& run);
 /// vehicle_estimators(...).bank().
-est::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
+estimator::BankConfig bank_config(const Mission& m, const AuvSpec& a, std::uint64_t seed,
                             const std::set<std::string>& enabled);
-/// `v` as an estimators file (est::parse_vehicle_estimators reads it back bit for bit).
-std::string vehicle_estimators_yaml(const Mission& m, const est::VehicleEstimators& v);
+/// `v` as an estimators file (estimator::parse_vehicle_estimators reads it back bit for bit).
+std::string vehicle_estimators_yaml(const Mission& m, const estimator::VehicleEstimators& v);
 
 /// In-process link: one EstimatorBank per AUV.
 class BankLink : public NavigationLink {
  public:
   BankLink(const Mission& m, std::uint64_t seed, const std::set<std::string>& enabled);
-  void dr_sample(std::size_t auv, const est::DrSample& s) override;
+  void dr_sample(std::size_t auv, const estimator::DrSample& s) override;
   void schedule(std::size_t, int, std::int64_t) override {}
   void ping(std::size_t auv, int beacon, std::int64_t ping_ns, std::int64_t next_ping_ns,
-            const std::optional<est::RangeObs>& obs) override;
-  std::optional<est::Estimate> estimate(std::size_t auv, const std::string& estimator,
+            const std::optional<estimator::RangeObs>& obs) override;
+  std::optional<estimator::Estimate> estimate(std::size_t auv, const std::string& estimator,
                                         std::int64_t t_ns) override;
-  est::BankCounters counters(std::size_t auv) const override;
+  estimator::BankCounters counters(std::size_t auv) const override;
 
  private:
-  std::vector<est::EstimatorBank> banks_;
+  std::vector<estimator::EstimatorBank> banks_;
 };
 
 /// Which worlds a mission has: name, estimators it runs, estimators it records, guide.

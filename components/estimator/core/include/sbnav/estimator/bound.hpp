@@ -27,7 +27,7 @@
 #include "sbnav/estimator/aug_model.hpp"
 #include "sbnav/estimator/dead_reckoning.hpp"
 
-namespace sbnav::est {
+namespace sbnav::estimator {
 
 class PosteriorBound {
  public:
@@ -58,4 +58,4 @@ class PosteriorBound {
   AugMatrix p_;
 };
 
-}  // namespace sbnav::est
+}  // namespace sbnav::estimator
