@@ -23,6 +23,7 @@ add_executable(sbnav_core_tests
   components/estimator/core/test_pf_aug.cpp
   components/estimator/core/test_extra_states.cpp
   components/estimator/core/test_sound_speed_correction.cpp
+  components/estimator/core/test_bound.cpp
   components/beacon_planner/core/test_planner.cpp
   sim/core/test_mission_loader.cpp
   sim/core/test_sim_models.cpp

@@ -29,6 +29,7 @@ struct CleanVehicle {
   std::vector<SeriesStats> stats;                // per estimate (same order)
   std::vector<StateSeries> states;        // as given: states_plot cleans them
   std::vector<StateSeries> state_truths;
+  std::vector<BoundCurve> bounds;  // of drawn estimates only: finite, sorted by stamp
 };
 
 struct CleanScene {

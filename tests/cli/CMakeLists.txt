@@ -105,3 +105,13 @@ target_compile_definitions(sbnav_replay_sound_speed_tests PRIVATE
 add_dependencies(sbnav_replay_sound_speed_tests sbnav)
 gtest_discover_tests(sbnav_replay_sound_speed_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS dds TIMEOUT 300)
+
+# The posterior bound through sbnav run: summary, run folder, bag metadata.
+add_executable(sbnav_run_bound_tests test_run_bound.cpp)
+target_link_libraries(sbnav_run_bound_tests PRIVATE sbnav_recorder_mcap nlohmann_json::nlohmann_json
+                      GTest::gtest_main sbnav_warnings)
+target_compile_definitions(sbnav_run_bound_tests PRIVATE
+  SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SBNAV_BINARY="$<TARGET_FILE:sbnav>")
+add_dependencies(sbnav_run_bound_tests sbnav)
+gtest_discover_tests(sbnav_run_bound_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds RUN_SERIAL TRUE)

@@ -12,6 +12,7 @@ add_library(sbnav_estimator_core
   src/pf_aug.cpp
   src/sound_speed.cpp
   src/sound_speed_correction.cpp
+  src/bound.cpp
   # One file per estimator type (listed in src/registry.cpp).
   src/estimators/dr.cpp
   src/estimators/ekf_estimator.cpp

@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "sbnav/common/units.hpp"
+#include "sbnav/sim/bound_report.hpp"
 
 namespace sbnav::sim {
 namespace {
@@ -131,6 +132,7 @@ nlohmann::json summary_json(const Mission& m, const MissionResult& r, bool with_
       e["settled_10m_s"] = nullptr;
     e["world"] = s.world;
     if (nlohmann::json x = extra_states_json(s); !x.is_null()) e["extra_states"] = x;
+    append_bound_fields(e, s, m.acoustic.cycle_ns);
     vehicles[s.vehicle][s.estimator] = e;
   }
   j["vehicles"] = vehicles;

@@ -52,6 +52,16 @@ struct StateSeries {
   std::string state;   ///< with its unit: "speed_bias_mps", "heading_bias_rad", "range_scale"
   std::string source;  ///< the estimator's name, or "truth"
   std::vector<StatePoint> pts;
+
+/// The posterior Cramer-Rao bound of one filter's model along its world's truth: the
+/// 1-sigma-equivalent horizontal bound, sqrt of the trace of the position block, over time.
+struct BoundPoint {
+  std::int64_t stamp_ns = 0;
+  double sigma_m = 0.0;
+};
+struct BoundCurve {
+  std::string estimator;  ///< the series it belongs to
+  std::vector<BoundPoint> pts;
 };
 
 struct VehicleData {
@@ -63,6 +73,8 @@ struct VehicleData {
   /// The estimators' extra states (none: no states.png) and their truths, where known.
   std::vector<StateSeries> states;
   std::vector<StateSeries> state_truths;
+  /// Drawn in errors.png as a dashed curve in the filter's colour; none in older bags.
+  std::vector<BoundCurve> bounds;
 };
 
 struct BeaconTrack {
