@@ -97,3 +97,15 @@ estimators:
       speed_bias: {sigma_mps: 0.03}
       heading_bias: {sigma_deg: 0.3}
       range_scale: {sigma: 0.01}
+  # With the CTD's profile (here the mission's own, as a cast before the dive would give it):
+  # each range is corrected by the effective speed of its path, and the range-scale state only
+  # takes up what the profile misses, from 1 with a small sigma.
+  - name: ekf_aug_ctd
+    type: ekf_aug
+    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.01, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.1, random_walk_m2ps: 0.0}
+    range_model: {sigma_m: 0.0, fraction: 0.001, sound_speed_assumed_mps: 1500, sound_speed_profile: profiles/fig6_like.csv}
+    gate_nis: 25
+    states:
+      speed_bias: {sigma_mps: 0.03}
+      heading_bias: {sigma_deg: 0.3}
+      range_scale: {sigma: 0.0005}

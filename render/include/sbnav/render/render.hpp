@@ -52,6 +52,7 @@ struct StateSeries {
   std::string state;   ///< with its unit: "speed_bias_mps", "heading_bias_rad", "range_scale"
   std::string source;  ///< the estimator's name, or "truth"
   std::vector<StatePoint> pts;
+};
 
 /// The posterior Cramer-Rao bound of one filter's model along its world's truth: the
 /// 1-sigma-equivalent horizontal bound, sqrt of the trace of the position block, over time.
