@@ -280,9 +280,10 @@ TEST(MissionLoader, paper_mission_is_section_3_of_the_paper) {
   EXPECT_DOUBLE_EQ(b.depth_m, 1.0);
   EXPECT_DOUBLE_EQ(b.max_speed_mps, 4.0);
   EXPECT_TRUE(b.adaptive);
-  ASSERT_EQ(m.estimators.size(), 4u);  // the paper's dr, ekf, pf, and ekf_aug beside them
+  ASSERT_EQ(m.estimators.size(), 5u);  // the paper's dr, ekf, pf, and ekf_aug, pf_aug beside them
   EXPECT_EQ(m.estimators[2].type, "pf");
   EXPECT_EQ(m.estimators[3].type, "ekf_aug");
+  EXPECT_EQ(m.estimators[4].type, "pf_aug");
   const auto* pf = dynamic_cast<const sbnav::estimator::SettingsOf<sbnav::estimator::PfConfig>*>(m.estimators[2].settings.get());
   ASSERT_NE(pf, nullptr);
   EXPECT_EQ(pf->config.particles, 1000);

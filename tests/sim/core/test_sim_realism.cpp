@@ -344,7 +344,8 @@ TEST(NewMissions, the_four_realism_missions_load_and_run_in_one_process) {
   for (const std::string name : {"current_drift", "dvl_scale", "sound_speed", "compass_bias"}) {
     const Mission m = load_mission(SBNAV_SOURCE_DIR "/missions/" + name + ".yaml");
     const MissionResult r = run_mission(m, 1);
-    ASSERT_EQ(r.series.size(), 4u) << name;  // dr, ekf, pf, ekf_aug
+    // dr, ekf, pf, ekf_aug, pf_aug; sound_speed also ekf_aug_ctd
+    ASSERT_EQ(r.series.size(), name == "sound_speed" ? 6u : 5u) << name;
     for (const auto& s : r.series) {
       ASSERT_FALSE(s.samples.empty()) << name << " " << s.estimator;
       EXPECT_TRUE(s.samples.back().est_m.allFinite()) << name << " " << s.estimator;
