@@ -287,6 +287,10 @@ TEST(ExtraStateBags, a_bag_recorded_before_the_extra_states_replays_with_zero_di
     const auto at = text.find("duration_s: 21600");
     ASSERT_NE(at, std::string::npos);
     text.replace(at, 17, "duration_s: 300");
+    // A bag from before the extra states has the paper's estimators only.
+    const auto aug = text.find("\n  # The augmented EKF");
+    ASSERT_NE(aug, std::string::npos);
+    text.erase(aug + 1);
     std::ofstream(d / "paper_5min.yaml") << text;
   }
   const Outcome run = sbnav_cmd("run " + (d / "paper_5min.yaml").string() + " --out " + (d / "run").string() + " -q");

@@ -121,7 +121,7 @@ TEST(RunOverDds, three_auvs_in_a_shared_world_over_dds_equal_sbnav_sim) {
 // live in the simulator only; the estimators see them through the sensor topics alone.
 TEST(RunOverDds, current_drift_over_dds_equals_sbnav_sim_bit_for_bit_with_nothing_lost) {
   const fs::path d = temp_dir("current_drift");
-  expect_run_matches_sim(SBNAV_SOURCE_DIR "/missions/current_drift.yaml", d, 5);  // sim + 3 worlds (ekf, pf, ekf_aug) + recorder
+  expect_run_matches_sim(SBNAV_SOURCE_DIR "/missions/current_drift.yaml", d, 6);  // sim + 4 worlds (ekf, pf, ekf_aug, pf_aug) + recorder
   fs::remove_all(d);
 }
 

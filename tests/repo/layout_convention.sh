@@ -46,7 +46,10 @@ while IFS= read -r f; do
   while IFS= read -r ns; do
     [[ $ns == "$want" || $ns == "$want"::* ]] && continue
     echo "$f: namespace $ns, expected $want"; bad=1
-  done < <(sed -n 's/^namespace \(sbnav[a-z_:0-9]*\) {.*/\1/p' "$f")
+  # (a forward declaration of another library's class, `namespace X {` + `class Y;`, is no
+  # namespace of this folder)
+  done < <(awk '/^namespace sbnav[a-z_:0-9]* \{/ { ns = $2; getline nxt;
+                 if (nxt !~ /^(class|struct) [A-Za-z_0-9]+;$/) print ns }' "$f")
 done < <(git ls-files '*.cpp' '*.hpp' | grep -v -E '^(tests|tools|fuzz)/')
 if [[ $bad -ne 0 ]]; then
   echo "layout convention broken (docs/architecture.md, Layout)"

@@ -20,32 +20,16 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-/// paper_sim with a pf_aug entry beside the paper's filters: the true sensor sigmas, bias
-/// priors three times the sensors' specification (docs/architecture.md, "Augmented particle
-/// filter"); `bias_factor` multiplies the simulated biases, not the filters' settings.
+/// paper_sim, or paper_sim_bias3x (`bias_factor` 3: 3 times the simulated biases, the same
+/// filter settings), with its pf_aug entry beside the paper's filters: the true sensor sigmas,
+/// bias priors three times the sensors' specification (docs/architecture.md, "Augmented
+/// particle filter").
 std::string paper_sim_with_pf_aug(int bias_factor) {
-  std::string m = read_text(SBNAV_SOURCE_DIR "/missions/paper_sim.yaml");
-  auto replace = [&](const std::string& from, const std::string& to) {
-    const auto at = m.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    m.replace(at, from.size(), to);
-  };
-  if (bias_factor != 1) {
-    replace("      speed_bias_mps: 0.01\n", "      speed_bias_mps: " + std::to_string(0.01 * bias_factor) + "\n");
-    replace("      heading_bias_deg: 0.1\n", "      heading_bias_deg: " + std::to_string(0.1 * bias_factor) + "\n");
-  }
-  return m + R"(
-  - name: pf_aug
-    type: pf_aug
-    dr_model: {speed_sigma_mps: 0.05, speed_bias_sigma_mps: 0.01, heading_sigma_deg: 0.5, heading_bias_sigma_deg: 0.1, random_walk_m2ps: 0.0}
-    range_model: {sigma_m: 0.0, fraction: 0.001}
-    particles: 10000
-    init: disc
-    disc_radius_m: 2
-    states:
-      speed_bias: {sigma_mps: 0.03}
-      heading_bias: {sigma_deg: 0.3}
-)";
+  const std::string m = read_text(SBNAV_SOURCE_DIR "/missions/" +
+                                  std::string(bias_factor == 3 ? "paper_sim_bias3x" : "paper_sim") + ".yaml");
+  EXPECT_TRUE(bias_factor == 1 || bias_factor == 3);
+  EXPECT_NE(m.find("type: pf_aug"), std::string::npos);
+  return m;
 }
 
 double median(std::vector<double> v) {
