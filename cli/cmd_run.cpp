@@ -357,10 +357,10 @@ int cmd_run(int argc, char** argv) {
   if (!p.vm["quiet"].as<bool>()) {
     std::printf("mission %s  seed %llu  over DDS in %zu processes, %.2f s\n", m.name.c_str(),
                 static_cast<unsigned long long>(seed), rep.processes.size(), rep.wall_s);
-    std::printf("%-10s %-4s %9s %9s %9s\n", "vehicle", "est", "rms_m", "max_m", "final_m");
+    std::printf("%-10s %-11s %9s %9s %9s\n", "vehicle", "est", "rms_m", "max_m", "final_m");
     for (const auto& [v, ests] : summary["vehicles"].items())
       for (const auto& [e, s] : ests.items())
-        std::printf("%-10s %-4s %9.2f %9.2f %9.2f\n", v.c_str(), e.c_str(), s["rms_m"].get<double>(),
+        std::printf("%-10s %-11s %9.2f %9.2f %9.2f\n", v.c_str(), e.c_str(), s["rms_m"].get<double>(),
                     s["max_m"].get<double>(), s["final_m"].get<double>());
     std::printf("messages: %llu published on read topics, %llu lost\n", static_cast<unsigned long long>(total),
                 static_cast<unsigned long long>(lost));

@@ -154,11 +154,11 @@ int cmd_sweep(int argc, char** argv) {
   }
   std::printf("mission %s  %d seeds from %llu  %.2f s on %d threads\n", mission->name.c_str(),
               runs, static_cast<unsigned long long>(first), result.wall_s, jobs);
-  std::printf("%-10s %-4s %10s %10s %10s %10s\n", "vehicle", "est", "rms_med", "rms_p95",
+  std::printf("%-10s %-11s %10s %10s %10s %10s\n", "vehicle", "est", "rms_med", "rms_p95",
               "final_med", "final_p95");
   for (const auto& [vehicle, ests] : j["stats"].items()) {
     for (const auto& [est, s] : ests.items()) {
-      std::printf("%-10s %-4s %10.2f %10.2f %10.2f %10.2f\n", vehicle.c_str(), est.c_str(),
+      std::printf("%-10s %-11s %10.2f %10.2f %10.2f %10.2f\n", vehicle.c_str(), est.c_str(),
                   s["rms_m"]["median"].get<double>(), s["rms_m"]["p95"].get<double>(),
                   s["final_m"]["median"].get<double>(), s["final_m"]["p95"].get<double>());
     }

@@ -209,12 +209,12 @@ std::string result_table(const Mission& m, const MissionResult& r) {
                 m.name.c_str(), static_cast<unsigned long long>(r.seed),
                 ns_to_s(r.duration_ns) / 3600.0, r.wall_s);
   os << buf;
-  std::snprintf(buf, sizeof buf, "%-10s %-4s %9s %9s %9s %9s %9s %8s\n", "vehicle", "est",
+  std::snprintf(buf, sizeof buf, "%-10s %-11s %9s %9s %9s %9s %9s %8s\n", "vehicle", "est",
                 "rms_m", "max_m", "final_m", "final_dx", "final_dy", "in95");
   os << buf;
   for (const auto& s : r.series) {
     const ErrorStats st = error_stats(s, m.acoustic.cycle_ns);
-    std::snprintf(buf, sizeof buf, "%-10s %-4s %9.2f %9.2f %9.2f %9.2f %9.2f %7.0f%%\n",
+    std::snprintf(buf, sizeof buf, "%-10s %-11s %9.2f %9.2f %9.2f %9.2f %9.2f %7.0f%%\n",
                   s.vehicle.c_str(), s.estimator.c_str(), st.rms_m, st.max_m, st.final_m,
                   st.final_dx_m, st.final_dy_m, 100.0 * st.inside_95_fraction);
     os << buf;
