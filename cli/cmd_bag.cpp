@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "sbnav/common/version.hpp"
 #include "commands.hpp"
 #include "options.hpp"
 #include "sbnav/recorder/mcap/bag_info.hpp"
@@ -86,7 +87,7 @@ int bag_record(int argc, char** argv) {
   }
   install_stop_handlers();
   auto writer = recorder::mcap::open_mcap_writer(p.vm["output"].as<std::string>(), wo);
-  writer->add_metadata("sbnav", {{"version", SBNAV_VERSION}, {"recorded_by", "sbnav bag record"}});
+  writer->add_metadata("sbnav", {{"version", sbnav::version::full()}, {"commit", sbnav::version::commit()}, {"recorded_by", "sbnav bag record"}});
   recorder::dds::Recorder rec(o, *writer);
   const auto t0 = std::chrono::steady_clock::now();
   while (!g_bag_stop && rec.failure().empty() &&

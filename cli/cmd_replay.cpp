@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "sbnav/common/version.hpp"
 #include "bag_messages.hpp"
 #include "commands.hpp"
 #include "replay_extras.hpp"
@@ -339,7 +340,7 @@ int cmd_replay(int argc, char** argv) {
   }
   auto writer = recorder::mcap::open_mcap_writer((out / "replay.mcap").string());
   std::map<std::string, std::string> replay_md = {
-      {"version", SBNAV_VERSION}, {"seed", seed},
+      {"version", sbnav::version::full()}, {"commit", sbnav::version::commit()}, {"seed", seed},
       {"replay_of", fs::absolute(p.vm["file"].as<std::string>()).string()}};
   if (has_mission) replay_md["mission_yaml"] = md.at("sbnav").at("mission_yaml");
   writer->add_metadata("sbnav", replay_md);

@@ -9,6 +9,7 @@
 #include <map>
 #include <string>
 
+#include "sbnav/common/version.hpp"
 #include "commands.hpp"
 #include "sbnav/common/log.hpp"
 
@@ -58,7 +59,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (name == "--version") {
-    std::printf("sbnav %s\n", SBNAV_VERSION);
+    std::printf("sbnav %s\ncommit %s%s\n", sbnav::version::full(), sbnav::version::commit(),
+                sbnav::version::dirty() ? " (with uncommitted changes)" : "");
     return 0;
   }
   const auto it = commands().find(name);

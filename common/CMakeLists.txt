@@ -21,3 +21,17 @@ add_library(sbnav_geodesy src/local_frame.cpp)
 target_include_directories(sbnav_geodesy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${SBNAV_GEOGRAPHICLIB_INCLUDE})
 target_link_libraries(sbnav_geodesy PUBLIC Eigen3::Eigen PRIVATE ${SBNAV_GEOGRAPHICLIB} sbnav_warnings)
+
+# sbnav's version from the git checkout (sbnav/common/version.hpp): regenerated on every build,
+# rewritten only when the commit or the tree's state changed.
+set(SBNAV_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/version.cpp)
+set(SBNAV_VERSION_TXT ${CMAKE_BINARY_DIR}/version.txt CACHE INTERNAL "")
+add_custom_target(sbnav_version_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DUPSTREAM=${PROJECT_VERSION}
+          -DOUT=${SBNAV_VERSION_CPP} -DOUT_TXT=${SBNAV_VERSION_TXT}
+          -P ${PROJECT_SOURCE_DIR}/cmake/VersionInfo.cmake
+  BYPRODUCTS ${SBNAV_VERSION_CPP} ${SBNAV_VERSION_TXT}
+  COMMENT "sbnav version from git" VERBATIM)
+add_library(sbnav_version ${SBNAV_VERSION_CPP})
+add_dependencies(sbnav_version sbnav_version_info)
+target_include_directories(sbnav_version PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -14,6 +14,7 @@
 
 #include <map>
 
+#include "sbnav/common/version.hpp"
 #include "sbnav/recorder/mcap/mcap.hpp"
 #include "sbnav/recorder/dds/recorder.hpp"
 #include "sbnav/runtime/dds/dds.hpp"
@@ -119,7 +120,8 @@ class RecorderComponent : public runtime::dds::Component {
     path_ = next_free_path(output_);
     if (!fs::path(path_).parent_path().empty()) fs::create_directories(fs::path(path_).parent_path());
     writer_ = recorder::mcap::open_mcap_writer(path_, options_);
-    std::map<std::string, std::string> md{{"version", SBNAV_VERSION}};
+    std::map<std::string, std::string> md{{"version", sbnav::version::full()},
+                                          {"commit", sbnav::version::commit()}};
     if (!mission_text_.empty()) {
       md["mission_file"] = mission_file_;
       md["mission_yaml"] = mission_text_;

@@ -20,7 +20,7 @@ target_include_directories(sbnav_recorder_mcap PUBLIC include)
 target_link_libraries(sbnav_recorder_mcap
   PUBLIC sbnav_recorder_storage nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB sbnav_warnings)
-target_compile_definitions(sbnav_recorder_mcap PRIVATE SBNAV_VERSION="${PROJECT_VERSION}")
+target_link_libraries(sbnav_recorder_mcap PRIVATE sbnav_version)
 
 # Reader and recover on arbitrary bytes.
 sbnav_add_fuzzer(NAME mcap_reader SOURCES fuzz/fuzz_mcap_reader.cpp LIBS sbnav_recorder_mcap

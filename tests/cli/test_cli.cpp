@@ -53,6 +53,22 @@ TEST(Cli, estimators_writes_a_vehicle_file_that_the_estimator_component_takes) {
   EXPECT_EQ(sbnav("estimators " + kMissions + "paper_sim.yaml --vehicle auv1 --world ukf").status, 2);
 }
 
+// The version a Debian package and a bag carry: upstream+git<commit date>.<hash7> and the
+// full commit, both from the checkout the build was made from.
+TEST(Cli, version_names_the_package_version_and_the_commit) {
+  const Outcome r = sbnav("--version");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::regex form(R"(sbnav (\d+\.\d+\.\d+)(\+git(\d{8})\.([0-9a-f]{7}))?\ncommit ([0-9a-f]{40}|unknown)( \(with uncommitted changes\))?\n)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_match(r.output, m, form)) << r.output;
+  if (m[5] != "unknown") {
+    ASSERT_TRUE(m[2].matched) << "a build from git must carry +git<date>.<hash>: " << r.output;
+    EXPECT_EQ(m[4].str(), m[5].str().substr(0, 7)) << r.output;
+    const Outcome head = sbnav::test::run_command("git -C " SBNAV_SOURCE_DIR " rev-parse HEAD 2>/dev/null");
+    if (head.status == 0) EXPECT_EQ(m[5].str() + "\n", head.output) << "a stale version: rebuild";
+  }
+}
+
 TEST(Cli, unknown_commands_and_options_are_usage_errors) {
   EXPECT_EQ(sbnav("").status, 2);
   EXPECT_EQ(sbnav("fly").status, 2);

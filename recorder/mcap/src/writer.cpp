@@ -5,6 +5,7 @@
 #include <cstring>
 #include <tuple>
 
+#include "sbnav/common/version.hpp"
 #include "compression.hpp"
 #include "file_writer.hpp"
 #include "sbnav/recorder/mcap/mcap.hpp"
@@ -30,7 +31,7 @@ Compression parse_compression(const std::string& name) {
   throw BagError("unknown compression \"" + name + "\" (expected zstd, lz4 or none)");
 }
 
-std::string default_library() { return std::string("sbnav ") + SBNAV_VERSION; }
+std::string default_library() { return std::string("sbnav ") + sbnav::version::full(); }
 
 namespace detail {
 namespace {
