@@ -1,4 +1,4 @@
-// sbnav bag: record, play, info, cat, recover.
+// sbnav bag: record, play, info, cat, recover, filter (prune: cmd_bag_prune.cpp).
 
 #include <csignal>
 #include <cstdio>
@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "sbnav/common/version.hpp"
 #include "commands.hpp"
 #include "options.hpp"
+#include "sbnav/common/version.hpp"
 #include "sbnav/recorder/mcap/bag_info.hpp"
 #include "sbnav/recorder/mcap/mcap.hpp"
 #include "sbnav/recorder/mcap/recover.hpp"
@@ -45,7 +45,8 @@ void usage(std::FILE* to) {
                "  info     duration, topics, types, counts, rates, compression of an MCAP file\n"
                "  cat      messages decoded with their schemas, as text or JSON lines\n"
                "  recover  rebuild a valid, indexed bag from a truncated or damaged one\n"
-               "  filter   copy a bag keeping only some topics (and the metadata)\n");
+               "  filter   copy a bag keeping only some topics (and the metadata)\n"
+               "  prune    keep a folder of bags under a size cap, oldest files removed first\n");
 }
 
 int bag_record(int argc, char** argv) {
@@ -383,7 +384,7 @@ int cmd_bag(int argc, char** argv) {
   }
   static const std::map<std::string, int (*)(int, char**)> table = {
       {"record", bag_record}, {"play", bag_play}, {"info", bag_info}, {"cat", bag_cat}, {"recover", bag_recover},
-      {"filter", bag_filter}};
+      {"filter", bag_filter}, {"prune", bag_prune}};
   const auto it = table.find(sub);
   if (it == table.end()) {
     std::fprintf(stderr, "sbnav bag: unknown command '%s'\n\n", sub.c_str());

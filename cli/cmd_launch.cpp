@@ -1,12 +1,16 @@
 // sbnav launch: start the processes of a launch file, supervise them, stop them.
 
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "commands.hpp"
 #include "options.hpp"
+#include "sbnav/common/log.hpp"
+#include "sbnav/common/paths.hpp"
 #include "sbnav/runtime/launch/spec.hpp"
 #include "sbnav/runtime/launch/supervisor.hpp"
+#include "sbnav/runtime/launch/systemd.hpp"
 
 namespace sbnav::cli {
 namespace {
@@ -68,11 +72,13 @@ int cmd_launch(int argc, char** argv) {
       "shm-dir", po::value<std::string>()->default_value("/dev/shm"),
       "folder watched for leftover Fast DDS shared-memory files")(
       "no-shm-clean", po::bool_switch(), "never remove shared-memory files")(
-      "quiet,q", po::bool_switch(), "no event log, no table");
+      "quiet,q", po::bool_switch(), "no event log, no table")(
+      "host", po::value<std::string>(),
+      "the host role this launch is for (asv, auv): refuse to start when $SBNAV_HOST names another");
   po::positional_options_description pos;
   pos.add("file", 1);
   auto p = parse_options(
-      argc, argv, "sbnav launch LAUNCH.yaml [--dry-run] [--shm-dir DIR] [--quiet]", desc, pos,
+      argc, argv, "sbnav launch LAUNCH.yaml [--dry-run] [--shm-dir DIR] [--quiet] [--host ROLE]", desc, pos,
       "Starts every process of the launch file, each in its own process group; restarts the ones\n"
       "that crash (exponential back-off, up to restart.max_restarts); when every 'main' process\n"
       "has exited 0, or on SIGINT/SIGTERM, stops all: SIGTERM, then SIGKILL after grace_s.\n"
@@ -81,9 +87,20 @@ int cmd_launch(int argc, char** argv) {
       "Exit status: 0 completed, 1 a process gave up or could not start, 2 bad usage or launch\n"
       "file, 130 SIGINT, 143 SIGTERM.");
   if (p.exit_status) return *p.exit_status;
+  if (p.vm.count("host")) {
+    // /etc/default/sbnav's SBNAV_HOST says which host this is; sbnav@<other> then refuses.
+    const char* host = std::getenv("SBNAV_HOST");
+    const std::string want = p.vm["host"].as<std::string>();
+    if (host && *host && want != host) {
+      std::cerr << "sbnav launch: this host is '" << host << "' (SBNAV_HOST, /etc/default/sbnav on an "
+                << "installed host), not '" << want << "': not starting " << p.vm["file"].as<std::string>()
+                << "\n";
+      return 2;
+    }
+  }
   runtime::launch::LaunchSpec spec;
   try {
-    spec = runtime::launch::load_launch(p.vm["file"].as<std::string>());
+    spec = runtime::launch::load_launch(paths::resolve_input(p.vm["file"].as<std::string>()));
   } catch (const runtime::launch::LaunchError& e) {
     std::cerr << "sbnav: invalid launch file: " << e.what() << "\n";
     return 2;
@@ -94,6 +111,14 @@ int cmd_launch(int argc, char** argv) {
   opts.shm.enabled = !p.vm["no-shm-clean"].as<bool>();
   opts.log = quiet ? nullptr : &std::cerr;
   if (p.vm["dry-run"].as<bool>()) return dry_run(spec, opts);
+  // Under systemd: the event log is a journald stream (warnings at priority 4), and the
+  // service's readiness, status and watchdog come from the supervision loop.
+  opts.syslog_prefix = log::stderr_is_journal();
+  runtime::launch::SystemdNotifier notifier;
+  if (notifier.active()) {
+    opts.on_pass = [&notifier](const runtime::launch::LaunchReport& r) { notifier.pass(r); };
+    opts.on_stopping = [&notifier](const std::string& why) { notifier.stopping(why); };
+  }
   runtime::launch::Supervisor sup(std::move(spec), opts);
   const runtime::launch::LaunchReport report = sup.run();
   if (!quiet) std::cout << report.table() << std::flush;

@@ -61,7 +61,7 @@ int cmd_run(int argc, char** argv) {
                          "DIR/mission.mcap, a bag of every topic recorded by a recorder process.\n"
                          "Exit status: 0 ok, 1 failure or lost messages, 2 bad usage or invalid mission.");
   if (p.exit_status) return *p.exit_status;
-  const fs::path mission_path = fs::absolute(p.vm["mission"].as<std::string>());
+  const fs::path mission_path = fs::absolute(paths::resolve_input(p.vm["mission"].as<std::string>()));
   const auto loaded = load_mission_arg(mission_path.string());
   if (!loaded) return 2;
   const sim::Mission& m = *loaded;

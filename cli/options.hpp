@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "sbnav/common/paths.hpp"
 #include "sbnav/sim/mission_loader.hpp"
 
 namespace sbnav::cli {
@@ -46,7 +47,7 @@ inline Parsed parse_options(int argc, char** argv, const std::string& usage_line
 /// Loads a mission, printing why it is invalid and returning nullopt (exit status 2) if it is.
 inline std::optional<sim::Mission> load_mission_arg(const std::string& path) {
   try {
-    return sim::load_mission(path);
+    return sim::load_mission(paths::resolve_input(path));
   } catch (const sim::MissionError& e) {
     std::cerr << "sbnav: invalid mission: " << e.what() << "\n";
     return std::nullopt;

@@ -35,3 +35,8 @@ add_custom_target(sbnav_version_info
 add_library(sbnav_version ${SBNAV_VERSION_CPP})
 add_dependencies(sbnav_version sbnav_version_info)
 target_include_directories(sbnav_version PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# Where the shipped files are at run time, build tree or installed package (sbnav/common/paths.hpp).
+add_library(sbnav_paths src/paths.cpp)
+target_include_directories(sbnav_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(sbnav_paths PRIVATE sbnav_warnings)

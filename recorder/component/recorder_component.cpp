@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <ctime>
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
@@ -31,6 +32,20 @@ std::string next_free_path(const std::string& path) {
     if (!fs::exists(q)) return q.string();
   }
   throw std::runtime_error("no free file name next to " + path);
+}
+
+std::string expand_date(const std::string& pattern, std::int64_t unix_s) {
+  static const std::string kKey = "{date}";
+  if (pattern.find(kKey) == std::string::npos) return pattern;
+  const std::time_t t = static_cast<std::time_t>(unix_s);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char date[16];
+  std::strftime(date, sizeof date, "%Y-%m-%d", &tm);
+  std::string out = pattern;
+  for (std::size_t at = out.find(kKey); at != std::string::npos; at = out.find(kKey, at + 10))
+    out.replace(at, kKey.size(), date);
+  return out;
 }
 
 namespace {
@@ -84,7 +99,9 @@ class RecorderComponent : public runtime::dds::Component {
 
  protected:
   void on_configure(runtime::dds::Params& p) override {
-    output_ = p.string("output", "", "bag file to write (MCAP); if it exists, <stem>.1.mcap, ...", true);
+    output_ = p.string("output", "",
+                       "bag file to write (MCAP); if it exists, <stem>.1.mcap, ...; {date} is the UTC date at start",
+                       true);
     topics_ = split_topics(p.string("topics", "", "topics to record, separated by spaces (empty: every topic)"));
     exclude_ = p.string("exclude", "", "ECMAScript regex of topics not to record");
     options_.compression = recorder::mcap::parse_compression(p.string("compression", "zstd", "zstd, lz4 or none"));
@@ -95,7 +112,7 @@ class RecorderComponent : public runtime::dds::Component {
     chunk_mission_ns_ = static_cast<std::int64_t>(
         1e9 * p.number("chunk_mission_s", 1.0, "s", 0.0, 3600.0, "...or after this much mission time (0: off)"));
     options_.fsync_chunks = p.boolean("fsync", false, "fsync after every chunk (power-loss safety, slower)");
-    stats_file_ = p.string("stats_file", "", "where to write the counters at release (JSON)");
+    stats_file_ = p.string("stats_file", "", "where to write the counters at release (JSON); {date} as in output");
     mission_file_ = p.string("mission", "", "mission file to store in the bag's metadata (replay needs it)");
     seed_ = p.string("seed", "", "mission seed, stored in the metadata");
     bound_file_ = p.string("bound_file", "",
@@ -117,8 +134,13 @@ class RecorderComponent : public runtime::dds::Component {
   }
 
   void on_activate() override {
-    path_ = next_free_path(output_);
+    const auto now_s = std::chrono::duration_cast<std::chrono::seconds>(
+                           std::chrono::system_clock::now().time_since_epoch()).count();
+    stats_path_ = expand_date(stats_file_, now_s);
+    path_ = next_free_path(expand_date(output_, now_s));
     if (!fs::path(path_).parent_path().empty()) fs::create_directories(fs::path(path_).parent_path());
+    if (!stats_path_.empty() && !fs::path(stats_path_).parent_path().empty())
+      fs::create_directories(fs::path(stats_path_).parent_path());
     writer_ = recorder::mcap::open_mcap_writer(path_, options_);
     std::map<std::string, std::string> md{{"version", sbnav::version::full()},
                                           {"commit", sbnav::version::commit()}};
@@ -214,7 +236,7 @@ class RecorderComponent : public runtime::dds::Component {
   }
 
   void write_stats() {
-    if (stats_file_.empty()) return;
+    if (stats_path_.empty()) return;
     nlohmann::json j = stats_.to_json();
     j["component"] = "recorder";
     j["bag"] = path_;
@@ -226,10 +248,10 @@ class RecorderComponent : public runtime::dds::Component {
     j["received"] = nlohmann::json::object();
     const std::string f = failure();
     if (!f.empty()) j["failure"] = f;
-    std::ofstream(stats_file_) << j.dump(2) << "\n";
+    std::ofstream(stats_path_) << j.dump(2) << "\n";
   }
 
-  std::string output_, path_, exclude_, stats_file_, mission_file_, mission_text_, seed_, bound_file_;
+  std::string output_, path_, exclude_, stats_file_, stats_path_, mission_file_, mission_text_, seed_, bound_file_;
   std::map<std::string, std::string> mission_files_;  // relative path -> text
   std::vector<std::string> topics_;
   recorder::mcap::WriterOptions options_;

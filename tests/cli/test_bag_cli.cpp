@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -131,6 +132,51 @@ TEST(BagCli, recorder_killed_with_sigkill_loses_at_most_the_last_second_of_missi
   wait_until_no_fastdds_file_is_mapped_here(5s);
   shm.clean();
   fs::remove_all(d);
+}
+
+// A vehicle's bag folder under its cap: the oldest files go first, a bag being written stays,
+// the folders left empty go, and a bad size is a usage error.
+TEST(BagCli, prune_removes_the_oldest_files_until_the_folder_fits_its_cap) {
+  const fs::path d = temp_dir("prune");
+  const auto now = fs::file_time_type::clock::now();
+  const auto make = [&](const std::string& rel, std::size_t bytes, double age_h) {
+    fs::create_directories((d / rel).parent_path());
+    std::ofstream(d / rel, std::ios::binary) << std::string(bytes, 'x');
+    fs::last_write_time(d / rel, now - std::chrono::seconds(static_cast<long>(age_h * 3600)));
+  };
+  make("2026-12-19/auv/mission.mcap", 4000, 72);
+  make("2026-12-19/auv/stats-recorder.json", 100, 72);
+  make("2026-12-20/auv/mission.mcap", 4000, 48);
+  make("2026-12-21/auv/mission.mcap", 4000, 24);
+  make("2026-12-22/auv/mission.mcap", 4000, 0);  // being written
+  const Outcome dry = sbnav_cmd("bag prune " + d.string() + " --max-size 9000 --dry-run");
+  EXPECT_EQ(dry.status, 0) << dry.output;
+  EXPECT_NE(dry.output.find("would remove"), std::string::npos) << dry.output;
+  EXPECT_TRUE(fs::exists(d / "2026-12-19/auv/mission.mcap")) << "a dry run removes nothing";
+  const Outcome r = sbnav_cmd("bag prune " + d.string() + " --max-size 9000");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(d / "2026-12-19")) << "oldest first, and its folder when empty";
+  EXPECT_FALSE(fs::exists(d / "2026-12-20/auv/mission.mcap"));
+  EXPECT_TRUE(fs::exists(d / "2026-12-21/auv/mission.mcap")) << "8000 B fit the 9000 B cap";
+  EXPECT_TRUE(fs::exists(d / "2026-12-22/auv/mission.mcap"));
+  // A cap below the bag being written: everything older goes, the recent file stays, exit 1.
+  const Outcome over = sbnav_cmd("bag prune " + d.string() + " --max-size 1K");
+  EXPECT_EQ(over.status, 1) << over.output;
+  EXPECT_NE(over.output.find("still over its cap"), std::string::npos) << over.output;
+  EXPECT_FALSE(fs::exists(d / "2026-12-21"));
+  EXPECT_TRUE(fs::exists(d / "2026-12-22/auv/mission.mcap"));
+  EXPECT_EQ(sbnav_cmd("bag prune " + d.string() + " --max-size 1K --min-age-s 0").status, 0);
+  EXPECT_FALSE(fs::exists(d / "2026-12-22/auv/mission.mcap"));
+  EXPECT_TRUE(fs::exists(d)) << "never the folder itself";
+  for (const std::string bad : {"--max-size 20X", "--max-size -1G", "--max-size ''", "--max-size 1G --min-age-s -5"}) {
+    const Outcome b = sbnav_cmd("bag prune " + d.string() + " " + bad);
+    EXPECT_EQ(b.status, 2) << bad << ": " << b.output;
+  }
+  const Outcome missing = sbnav_cmd("bag prune " + (d / "none").string() + " --max-size 1G");
+  EXPECT_EQ(missing.status, 2) << missing.output;
+  EXPECT_NE(missing.output.find("is not a folder"), std::string::npos) << missing.output;
+  EXPECT_EQ(sbnav_cmd("bag prune " + d.string() + " --max-size 20G").status, 0);
+  EXPECT_EQ(sbnav_cmd("bag prune " + d.string() + " --max-size 1.5GiB").status, 0);
 }
 
 TEST(BagCli, info_and_cat_read_files_written_by_other_tools) {

@@ -1,3 +1,4 @@
 add_subdirectory(mcap)
 add_subdirectory(schema)
 add_subdirectory(dds)
+add_subdirectory(component)

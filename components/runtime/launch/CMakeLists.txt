@@ -6,6 +6,10 @@ add_library(sbnav_runtime_launch
   src/procfs.cpp
   src/supervisor.cpp
   src/spawn.cpp
-  src/report.cpp)
+  src/report.cpp
+  src/systemd.cpp)
 target_include_directories(sbnav_runtime_launch PUBLIC include)
-target_link_libraries(sbnav_runtime_launch PRIVATE sbnav_yaml yaml-cpp sbnav_warnings)
+# libsystemd (Debian's libsystemd-dev): journald streams for `output: journal`.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+target_link_libraries(sbnav_runtime_launch PRIVATE sbnav_yaml yaml-cpp PkgConfig::SYSTEMD sbnav_warnings)

@@ -6,6 +6,11 @@
 ///
 ///     2026-12-20T07:11:03.123Z info estimator_ekf_auv1: rt/sbnav/ekf/auv1/nav: 2 readers matched
 ///
+/// When stderr is a journald stream (systemd sets $JOURNAL_STREAM to its device:inode for a
+/// service, and `sbnav launch` for a process with `output: journal`), a line is the message
+/// behind its syslog level prefix instead (`<4>DVL /dev/ttyUSB0 not connected: ...`): journald
+/// stamps the time itself, names the process, and files warnings at priority 4.
+///
 /// The level comes from $SBNAV_LOG (debug, info, warning or error). Pure cores never log:
 /// they report through return values and counters, and the components log what they did.
 
@@ -23,6 +28,9 @@ spdlog::level::level_enum level_from_env(spdlog::level::level_enum fallback);
 /// at level_from_env(fallback). Call once, early in main(); later calls rename the process.
 void init(const std::string& process_name,
           spdlog::level::level_enum fallback = spdlog::level::info);
+
+/// Whether stderr is the journald stream $JOURNAL_STREAM names.
+bool stderr_is_journal();
 
 /// The process name the logger shows.
 std::string process_name();

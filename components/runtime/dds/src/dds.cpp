@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "raw_type.hpp"
+#include "sbnav/common/paths.hpp"
 #include "sbnav/runtime/dds/security/security.hpp"
 
 namespace sbnav::runtime::dds {
@@ -34,7 +35,9 @@ std::string load_profiles() {
     const std::string level = dds_log_level();
     Log::SetVerbosity(level == "info" ? Log::Kind::Info : level == "warning" ? Log::Kind::Warning : Log::Kind::Error);
     const char* env = std::getenv("SBNAV_QOS_FILE");
-    path = env && *env ? env : SBNAV_QOS_FILE_DEFAULT;
+    // An installed sbnav reads <prefix>/share/sbnav/qos/, a build tree the source tree's copy.
+    path = env && *env ? std::string(env)
+                       : paths::data_file("qos/sbnav_qos.xml", SBNAV_QOS_FILE_DEFAULT).string();
     if (!std::ifstream(path)) throw DdsError("QoS profiles file not found: " + path);
     if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
         ReturnCode_t::RETCODE_OK)

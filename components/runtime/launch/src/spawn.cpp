@@ -7,8 +7,12 @@
 #include <unistd.h>
 #ifdef __linux__
 #include <sys/prctl.h>
+#include <sys/stat.h>
+#include <syslog.h>
+#include <systemd/sd-journal.h>
 #endif
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
@@ -90,6 +94,22 @@ std::string errno_text(int e) { return std::system_category().message(e); }
 
 int Supervisor::Impl::open_output(const ProcessSpec& p) const {
   if (p.output == Output::kInherit) return -1;
+  if (p.output == Output::kJournal) {
+    // A stream of its own, so journald names the lines by the process (SYSLOG_IDENTIFIER) and
+    // takes their "<N>" level prefixes. Connected here, in the launcher: journald then records
+    // the launcher's pid as _PID (the child's is in the launcher's "started pid" line), but
+    // nothing runs between fork and exec that is not async-signal-safe.
+    const int fd = sd_journal_stream_fd(p.name.c_str(), LOG_INFO, 1);
+    if (fd >= 0) {
+      ::fcntl(fd, F_SETFD, FD_CLOEXEC);
+      return fd;
+    }
+    if (!journal_warned) {
+      log("no journald here (" + errno_text(-fd) + "): output journal falls back to inherit", true);
+      journal_warned = true;
+    }
+    return -1;
+  }
   if (p.output == Output::kDiscard) return ::open("/dev/null", O_WRONLY | O_CLOEXEC);
   const std::filesystem::path parent = std::filesystem::path(p.output_path).parent_path();
   std::error_code ec;
@@ -113,12 +133,22 @@ void Supervisor::Impl::start(std::size_t i, int restart) {
   // per domain); past that, Fast DDS picks (only a launch with 120 starts gets there).
   if (spec.unique_participant_ids && next_participant_id < 120)
     plan.envp_s.push_back("SBNAV_PARTICIPANT_ID=" + std::to_string(next_participant_id++));
+  Fd out(open_output(p));
+  if (out.get() >= 0) {
+    // What a child's log compares with its stderr to know it writes to the journal
+    // (systemd.exec(5), $JOURNAL_STREAM): set for a journal stream, dropped for a file.
+    plan.envp_s.erase(std::remove_if(plan.envp_s.begin(), plan.envp_s.end(),
+                                     [](const std::string& e) { return e.rfind("JOURNAL_STREAM=", 0) == 0; }),
+                      plan.envp_s.end());
+    struct stat sb {};
+    if (p.output == Output::kJournal && ::fstat(out.get(), &sb) == 0)
+      plan.envp_s.push_back("JOURNAL_STREAM=" + std::to_string(sb.st_dev) + ":" + std::to_string(sb.st_ino));
+  }
   for (auto& s : plan.argv_s) plan.argv.push_back(s.data());
   plan.argv.push_back(nullptr);
   for (auto& s : plan.envp_s) plan.envp.push_back(s.data());
   plan.envp.push_back(nullptr);
-  Fd out(open_output(p));
-  if (p.output != Output::kInherit && out.get() < 0) {
+  if (p.output != Output::kInherit && p.output != Output::kJournal && out.get() < 0) {
     throw LaunchError("process '" + p.name + "': cannot open /dev/null: " + errno_text(errno));
   }
   Fd in(::open("/dev/null", O_RDONLY | O_CLOEXEC));

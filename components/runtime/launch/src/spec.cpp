@@ -142,8 +142,10 @@ ProcessSpec read_process(Section& s, const std::map<std::string, std::string>& l
     p.output = Output::kInherit;
   } else if (out == "discard") {
     p.output = Output::kDiscard;
+  } else if (out == "journal") {
+    p.output = Output::kJournal;
   } else if (out.empty()) {
-    s.fail_key("output", "must be inherit, discard or a file path");
+    s.fail_key("output", "must be inherit, discard, journal or a file path");
   } else {
     p.output = Output::kFile;
     p.output_path = out;

@@ -47,10 +47,11 @@ Supervisor::Impl::~Impl() {
   }
 }
 
-void Supervisor::Impl::log(const std::string& line) const {
+void Supervisor::Impl::log(const std::string& line, bool warning) const {
   if (opts.log == nullptr) return;
   char stamp[32];
   std::snprintf(stamp, sizeof stamp, "%7.3f", elapsed_s());
+  if (opts.syslog_prefix) *opts.log << (warning ? "<4>" : "<6>");
   *opts.log << "[launch " << spec.name << " " << stamp << "] " << line << std::endl;
 }
 
@@ -116,7 +117,8 @@ std::string Supervisor::Impl::handle_exit(std::size_t i, const ExitStatus& st, b
   ProcessReport& r = report.processes[i];
   r.last = st;
   rt[i].pid = -1;
-  log(p.name + ": pid " + std::to_string(r.pids.back()) + " ended, " + st.describe());
+  log(p.name + ": pid " + std::to_string(r.pids.back()) + " ended, " + st.describe(),
+      !stopping && !st.success());
   if (stopping) {
     r.state = ProcessState::kStopped;
     return {};
@@ -133,7 +135,7 @@ std::string Supervisor::Impl::handle_exit(std::size_t i, const ExitStatus& st, b
     char msg[96];
     std::snprintf(msg, sizeof msg, ": restart %d of %d in %.2f s", r.restarts + 1,
                   p.restart.max_restarts, delay);
-    log(p.name + msg);
+    log(p.name + msg, true);
     return {};
   }
   r.state = ProcessState::kFailed;
@@ -223,7 +225,7 @@ bool Supervisor::Impl::stop_stage(std::unique_lock<std::mutex>& lk, int stage, b
     if (!killed && (Clock::now() >= deadline || again)) {
       for (std::size_t i = 0; i < rt.size(); ++i) {
         if (rt[i].pid <= 0 || !(again || in_stage(i))) continue;
-        log(spec.processes[i].name + ": still running, SIGKILL");
+        log(spec.processes[i].name + ": still running, SIGKILL", true);
         ::kill(-rt[i].pid, SIGKILL);
         report.processes[i].state = ProcessState::kStopping;
       }
@@ -315,9 +317,11 @@ void Supervisor::Impl::supervise(std::unique_lock<std::mutex>& lk) {
       failure = why = e.what();
       break;
     }
+    if (opts.on_pass) opts.on_pass(report);
     wait_events(lk, timeout);
   }
-  log(why);
+  log(why, outcome == Outcome::kFailed);
+  if (opts.on_stopping) opts.on_stopping(why);
   stop_all(lk);
   shm.release();  // every child has stopped: the held ports go with the rest
   clean_shm(nullptr);

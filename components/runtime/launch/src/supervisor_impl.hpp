@@ -47,6 +47,7 @@ struct Supervisor::Impl {
   int wake[2] = {-1, -1};
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> ran{false};
+  mutable bool journal_warned = false;  ///< "no journald here" said once
   mutable std::mutex mutex;  ///< guards report; held by run() except while it waits
   LaunchReport report;
   Clock::time_point t0;
@@ -58,7 +59,8 @@ struct Supervisor::Impl {
 
   double elapsed_s() const { return seconds(Clock::now() - t0); }
 
-  void log(const std::string& line) const;
+  /// One event line on opts.log; `warning` marks deaths, restarts, SIGKILLs and failures.
+  void log(const std::string& line, bool warning = false) const;
 
   bool interrupted() const {
     return opts.handle_signals && detail::terminate_count() != terminate_seen;

@@ -21,8 +21,11 @@ class LaunchError : public std::runtime_error {
 /// exits 0 is only recorded.
 enum class Role { kService, kMain };
 
-/// Where a process's stdout and stderr go.
-enum class Output { kInherit, kDiscard, kFile };
+/// Where a process's stdout and stderr go. kJournal: a journald stream of their own
+/// (sd_journal_stream_fd), named by the process's name, with `<N>` level prefixes honoured; off
+/// systemd (no journald socket) it falls back to kInherit, with a warning, so one launch file
+/// serves a vehicle's service and a shell.
+enum class Output { kInherit, kDiscard, kFile, kJournal };
 
 /// Restarts after a death by a signal or a non-zero exit. Restart k (1-based) waits
 /// `min(backoff_s * 2^(k-1), backoff_max_s)`; the next failure after `max_restarts` restarts

@@ -16,6 +16,7 @@
 
 #include <sys/types.h>
 
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -94,6 +95,16 @@ struct SupervisorOptions {
   /// the grace period). Off: only request_stop() does.
   bool handle_signals = true;
   std::ostream* log = nullptr;  ///< one line per event (start, exit, restart, stop)
+  /// Prefix each event line with its syslog level, `<4>` (warning: a death, a restart, a
+  /// SIGKILL, a failure) or `<6>` (info), for a log that is a journald stream (systemd reads
+  /// the prefix, SyslogLevelPrefix=yes by default).
+  bool syslog_prefix = false;
+  /// Called by run()'s loop on every pass (at least every 0.1 s while supervising) with the
+  /// current report, under the launcher's lock: keep it short, never call status() from it.
+  /// `sbnav launch` feeds systemd's watchdog from it (a pass proves the loop is alive).
+  std::function<void(const LaunchReport&)> on_pass;
+  /// Called once when the launch starts stopping, with the reason, before any SIGTERM.
+  std::function<void(const std::string& why)> on_stopping;
 };
 
 class Supervisor {
