@@ -32,8 +32,9 @@ if(NOT "${SBNAV_FASTDDS_PREFIX}" STREQUAL "${SBNAV_FASTDDS_PREFIX_USED}")
 endif()
 if(SBNAV_FASTDDS_PREFIX)
   list(PREPEND CMAKE_PREFIX_PATH ${SBNAV_FASTDDS_PREFIX})
-  # Same soname as Debian's library: pin the cached one in installed binaries too.
-  set(CMAKE_INSTALL_RPATH ${SBNAV_FASTDDS_PREFIX}/lib)
+  # Same soname as Debian's library: an installed sbnav finds its own copy, which the
+  # package ships privately in <prefix>/lib/sbnav (cmake/Package.cmake says why).
+  set(CMAKE_INSTALL_RPATH "\$ORIGIN/../lib/sbnav")
 endif()
 find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)
@@ -69,3 +70,6 @@ if(SBNAV_LAYER_SELFTEST)  # tests/repo: a core linking the runtime must fail the
   target_link_libraries(sbnav_estimator_core PRIVATE sbnav_runtime_dds)
 endif()
 sbnav_check_layers()
+
+# Install rules and the Debian package (cmake --build build --target package).
+include(cmake/Package.cmake)

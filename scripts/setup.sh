@@ -36,6 +36,10 @@ packages=(
   libzstd-dev liblz4-dev openssl iproute2 fastdds-tools
   clang libclang-rt-14-dev
   gpsd gpsd-clients libgps-dev
+  # sd_notify and journald streams of `sbnav launch` under systemd
+  libsystemd-dev
+  # the package tests (ctest -L package): lintian, systemd-analyze, a clean Debian root
+  lintian systemd mmdebstrap
 )
 [[ $fastdds == stock ]] && packages+=(libfastrtps-dev)
 

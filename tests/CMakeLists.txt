@@ -94,3 +94,4 @@ if(benchmark_FOUND)
   target_link_libraries(sbnav_ekf_aug_bench PRIVATE sbnav_estimator_core benchmark::benchmark
                         sbnav_warnings)
 endif()
+add_subdirectory(packaging)
