@@ -28,7 +28,8 @@ add_executable(sbnav_core_tests
   sim/core/test_mission_loader.cpp
   sim/core/test_sim_models.cpp
   sim/core/test_simulator.cpp
-  sim/core/test_sim_realism.cpp)
+  sim/core/test_sim_realism.cpp
+  sim/core/test_study.cpp)
 target_link_libraries(sbnav_core_tests PRIVATE sbnav_sim_core sbnav_geodesy GTest::gtest_main sbnav_warnings)
 target_compile_definitions(sbnav_core_tests PRIVATE
   SBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

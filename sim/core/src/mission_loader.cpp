@@ -14,6 +14,7 @@
 #include "sbnav/common/yaml_schema.hpp"
 #include "sbnav/estimator/registry.hpp"
 #include "sbnav/estimator/sound_speed_correction.hpp"
+#include "mission_tree.hpp"
 
 namespace sbnav::sim {
 namespace {
@@ -385,6 +386,10 @@ Mission read(const YAML::Node& root, const std::string& source) {
 }
 
 }  // namespace
+
+Mission detail::read_mission_tree(const YAML::Node& root, const std::string& source) {
+  return read(root, source);
+}
 
 Mission parse_mission(const std::string& yaml_text, const std::string& source) {
   return yaml::read_document<MissionError>(yaml_text, source,
