@@ -1,4 +1,4 @@
-// sbnav sim and sbnav sweep: the in-process simulation.
+// sbnav sim and sbnav estimators: one mission in process (sbnav sweep: cmd_sweep.cpp).
 
 #include <unistd.h>
 
@@ -13,7 +13,6 @@
 #include "sbnav/sim/mission_loader.hpp"
 #include "sbnav/sim/report.hpp"
 #include "sbnav/sim/simulator.hpp"
-#include "sbnav/sim/sweep.hpp"
 #include "sbnav/sim/world.hpp"
 
 namespace sbnav::cli {
@@ -112,58 +111,6 @@ int cmd_estimators(int argc, char** argv) {
     std::cerr << "sbnav estimators: cannot write " << p.vm["out"].as<std::string>() << "\n";
     return 1;
   }
-  return 0;
-}
-
-int cmd_sweep(int argc, char** argv) {
-  po::options_description desc("options");
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  desc.add_options()("mission", po::value<std::string>()->required(), "mission YAML file")(
-      "runs", po::value<int>()->required(), "number of seeds")(
-      "jobs,j", po::value<int>()->default_value(cores), "threads")(
-      "first-seed", po::value<std::uint64_t>(), "first seed (default: the mission's)")(
-      "out", po::value<std::string>(), "output folder (default: out/<mission>-sweep)");
-  po::positional_options_description pos;
-  pos.add("mission", 1);
-  auto p = parse_options(argc, argv, "sbnav sweep MISSION.yaml --runs N [--jobs J] [--out DIR]",
-                         desc, pos,
-                         "Runs seeds first..first+N-1, writes DIR/sweep.json (per-seed summaries "
-                         "and statistics)\nand prints median / p95 of RMS and final error.");
-  if (p.exit_status) return *p.exit_status;
-  const int runs = p.vm["runs"].as<int>();
-  const int jobs = p.vm["jobs"].as<int>();
-  if (runs < 1 || jobs < 1) {
-    std::cerr << "sbnav sweep: --runs and --jobs must be >= 1\n";
-    return 2;
-  }
-  const auto mission = load_mission_arg(p.vm["mission"].as<std::string>());
-  if (!mission) return 2;
-  const std::uint64_t first = p.vm.count("first-seed") ? p.vm["first-seed"].as<std::uint64_t>()
-                                                       : mission->seed;
-  std::vector<std::uint64_t> seeds;
-  for (int i = 0; i < runs; ++i) seeds.push_back(first + static_cast<std::uint64_t>(i));
-  const auto result = sim::run_sweep(*mission, seeds, jobs);
-  const auto j = sim::sweep_json(*mission, result);
-  const std::string out =
-      p.vm.count("out") ? p.vm["out"].as<std::string>() : "out/" + mission->name + "-sweep";
-  std::filesystem::create_directories(out);
-  {
-    std::ofstream f(out + "/sweep.json");
-    f << j.dump(2) << "\n";
-    if (!f) throw std::runtime_error("cannot write " + out + "/sweep.json");
-  }
-  std::printf("mission %s  %d seeds from %llu  %.2f s on %d threads\n", mission->name.c_str(),
-              runs, static_cast<unsigned long long>(first), result.wall_s, jobs);
-  std::printf("%-10s %-11s %10s %10s %10s %10s\n", "vehicle", "est", "rms_med", "rms_p95",
-              "final_med", "final_p95");
-  for (const auto& [vehicle, ests] : j["stats"].items()) {
-    for (const auto& [est, s] : ests.items()) {
-      std::printf("%-10s %-11s %10.2f %10.2f %10.2f %10.2f\n", vehicle.c_str(), est.c_str(),
-                  s["rms_m"]["median"].get<double>(), s["rms_m"]["p95"].get<double>(),
-                  s["final_m"]["median"].get<double>(), s["final_m"]["p95"].get<double>());
-    }
-  }
-  std::printf("wrote %s/sweep.json\n", out.c_str());
   return 0;
 }
 

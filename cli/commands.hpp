@@ -11,6 +11,7 @@ namespace sbnav::cli {
 
 int cmd_sim(int argc, char** argv);
 int cmd_sweep(int argc, char** argv);
+int cmd_sweep_plot(int argc, char** argv);  // sbnav sweep plot
 int cmd_bound(int argc, char** argv);
 int cmd_estimators(int argc, char** argv);
 int cmd_bench(int argc, char** argv);

@@ -23,7 +23,7 @@ struct Command {
 const std::map<std::string, Command>& commands() {
   static const std::map<std::string, Command> table = {
       {"sim", {sbnav::cli::cmd_sim, "run a mission in one process (no DDS) and report errors"}},
-      {"sweep", {sbnav::cli::cmd_sweep, "Monte Carlo over seeds, on all cores"}},
+      {"sweep", {sbnav::cli::cmd_sweep, "Monte Carlo over seeds and parameter grids, on all cores; shards, merge, plot"}},
       {"bound", {sbnav::cli::cmd_bound, "posterior Cramer-Rao bound of each estimator's model along the simulated truth"}},
       {"estimators", {sbnav::cli::cmd_estimators, "a vehicle's estimators file (models, prior, filters) from a mission"}},
       {"bench", {sbnav::cli::cmd_bench, "micro-benchmarks (bench pf)"}},

@@ -1,5 +1,5 @@
 # The sbnav executable, as a user runs it.
-add_executable(sbnav_cli_tests test_cli.cpp)
+add_executable(sbnav_cli_tests test_cli.cpp test_sweep_cli.cpp)
 target_link_libraries(sbnav_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
                       sbnav_warnings)
 target_compile_definitions(sbnav_cli_tests PRIVATE
