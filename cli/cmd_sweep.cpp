@@ -106,7 +106,7 @@ std::string point_text(const sim::GridPoint& p) {
 
 int cmd_sweep_merge(int argc, char** argv) {
   po::options_description desc("options");
-  desc.add_options()("inputs", po::value<std::vector<std::string>>()->required(),
+  desc.add_options()("inputs", po::value<std::vector<std::string>>(),
                      "shard folders or shard files")(
       "out", po::value<std::string>()->required(), "output folder for sweep.json")(
       "quiet,q", po::bool_switch(), "no table");
@@ -118,6 +118,10 @@ int cmd_sweep_merge(int argc, char** argv) {
                          "Refuses shards of different missions, grids, seeds or code versions, and missing or\n"
                          "repeated shards. Exit status: 0 ok, 2 bad usage or shards that are not one study.");
   if (p.exit_status) return *p.exit_status;
+  if (!p.vm.count("inputs")) {
+    std::cerr << "sbnav sweep merge: no shard folders given\nusage: sbnav sweep merge DIR... --out DIR\n";
+    return 2;
+  }
   std::vector<std::pair<std::string, nlohmann::json>> shards;
   for (const auto& in : p.vm["inputs"].as<std::vector<std::string>>()) {
     std::vector<fs::path> files;
@@ -178,8 +182,16 @@ int cmd_sweep_merge(int argc, char** argv) {
 }  // namespace
 
 int cmd_sweep(int argc, char** argv) {
-  if (argc >= 2 && std::string(argv[1]) == "merge") return cmd_sweep_merge(argc - 1, argv + 1);
-  if (argc >= 2 && std::string(argv[1]) == "plot") return cmd_sweep_plot(argc - 1, argv + 1);
+  // The subcommand's argv[0] names it in usage errors ("sbnav sweep merge: ...").
+  static char merge_name[] = "sweep merge", plot_name[] = "sweep plot";
+  if (argc >= 2 && std::string(argv[1]) == "merge") {
+    argv[1] = merge_name;
+    return cmd_sweep_merge(argc - 1, argv + 1);
+  }
+  if (argc >= 2 && std::string(argv[1]) == "plot") {
+    argv[1] = plot_name;
+    return cmd_sweep_plot(argc - 1, argv + 1);
+  }
   po::options_description desc("options");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   desc.add_options()("mission", po::value<std::string>()->required(), "mission YAML file")(

@@ -14,6 +14,7 @@ add_library(sbnav_render
   src/map_inset.cpp
   src/errors_plot.cpp
   src/states_plot.cpp
+  src/study_plots.cpp
   src/render.cpp)
 target_include_directories(sbnav_render PUBLIC include)
 target_include_directories(sbnav_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -31,6 +31,16 @@ std::string without_wall_s(const std::string& text) {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
+TEST(SweepCli, merge_and_plot_have_help) {
+  for (const std::string c : {"sweep merge --help", "sweep plot --help"}) {
+    const Outcome r = sbnav(c);
+    EXPECT_EQ(r.status, 0) << c << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, "usage: sbnav " + c.substr(0, c.size() - 7))) << r.output;
+  }
+  EXPECT_EQ(sbnav("sweep merge").status, 2);
+  EXPECT_EQ(sbnav("sweep plot").status, 2);
+}
+
 // The acceptance test of issue 19: 3 grid values x 4 seeds, split 1, 2, 3 and 7 ways (with
 // different --jobs), merge into the very bytes of the unsharded run.
 TEST(SweepCli, a_grid_sharded_1_2_3_and_7_ways_merges_into_the_unsharded_sweep_json_byte_for_byte) {
@@ -206,6 +216,68 @@ TEST(SweepCli, progress_with_time_left_is_shown_on_a_terminal_only) {
   ASSERT_EQ(tty.status, 0) << tty.output;
   EXPECT_TRUE(contains(tty.output, "sweep: 3/3 runs")) << tty.output;
   EXPECT_TRUE(contains(tty.output, "left")) << tty.output;
+  fs::remove_all(d);
+}
+
+bool is_png(const fs::path& p) {
+  const std::string b = slurp(p);
+  return b.size() > 10000 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+}
+
+// sbnav sweep plot: the median against each key, the heat map of two keys, the CDF per point.
+TEST(SweepCli, plot_writes_the_median_heat_map_and_cdf_images_of_a_two_key_study) {
+  const fs::path d = temp_dir("plot");
+  const Outcome s = sbnav("sweep " + kNovik + " --runs 6 --grid beacons.asv1.adaptive.radius_m=30,120 " +
+                          "--grid acoustic.cycle_s=5,10,20 -q --out " + d.string());
+  ASSERT_EQ(s.status, 0) << s.output;
+  const Outcome r = sbnav("sweep plot " + (d / "sweep.json").string() + " --heatmap --estimator pf --out " +
+                          (d / "img").string() + " --width 800 --height 600");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const fs::path v = d / "img" / "auv1";
+  EXPECT_TRUE(is_png(v / "median_final_m_vs_beacons.asv1.adaptive.radius_m.png")) << r.output;
+  EXPECT_TRUE(is_png(v / "median_final_m_vs_acoustic.cycle_s.png")) << r.output;
+  EXPECT_TRUE(is_png(v / "heatmap_final_m_pf.png")) << r.output;
+  for (int p = 0; p < 6; ++p) EXPECT_TRUE(is_png(v / ("cdf_final_m_" + std::to_string(p) + ".png"))) << p;
+  EXPECT_FALSE(fs::exists(v / "cdf_final_m_6.png"));
+  // --heatmap with keys named, another metric, a fixed value of the other key.
+  const Outcome named = sbnav("sweep plot " + (d / "sweep.json").string() +
+                              " --heatmap acoustic.cycle_s,beacons.asv1.adaptive.radius_m --metric rms_m " +
+                              "--at acoustic.cycle_s=10 --out " + (d / "img2").string());
+  ASSERT_EQ(named.status, 0) << named.output;
+  EXPECT_TRUE(is_png(d / "img2" / "auv1" / "heatmap_rms_m_ekf.png"));
+  fs::remove_all(d);
+}
+
+TEST(SweepCli, plot_refuses_what_is_not_a_sweep_json_and_heat_maps_of_one_key) {
+  const fs::path d = temp_dir("badplot");
+  const Outcome s = sbnav("sweep " + kNovik + kGrid + "-q --out " + d.string());
+  ASSERT_EQ(s.status, 0) << s.output;
+  const std::string sweep = (d / "sweep.json").string();
+  const std::string out = " --out " + (d / "img").string();
+  struct Case {
+    std::string args;
+    std::string message;
+  };
+  std::ofstream(d / "old.json") << R"({"mission": "m", "runs": 1, "seeds": [1], "per_seed": [{}], "stats": {}})";
+  std::ofstream(d / "other.json") << R"({"vehicles": {}})";
+  const std::vector<Case> cases = {
+      {sweep + " --heatmap", "a heat map needs a study of two grid keys; " + sweep + " has 1 (beacons.asv1.adaptive.radius_m)"},
+      {kNovik, "not a sweep.json (not JSON"},
+      {(d / "other.json").string(), "not a sweep.json (no \"runs\" and \"per_seed\")"},
+      {(d / "old.json").string(), "written before grids"},
+      {(d / "none.json").string(), "cannot open"},
+      {sweep + " --metric max_m", "--metric must be rms_m or final_m"},
+      {sweep + " --vehicle auv7", "no vehicle 'auv7'"},
+      {sweep + " --at acoustic.cycle_s=5", "no grid key 'acoustic.cycle_s' in this study"},
+      {sweep + " --at beacons.asv1.adaptive.radius_m=45", "not one of the key's values"},
+      {sweep + " --width 10", "image size 10x1200 out of range"},
+  };
+  for (const auto& c : cases) {
+    const Outcome r = sbnav("sweep plot " + c.args + out);
+    EXPECT_EQ(r.status, 2) << c.args << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, c.message)) << c.args << ": " << r.output;
+  }
+  EXPECT_FALSE(fs::exists(d / "img" / "auv1" / "heatmap_final_m_ekf.png"));
   fs::remove_all(d);
 }
 
