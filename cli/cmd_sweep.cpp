@@ -204,6 +204,7 @@ int cmd_sweep(int argc, char** argv) {
       "shard", po::value<std::string>(), "K/N: run only the K-th of N parts of the study (1-based) "
       "and write DIR/shard-K-of-N.json")(
       "out", po::value<std::string>(), "output folder (default: out/<mission>-sweep)")(
+      "check", po::bool_switch(), "load and check every grid point, print the study's size, run nothing")(
       "quiet,q", po::bool_switch(), "no table, no progress line");
   po::positional_options_description pos;
   pos.add("mission", 1);
@@ -291,6 +292,13 @@ int cmd_sweep(int argc, char** argv) {
   const std::string out = p.vm.count("out") ? p.vm["out"].as<std::string>() : "out/" + mission.name + "-sweep";
   const bool quiet = p.vm["quiet"].as<bool>();
 
+  if (p.vm["check"].as<bool>()) {
+    std::printf("study %s ok: %zu grid points x %zu seeds = %zu runs", mission.name.c_str(), id.points(),
+                id.seeds.size(), id.total_runs());
+    if (shard) std::printf("; shard %zu/%zu has %zu", shard->k, shard->n, sim::shard_runs(id.total_runs(), *shard).size());
+    std::printf("\n");
+    return 0;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::size_t> todo;
   if (shard) {
