@@ -261,6 +261,18 @@ int cmd_sweep(int argc, char** argv) {
     std::cerr << "sbnav: invalid mission: " << e.what() << "\n";
     return 2;
   }
+  // Every point is loaded before anything runs, so the study's size is bounded first.
+  constexpr std::size_t kMaxRuns = 10'000'000;
+  std::size_t n_points = 1;
+  for (const auto& a : axes) {
+    n_points *= a.values.size();
+    if (n_points > kMaxRuns) break;
+  }
+  if (n_points * static_cast<std::size_t>(runs) > kMaxRuns || n_points > kMaxRuns) {
+    std::cerr << "sbnav sweep: " << (n_points > kMaxRuns ? std::string("more than 10000000") : std::to_string(n_points))
+              << " grid points x " << runs << " seeds is more than " << kMaxRuns << " runs\n";
+    return 2;
+  }
   const auto points = sim::grid_points(axes);
   int bad = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {

@@ -108,6 +108,13 @@ TEST(SweepCli, a_sweep_without_grid_keeps_its_layout_and_gains_the_median_interv
   fs::remove_all(d);
 }
 
+// 0..59: four keys of 60 values are 13 million points.
+const std::string kManyValues = [] {
+  std::string v;
+  for (int i = 0; i < 60; ++i) v += (i ? "," : "") + std::to_string(i);
+  return v;
+}();
+
 // Every bad grid: exit 2, a message that says what is wrong, and nothing run or written.
 TEST(SweepCli, bad_grids_are_reported_before_anything_runs) {
   const fs::path d = temp_dir("badgrid");
@@ -129,6 +136,10 @@ TEST(SweepCli, bad_grids_are_reported_before_anything_runs) {
       {"--grid acoustic.cycle_s=5,fast,0.05", "'acoustic.cycle_s': must be a whole number of dr_period_s"},
       {"--grid acoustic.cycle_s=5,fast,0.05", "2 of 3 grid points invalid; nothing was run"},
       {"--grid estimators.pf.particles=100,1.5", "'estimators[2].particles': must be an integer, got '1.5'"},
+      {"--grid seed=1,2", "a sweep's seeds are --first-seed and --runs"},
+      {"--grid acoustic.cycle_s=" + std::string(kManyValues) + " --grid acoustic.lost_fraction=" + kManyValues +
+           " --grid acoustic.false_fraction=" + kManyValues + " --grid acoustic.range_sigma_m=" + kManyValues,
+       "is more than 10000000 runs"},
   };
   for (const auto& c : cases) {
     const Outcome r = sbnav("sweep " + kNovik + " --runs 2 " + c.grid + " --out " + d.string());
