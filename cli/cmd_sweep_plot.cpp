@@ -67,6 +67,7 @@ Study read_study(const json& j, const std::string& path) {
   } catch (const json::exception& e) {
     throw PlotInputError(path + ": not a sweep.json (" + e.what() + ")");
   }
+  if (n == 0) throw PlotInputError(path + ": a grid key without values");
   if (j["points"].size() != n || !j["per_seed"].is_array() || j["per_seed"].size() != n * s.seeds)
     throw PlotInputError(path + ": its points or per-run summaries do not fit its grid and seeds");
   for (const auto& p : j["points"])
@@ -186,11 +187,14 @@ int cmd_sweep_plot(int argc, char** argv) {
       std::vector<std::string> ests;
       for (const auto& [e, x] : stats0[vehicle].items()) ests.push_back(e);
       auto stat = [&](std::size_t point, const std::string& est, const std::string& field) -> double {
-        const json& st = (*s.points)[point]["stats"];
-        if (!st.contains(vehicle) || !st[vehicle].contains(est)) return std::nan("");
-        const json& m = st[vehicle][est][metric];
-        if (field == "median") return number(m["median"]);
-        return m.contains("median_ci") ? number(m["median_ci"][field]) : std::nan("");
+        // A missing entry is a point without a result (NaN); a wrong type is a bad sweep.json.
+        const json* at = &(*s.points)[point]["stats"];
+        for (const std::string& k : {vehicle, est, metric, field == "median" ? std::string("median") : "median_ci"}) {
+          if (!at->is_object() || !at->contains(k)) return std::nan("");
+          at = &at->at(k);
+        }
+        if (field == "median") return number(*at);
+        return at->is_object() && at->contains(field) ? number(at->at(field)) : std::nan("");
       };
       const std::string ci_note = "95 % CI of the median: " + j.value("median_ci_method", std::string("?")) + ", " +
                                   std::to_string(s.seeds) + " seeds per point";
@@ -270,8 +274,10 @@ int cmd_sweep_plot(int argc, char** argv) {
           cur.estimator = e;
           for (std::size_t i = pt * s.seeds; i < (pt + 1) * s.seeds; ++i) {
             const json& run = (*s.per_seed)[i];
-            if (run.contains("vehicles") && run["vehicles"].contains(vehicle) && run["vehicles"][vehicle].contains(e))
-              cur.values_m.push_back(number(run["vehicles"][vehicle][e].value("final_m", json())));
+            const json* node = &run;
+            for (const std::string& k : {std::string("vehicles"), vehicle, e, std::string("final_m")})
+              node = node && node->is_object() && node->contains(k) ? &node->at(k) : nullptr;
+            if (node) cur.values_m.push_back(number(*node));
           }
           c.curves.push_back(cur);
         }

@@ -201,6 +201,14 @@ TEST(SweepCli, merges_of_mixed_incomplete_or_repeated_shards_are_refused_naming_
     std::ofstream(d / "code" / "shard-2-of-2.json") << j.dump(2);
   }
   refused(merge(one + " " + (d / "code").string()), "in code version (");
+  {
+    // A shard whose run lost its vehicles (a hand-edited or damaged file): refused, no crash.
+    auto j = nlohmann::json::parse(slurp(d / "two" / "shard-2-of-2.json"));
+    j["runs"][0]["summary"].erase("vehicles");
+    fs::create_directories(d / "damaged");
+    std::ofstream(d / "damaged" / "shard-2-of-2.json") << j.dump(2);
+  }
+  refused(merge(one + " " + (d / "damaged").string()), "the shards' runs do not make a sweep");
   shard(kNovik, kGrid, "2/3", "three");
   refused(merge(one + " " + (d / "three").string()), "different splits");
   fs::create_directories(d / "empty");

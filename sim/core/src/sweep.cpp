@@ -157,7 +157,7 @@ void add_bound_stats(nlohmann::json& x, const Summaries& summaries, const std::s
   for (const char* key : {"rms_after_1h_m", "bound_rms_m", "bound_final_m", "bound_rms_after_1h_m"}) {
     std::vector<double> v;
     for (const auto* s : summaries) {
-      const auto& e = (*s)["vehicles"][vehicle][est];
+      const auto& e = s->at("vehicles").at(vehicle).at(est);
       if (!e.contains(key) || !e[key].is_number()) break;
       v.push_back(e[key].get<double>());
     }
@@ -169,15 +169,17 @@ void add_bound_stats(nlohmann::json& x, const Summaries& summaries, const std::s
 nlohmann::json point_stats(const Summaries& summaries) {
   nlohmann::json stats = nlohmann::json::object();
   if (summaries.empty()) return stats;
-  for (const auto& [vehicle, ests] : (*summaries.front())["vehicles"].items()) {
+  // at(): a summary read from a shard file may lack what the first one has (a type_error or
+  // out_of_range, never undefined behaviour).
+  for (const auto& [vehicle, ests] : summaries.front()->at("vehicles").items()) {
     for (const auto& [est, first] : ests.items()) {
       std::vector<double> rms, fin;
       std::map<std::string, std::vector<double>> at;
       for (const auto* s : summaries) {
-        const auto& e = (*s)["vehicles"][vehicle][est];
-        rms.push_back(e["rms_m"].get<double>());
-        fin.push_back(e["final_m"].get<double>());
-        for (const auto& [k, v] : e["at_s"].items()) at[k].push_back(v.get<double>());
+        const auto& e = s->at("vehicles").at(vehicle).at(est);
+        rms.push_back(e.at("rms_m").get<double>());
+        fin.push_back(e.at("final_m").get<double>());
+        for (const auto& [k, v] : e.at("at_s").items()) at[k].push_back(v.get<double>());
       }
       nlohmann::json x;
       x["rms_m"] = describe(rms);
