@@ -6,7 +6,6 @@
 #include <fstream>
 #include <filesystem>
 #include <iostream>
-#include <thread>
 
 #include "commands.hpp"
 #include "options.hpp"
