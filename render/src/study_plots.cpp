@@ -414,6 +414,14 @@ void write_cdf_plot(const CdfPlot& c, const Options& opt, const fs::path& file) 
   for (std::size_t k = 0; k < sorted.size(); ++k) {
     const auto& v = sorted[k];
     if (v.empty()) continue;
+    const Rgb col = series_colour(c.curves[k].estimator, k);
+    if (sc.off[k]) {
+      // Entirely right of the range: it would be a line along the bottom edge; a note instead.
+      notes.push_back(series_label(c.curves[k].estimator) + " off scale (" + format_metres(v.front()) + " to " +
+                      format_metres(v.back()) + ")");
+      note_colours.push_back(col);
+      continue;
+    }
     const double n = static_cast<double>(v.size());
     std::vector<cv::Point2d> pts{{xa.at(0.0, r.x, r.width), y_of(0.0)}};
     for (std::size_t i = 0; i < v.size(); ++i) {
@@ -422,12 +430,7 @@ void write_cdf_plot(const CdfPlot& c, const Options& opt, const fs::path& file) 
       pts.emplace_back(x, y_of(static_cast<double>(i + 1) / n));
     }
     pts.emplace_back(r.x + r.width + 10.0, y_of(1.0));
-    const Rgb col = series_colour(c.curves[k].estimator, k);
     draw_polyline(img, r, pts, bgr(col), st.line_px);
-    if (sc.off[k]) {
-      notes.push_back(series_label(c.curves[k].estimator) + " off scale (max " + format_metres(sc.peak[k]) + ")");
-      note_colours.push_back(col);
-    }
   }
   cv::rectangle(img, r, bgr(kAxis), 1, cv::LINE_8);
   off_scale_notes(img, {r.x, r.y + r.height / 2, r.width, r.height / 2}, notes, note_colours, st);
