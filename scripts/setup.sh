@@ -39,7 +39,7 @@ packages=(
   # sd_notify and journald streams of `sbnav launch` under systemd
   libsystemd-dev
   # the package tests (ctest -L package): lintian, systemd-analyze, a clean Debian root
-  lintian systemd mmdebstrap
+  lintian systemd mmdebstrap systemd-container
 )
 [[ $fastdds == stock ]] && packages+=(libfastrtps-dev)
 

@@ -21,3 +21,10 @@ add_test(NAME package.clean_root_installs_offline_runs_the_paper_mission_and_kee
 set_tests_properties(package.clean_root_installs_offline_runs_the_paper_mission_and_keeps_edits_and_bags
                      PROPERTIES LABELS package SKIP_RETURN_CODE 77 TIMEOUT 1200 FIXTURES_REQUIRED sbnav_deb
                      ENVIRONMENT SBNAV=$<TARGET_FILE:sbnav>)
+# sbnav@auv under systemd as PID 1 (systemd-nspawn), against the HIL world's emulators: the
+# launcher restarts a killed component, systemd restarts a killed launcher, the bag continues
+# in mission.1.mcap, the journal holds each component's log (2-3 minutes, root).
+add_test(NAME package.systemd_restarts_a_killed_launcher_whose_launcher_restarts_a_killed_component
+         COMMAND sh -c "exec ${CMAKE_CURRENT_SOURCE_DIR}/systemd_check.sh ${pkg_dir}/sbnav_*.deb ${CMAKE_BINARY_DIR}/package-test-systemd-root")
+set_tests_properties(package.systemd_restarts_a_killed_launcher_whose_launcher_restarts_a_killed_component
+                     PROPERTIES LABELS package SKIP_RETURN_CODE 77 TIMEOUT 1200 FIXTURES_REQUIRED sbnav_deb)

@@ -1,7 +1,8 @@
 // sbnav launch as a systemd service: the sd_notify(3) protocol (READY, WATCHDOG, STATUS,
 // STOPPING) read from the socket systemd would listen on, the journald output's fallback off
-// systemd, and the host-role check of /etc/default/sbnav. systemd cannot run as PID 1 on this
-// test's machines, so the test plays its part: it binds $NOTIFY_SOCKET and reads it.
+// systemd, and the host-role check of /etc/default/sbnav. The test plays systemd's part: it
+// binds $NOTIFY_SOCKET and reads it, which shows the timing (no ping during a back-off) that
+// the systemd-nspawn test (package.systemd_*, with systemd as PID 1) cannot see from outside.
 
 #include <gtest/gtest.h>
 #include <signal.h>
