@@ -40,6 +40,8 @@ packages=(
   libsystemd-dev
   # the package tests (ctest -L package): lintian, systemd-analyze, a clean Debian root
   lintian systemd mmdebstrap systemd-container
+  # the single-node Slurm cluster of ctest -L slurm (sharded studies)
+  slurm-wlm munge
 )
 [[ $fastdds == stock ]] && packages+=(libfastrtps-dev)
 
