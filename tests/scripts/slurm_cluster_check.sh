@@ -96,6 +96,8 @@ drain() {
 # 1. The study as 4 array tasks and a merge job.
 "$src/scripts/slurm-sweep" --shards 4 --out "$d/study" --sbnav "$sbnav" -- "${study[@]}" | sed 's/^/      /'
 drain || fail=1
+st="$("$src/scripts/slurm-sweep" --status "$d/study")"
+[[ "$st" == *"4 of 4 shards finished; merged: $d/study/sweep.json"* ]] && echo "ok    --status: $st" || { echo "FAIL  --status: $st"; fail=1; }
 if [[ -f "$d/study/sweep.json" ]] && [[ "$(strip "$d/study/sweep.json")" == "$(strip "$d/plain/sweep.json")" ]]; then
   echo "ok    4 shards merged by the merge job: sweep.json identical to the unsharded run (wall_s aside)"
 else
@@ -110,6 +112,8 @@ sed 's/^/      /' "$d/cancel.txt"
 array="$(sed -n 's/^job array \([0-9]*\):.*/\1/p' "$d/cancel.txt")"
 scancel "${array}_2"
 echo "      scancel ${array}_2"
+st="$("$src/scripts/slurm-sweep" --status "$d/cancel")"
+[[ "$st" == *"0 of 4 shards finished"*"not merged yet"* ]] && echo "ok    --status while held: $st" || { echo "FAIL  --status while held: $st"; fail=1; }
 drain || fail=1
 if grep -q "resubmitted missing shards 2 (of 4)" "$d/cancel/slurm/jobs.txt" 2>/dev/null; then
   echo "ok    the merge job resubmitted the cancelled shard 2 once"
