@@ -33,6 +33,7 @@ cleanup() {
   fi
   for m in proc dev/pts dev; do umount "$root/$m" 2>/dev/null || true; done
   rm -rf --one-file-system "$root"
+  rm -f "$root.console.log" "$root.bag-info.txt"
 }
 trap cleanup EXIT
 t0=$(date +%s)
@@ -175,5 +176,6 @@ inside journalctl -u sbnav@auv -t recorder --no-pager -o cat | head -3 | sed 's/
 echo "systemd check: $(( $(date +%s) - t0 )) s, $([[ $fail == 0 ]] && echo passed || echo FAILED)"
 if (( fail )); then
   echo "--- journal of sbnav@auv:"; inside journalctl -u sbnav@auv --no-pager | tail -40
+  echo "--- console:"; tail -20 "$root.console.log"
 fi
 exit $fail
