@@ -1,5 +1,10 @@
 // sbnav bag: record, play, info, cat, recover, filter (prune: cmd_bag_prune.cpp).
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <vector>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -283,24 +288,106 @@ int bag_cat(int argc, char** argv) {
   return 0;
 }
 
+/// `bag recover --cut-in DIR`: every bag under DIR that was not closed (a recorder killed,
+/// a power cut) and has not been written to for `min_age_s` is recovered in place: the
+/// original is kept as <stem>.cut.mcap, as `sbnav run` does, and the valid bag takes its
+/// name. A closed bag is told by its summary (bag_info), without reading it through.
+int recover_cut_bags(const std::string& dir, double min_age_s, const std::string& folder, bool json) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    std::cerr << "sbnav bag recover: " << dir << " is not a folder\n";
+    return 2;
+  }
+  std::vector<fs::path> bags;
+  for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const fs::path& f = it->path();
+    const std::string name = f.filename().string();
+    const bool is_cut = name.size() > 9 && name.compare(name.size() - 9, 9, ".cut.mcap") == 0;
+    if (!it->is_regular_file(ec) || f.extension() != ".mcap" || is_cut) continue;
+    if (!folder.empty() && f.parent_path().filename() != folder) continue;
+    bags.push_back(f);
+  }
+  std::sort(bags.begin(), bags.end());
+  const auto now = fs::file_time_type::clock::now();
+  int status = 0, recovered = 0;
+  nlohmann::json report = nlohmann::json::array();
+  for (const auto& f : bags) {
+    const auto mtime = fs::last_write_time(f, ec);
+    if (ec || now - mtime < std::chrono::duration_cast<fs::file_time_type::duration>(std::chrono::duration<double>(min_age_s)))
+      continue;  // being written (another host's recorder), or gone
+    try {
+      recorder::mcap::bag_info(f.string());
+      continue;  // closed: nothing to do
+    } catch (const std::exception&) {
+    }
+    const fs::path cut = f.parent_path() / (f.stem().string() + ".cut.mcap");
+    nlohmann::json entry = {{"path", f.string()}, {"cut", cut.string()}};
+    try {
+      fs::rename(f, cut);
+      const auto r = recorder::mcap::recover(cut.string(), f.string());
+      entry["recover"] = recorder::mcap::to_json(r);
+      if (!json)
+        std::printf("recovered %s (%llu messages kept; the cut original is %s)\n", f.string().c_str(),
+                    static_cast<unsigned long long>(r.messages_kept), cut.filename().string().c_str());
+      ++recovered;
+    } catch (const std::exception& e) {
+      entry["error"] = e.what();
+      std::cerr << "sbnav bag recover: " << f.string() << ": " << e.what() << "\n";
+      status = 1;
+    }
+    report.push_back(entry);
+  }
+  if (json) std::cout << nlohmann::json{{"recovered", report}}.dump(2) << "\n";
+  else std::printf("%s: %zu bag(s), %d recovered\n", dir.c_str(), bags.size(), recovered);
+  return status;
+}
+
 int bag_recover(int argc, char** argv) {
   po::options_description desc("options");
-  desc.add_options()("input", po::value<std::string>()->required(), "damaged bag")(
-      "output,o", po::value<std::string>()->required(), "repaired bag to write")("json", po::bool_switch(), "JSON report");
+  desc.add_options()("input", po::value<std::string>(), "damaged bag")(
+      "output,o", po::value<std::string>(), "repaired bag to write")("json", po::bool_switch(), "JSON report")(
+      "cut-in", po::value<std::string>(), "recover in place every bag under this folder that was not closed")(
+      "min-age-s", po::value<double>()->default_value(60.0), "--cut-in: leave bags written to this recently")(
+      "folder", po::value<std::string>()->default_value(""),
+      "--cut-in: only bags in folders of this name (a host's: auv, asv)");
   po::positional_options_description pos;
   pos.add("input", 1);
-  auto p = parse_options(argc, argv, "sbnav bag recover IN -o OUT", desc, pos,
+  auto p = parse_options(argc, argv, "sbnav bag recover IN -o OUT | sbnav bag recover --cut-in DIR", desc, pos,
                          "Keeps every complete, intact chunk and record of IN (cut short by kill -9 or a\n"
                          "power loss, or with a damaged tail) and writes them as a valid, indexed bag.\n"
-                         "Exit status: 0 repaired (or nothing to repair), 1 not an MCAP file or I/O error.");
+                         "--cut-in DIR does it in place for every bag under DIR that was not closed and\n"
+                         "has not been written to for --min-age-s (and, with --folder, is in a folder of\n"
+                         "that name): the original becomes <stem>.cut.mcap. sbnav@<host>.service runs it\n"
+                         "before each start, on <host>'s bags, after a crash or a power cut.\n"
+                         "Exit status: 0 repaired (or nothing to repair), 1 not an MCAP file or I/O error,\n"
+                         "2 bad usage.");
   if (p.exit_status) return *p.exit_status;
+  const bool json = p.vm["json"].as<bool>();
+  if (p.vm.count("cut-in")) {
+    if (p.vm.count("input") || p.vm.count("output")) {
+      std::cerr << "sbnav bag recover: --cut-in takes no IN or OUT\n";
+      return 2;
+    }
+    const double age = p.vm["min-age-s"].as<double>();
+    if (!std::isfinite(age) || age < 0.0) {
+      std::cerr << "sbnav bag recover: --min-age-s must be >= 0\n";
+      return 2;
+    }
+    return recover_cut_bags(p.vm["cut-in"].as<std::string>(), age, p.vm["folder"].as<std::string>(), json);
+  }
+  if (!p.vm.count("input") || !p.vm.count("output")) {
+    std::cerr << "sbnav bag recover: give IN and -o OUT, or --cut-in DIR\nusage: sbnav bag recover IN -o OUT\n";
+    return 2;
+  }
   if (p.vm["input"].as<std::string>() == p.vm["output"].as<std::string>()) {
     std::cerr << "sbnav bag recover: OUT must differ from IN\n";
     return 2;
   }
   try {
     const auto r = recorder::mcap::recover(p.vm["input"].as<std::string>(), p.vm["output"].as<std::string>());
-    if (p.vm["json"].as<bool>())
+    if (json)
       std::cout << recorder::mcap::to_json(r).dump(2) << "\n";
     else
       std::cout << recorder::mcap::format_recover_report(r);

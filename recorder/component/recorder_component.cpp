@@ -15,6 +15,8 @@
 
 #include <map>
 
+#include <spdlog/spdlog.h>
+
 #include "sbnav/common/version.hpp"
 #include "sbnav/recorder/mcap/mcap.hpp"
 #include "sbnav/recorder/dds/recorder.hpp"
@@ -211,6 +213,21 @@ class RecorderComponent : public runtime::dds::Component {
     std::map<std::string, std::uint64_t> c{{"messages", s.messages}, {"bytes", s.bytes}, {"lost", s.lost},
                                            {"topics", s.topics.size()}, {"refused", s.refused.size()}};
     const std::string f = failure();
+    // Recording problems reach the log (the journal on a vehicle) at warning when they appear,
+    // once per Health period at most, besides Health and the stats file.
+    std::lock_guard<std::mutex> said(log_mutex_);  // the Health thread and release
+    if (s.lost > lost_logged_) {
+      spdlog::warn("recording: {} message(s) lost on the way to the bag ({} in all)", s.lost - lost_logged_, s.lost);
+      lost_logged_ = s.lost;
+    }
+    if (s.refused.size() > refused_logged_) {
+      spdlog::warn("recording: {} topic(s) refused (not recordable); see the stats file", s.refused.size() - refused_logged_);
+      refused_logged_ = s.refused.size();
+    }
+    if (!f.empty() && !failure_logged_) {
+      spdlog::error("recording stopped: {}", f);
+      failure_logged_ = true;
+    }
     try {
       health_->publish(!f.empty() ? runtime::dds::HealthState::kError
                                   : s.lost > 0 ? runtime::dds::HealthState::kDegraded : runtime::dds::HealthState::kNormal,
@@ -251,6 +268,10 @@ class RecorderComponent : public runtime::dds::Component {
     std::ofstream(stats_path_) << j.dump(2) << "\n";
   }
 
+  std::mutex log_mutex_;
+  std::uint64_t lost_logged_ = 0;  // publish_health(): what the log has already said
+  std::size_t refused_logged_ = 0;
+  bool failure_logged_ = false;
   std::string output_, path_, exclude_, stats_file_, stats_path_, mission_file_, mission_text_, seed_, bound_file_;
   std::map<std::string, std::string> mission_files_;  // relative path -> text
   std::vector<std::string> topics_;

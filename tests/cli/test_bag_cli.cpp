@@ -179,6 +179,38 @@ TEST(BagCli, prune_removes_the_oldest_files_until_the_folder_fits_its_cap) {
   EXPECT_EQ(sbnav_cmd("bag prune " + d.string() + " --max-size 1.5GiB").status, 0);
 }
 
+// What sbnav@.service runs before each start: a bag its recorder did not close (the launcher
+// killed, a power cut) is recovered in place, the original kept as <stem>.cut.mcap; closed
+// bags, other hosts' folders and bags still being written are left alone.
+TEST(BagCli, recover_cut_in_repairs_unclosed_bags_in_place_and_leaves_the_rest) {
+  const fs::path d = temp_dir("recover_cut_in");
+  const fs::path data = fs::path(SBNAV_SOURCE_DIR) / "tests/data/bags";
+  fs::create_directories(d / "2026-12-22/auv");
+  fs::create_directories(d / "2026-12-22/asv");
+  fs::copy_file(data / "small_zstd.mcap", d / "2026-12-22/auv/mission.mcap");
+  fs::copy_file(data / "small_truncated.mcap", d / "2026-12-22/auv/mission.1.mcap");
+  fs::copy_file(data / "small_truncated.mcap", d / "2026-12-22/asv/mission.mcap");
+  // Recent: left alone at the default --min-age-s (a recorder may still be writing it).
+  const Outcome fresh = sbnav_cmd("bag recover --cut-in " + d.string());
+  EXPECT_EQ(fresh.status, 0) << fresh.output;
+  EXPECT_FALSE(fs::exists(d / "2026-12-22/auv/mission.1.cut.mcap")) << fresh.output;
+  const Outcome r = sbnav_cmd("bag recover --cut-in " + d.string() + " --folder auv --min-age-s 0");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "2026-12-22/auv/mission.1.cut.mcap")) << r.output;
+  EXPECT_EQ(sbnav_cmd("bag info " + (d / "2026-12-22/auv/mission.1.mcap").string()).status, 0) << "recovered in place";
+  EXPECT_FALSE(fs::exists(d / "2026-12-22/auv/mission.cut.mcap")) << "a closed bag is left alone";
+  EXPECT_FALSE(fs::exists(d / "2026-12-22/asv/mission.cut.mcap")) << "another host's folder is left alone";
+  // Run again: nothing left to do, and the .cut.mcap originals are never taken for bags.
+  const Outcome again = sbnav_cmd("bag recover --cut-in " + d.string() + " --min-age-s 0 --json");
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_TRUE(fs::exists(d / "2026-12-22/asv/mission.cut.mcap")) << "without --folder, every host's";
+  EXPECT_FALSE(fs::exists(d / "2026-12-22/auv/mission.1.cut.cut.mcap"));
+  EXPECT_EQ(sbnav_cmd("bag recover --cut-in " + (d / "none").string()).status, 2);
+  EXPECT_EQ(sbnav_cmd("bag recover --cut-in " + d.string() + " x.mcap").status, 2);
+  EXPECT_EQ(sbnav_cmd("bag recover --cut-in " + d.string() + " --min-age-s -1").status, 2);
+  EXPECT_EQ(sbnav_cmd("bag recover").status, 2);
+}
+
 TEST(BagCli, info_and_cat_read_files_written_by_other_tools) {
   if (!fs::exists(kConformance)) GTEST_SKIP() << "no " << kConformance << " (../shared beside the checkout)";
   for (const std::string f : {"OneMessage.mcap", "OneMessage-ch-chx-mx-pad-rch-rsh-st-sum.mcap",

@@ -6,8 +6,10 @@
 #     its status line says 4/4 running;
 #   - a component killed with SIGKILL is restarted by the launcher (systemd's unit stays up),
 #     and the death is in the journal at warning, under the launcher;
-#   - the launcher killed with SIGKILL is restarted by systemd (NRestarts=1), and the new
-#     recorder continues in mission.1.mcap next to the first bag;
+#   - the launcher killed with SIGKILL is restarted by systemd (NRestarts=1); the first bag,
+#     cut when systemd killed what was left of the unit, is recovered in place before the
+#     restart, and the new recorder continues in mission.1.mcap; both are valid bags with the
+#     emulated DVL's velocities;
 #   - each component's log is in the journal under its own name;
 #   - `systemctl stop` ends it cleanly (Result=success: exit 143 is success).
 # Exit 77 where the container cannot boot (no systemd-nspawn, not root, no cgroups).
@@ -36,6 +38,7 @@ cleanup() {
   rm -f "$root.console.log" "$root.bag-info.txt"
 }
 trap cleanup EXIT
+trap 'echo "FAIL  stopped at line $LINENO: $BASH_COMMAND"' ERR
 t0=$(date +%s)
 
 # The root: Debian 12 with systemd, and the package with its dependencies from Debian.
@@ -54,7 +57,8 @@ ok "root with systemd and sbnav ($(( $(date +%s) - t0 )) s)"
 sed -i 's/^SBNAV_HOST=.*/SBNAV_HOST=auv/; s/^#SBNAV_DOMAIN=.*/SBNAV_DOMAIN=57/' "$root/etc/default/sbnav"
 sed -i 's/^host: .*/host: 127.0.0.1/' "$root/etc/sbnav/params/auv_dvl.yaml" "$root/etc/sbnav/params/auv_modem.yaml"
 sed -i 's/^port: .*/port: 9200/' "$root/etc/sbnav/params/auv_modem.yaml"
-# The world: the HIL world's simulator (hil_short, UTC, real time) and the DVL and modem emulators.
+# The world: the HIL world's simulator (hil_short, UTC, real time) and the DVL and modem emulators
+# (no GNSS emulator: the ASV is not here, so every truth topic needs one reader, not two).
 mkdir -p "$root/var/lib/sbnav-world"
 cat > "$root/var/lib/sbnav-world/world.yaml" <<'Y'
 launch: world
@@ -62,7 +66,7 @@ processes:
   - name: sim
     command: [sbnav, component, sim, --params, /usr/share/sbnav/launch/hil/params/world_sim.yaml,
               --set, mission=/usr/share/sbnav/missions/hil_short.yaml, --set, out=/var/lib/sbnav-world/sim,
-              --set, recorders=0, --set, truth_readers=2]
+              --set, recorders=0, --set, truth_readers=1]
     role: main
     restart: {max_restarts: 0}
     output: journal
@@ -147,10 +151,15 @@ done
   && ok "killed launcher (pid $main1) restarted by systemd: pid $(show sbnav@auv.service MainPID), NRestarts=1" \
   || bad "launcher not restarted: $(show sbnav@auv.service ActiveState) NRestarts=$(show sbnav@auv.service NRestarts)"
 sleep 4
-bags="$(inside sh -c 'ls /var/lib/sbnav/bags/*/auv/*.mcap' 2>/dev/null || true)"
+bags="$(inside sh -c 'ls /var/lib/sbnav/bags/*/auv/*.mcap' 2>/dev/null | grep -v '\.cut\.mcap$' || true)"
+cut="$(inside sh -c 'ls /var/lib/sbnav/bags/*/auv/*.cut.mcap' 2>/dev/null || true)"
 echo "      bags: $(echo $bags)"
 if echo "$bags" | grep -q '/mission.mcap$' && echo "$bags" | grep -q '/mission.1.mcap$'; then
   ok "the bag continues in mission.1.mcap"
+  # The first recorder died with its launcher (systemd SIGKILLs what is left of a unit whose
+  # main process died, KillMode=mixed): the restart's ExecStartPre made its bag valid again.
+  [[ "$cut" == */mission.cut.mcap ]] && ok "the restart recovered the cut first bag in place (original kept as mission.cut.mcap)" \
+    || echo "      (the first bag was closed: no mission.cut.mcap)"
   b1="$(echo "$bags" | grep '/mission.1.mcap$')"
   inside sh -c "sleep 1; systemctl stop sbnav@auv.service"
   inside sbnav bag info "$b1" > "$root.bag-info.txt" 2>&1 && ok "mission.1.mcap is a valid bag: $(grep -m1 -i 'messages' "$root.bag-info.txt" | tr -s ' ')" \
@@ -158,10 +167,21 @@ if echo "$bags" | grep -q '/mission.mcap$' && echo "$bags" | grep -q '/mission.1
   # The devices were the emulators: the DVL driver's velocities are in the bags.
   dvl_msgs=0
   for b in $bags; do
-    n="$(inside sbnav bag info "$b" 2>/dev/null | awk '$2 == "rt/sbnav/auv1/dvl" {print $5}')"
+    if ! inside sbnav bag info "$b" > "$root.bag-info.txt" 2>&1; then
+      bad "$(basename "$b") is not a valid bag: $(tail -1 "$root.bag-info.txt")"
+      continue
+    fi
+    n="$(awk '$2 == "rt/sbnav/auv1/dvl" {print $5}' "$root.bag-info.txt")"
+    echo "      $(basename "$b"): $(grep -m1 '^messages:' "$root.bag-info.txt" | tr -s ' '), ${n:-0} on rt/sbnav/auv1/dvl"
     dvl_msgs=$(( dvl_msgs + ${n:-0} ))
   done
-  (( dvl_msgs > 0 )) && ok "$dvl_msgs DVL velocities from the emulated PD6 in the bags" || bad "no DVL velocities in the bags"
+  if (( dvl_msgs > 0 )); then
+    ok "$dvl_msgs DVL velocities from the emulated PD6 in the bags"
+  else
+    bad "no DVL velocities in the bags"
+    inside journalctl -u sbnav@auv -t dvl --no-pager -o cat | tail -8 | sed 's/^/      dvl: /'
+    inside journalctl -u sbnav-world --no-pager -o cat | tail -12 | sed 's/^/      world: /'
+  fi
 else
   bad "no mission.1.mcap next to mission.mcap"
   inside systemctl stop sbnav@auv.service || true
