@@ -87,6 +87,24 @@ void expect_run_matches_sim(const fs::path& mission, const fs::path& dir, std::s
   EXPECT_TRUE(fs::exists(dir / "run" / "internal" / "params" / "sim.yaml"));
   EXPECT_TRUE(fs::exists(dir / "run" / "internal" / "stats-sim.json"));
   EXPECT_TRUE(fs::exists(dir / "run" / "internal" / "stats-recorder.json"));
+  // Every estimator measured how long its measured ranges took to reach a published estimate.
+  int estimators = 0;
+  for (const auto& f : fs::directory_iterator(dir / "run" / "internal")) {
+    const std::string n = f.path().filename().string();
+    if (n.rfind("stats-estimator_", 0) != 0) continue;
+    ++estimators;
+    const auto st = nlohmann::json::parse(slurp(f.path()));
+    const auto& lat = st.at("range_to_estimate_latency");
+    long long ranges_received = 0;
+    for (const auto& [topic, count] : st.at("received").items())
+      if (topic.size() > 6 && topic.compare(topic.size() - 6, 6, "/range") == 0) ranges_received += count.get<long long>();
+    EXPECT_GT(lat.at("ranges").get<long long>(), 0) << n;
+    EXPECT_LE(lat.at("ranges").get<long long>(), ranges_received) << n << ": more latencies than ranges";
+    EXPECT_LE(lat.at("p50_us").get<double>(), lat.at("p99_us").get<double>()) << n;
+    EXPECT_LE(lat.at("p99_us").get<double>(), lat.at("max_us").get<double>()) << n;
+    EXPECT_GE(lat.at("min_us").get<double>(), 0.0) << n;
+  }
+  EXPECT_GT(estimators, 0);
   ASSERT_EQ(ja["processes"].size(), processes);
   std::set<long long> pids;
   for (const auto& p : ja["processes"]) {

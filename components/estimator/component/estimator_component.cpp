@@ -23,6 +23,7 @@
 #include <fstream>
 #include <mutex>
 #include <set>
+#include <vector>
 #include <thread>
 
 #include "sbnav/estimator/estimator_set.hpp"
@@ -128,7 +129,15 @@ class EstimatorComponent : public runtime::dds::Component {
         });
     range_ = std::make_unique<runtime::dds::Reader<msg::AcousticRange, msg::AcousticRangePubSubType>>(
         *participant_, runtime::dds::topic_name(ns_, vehicle_, "range"), [this, feed](const msg::AcousticRange& m) {
-          feed([&] { fusion_->on_range(to_core(m)); });
+          feed([&] {
+            fusion_->on_range(to_core(m));
+            // For the latency of a range: from here to the first estimate of an instant at or
+            // after its stamp, which is the first to have used it (ranges go before outputs).
+            if (m.status() == 0) {
+              if (range_arrivals_.size() >= kLatencySamples) range_arrivals_.pop_front();  // never published
+              range_arrivals_.push_back({m.stamp_ns(), std::chrono::steady_clock::now()});
+            }
+          });
         });
     subscribe_sound_speed(feed);
     // Last, so that a reader that cannot be created leaves no thread behind.
@@ -249,6 +258,7 @@ class EstimatorComponent : public runtime::dds::Component {
           lock.lock();
         }
         if (!write(m)) return;
+        note_range_latencies(m.stamp_ns());
         // An instant is complete once the next message is of a later one (or none is left).
         if (!last_written_.empty() && last_written_.begin()->second.stamp_ns() != m.stamp_ns()) last_written_.clear();
         last_written_[m.estimator().to_string()] = m;
@@ -272,6 +282,52 @@ class EstimatorComponent : public runtime::dds::Component {
         next_health += std::chrono::nanoseconds(health_period_ns_);
       }
     }
+  }
+
+  /// Under mutex_: the ranges that the estimate of instant `stamp_ns`, just written, is the
+  /// first to include; their latency from arrival to this publication. Keeps at most the
+  /// last kLatencySamples (a ring: a long mission's figures are of its recent ranges).
+  void note_range_latencies(std::int64_t stamp_ns) {
+    const auto now = std::chrono::steady_clock::now();
+    while (!range_arrivals_.empty() && range_arrivals_.front().stamp_ns <= stamp_ns) {
+      const double us = std::chrono::duration<double, std::micro>(now - range_arrivals_.front().arrival).count();
+      if (range_latency_us_.size() < kLatencySamples) {
+        range_latency_us_.push_back(us);
+        range_latency_stamp_ns_.push_back(range_arrivals_.front().stamp_ns);
+      } else {
+        range_latency_us_[range_latencies_ % kLatencySamples] = us;
+        range_latency_stamp_ns_[range_latencies_ % kLatencySamples] = range_arrivals_.front().stamp_ns;
+      }
+      ++range_latencies_;
+      range_arrivals_.pop_front();
+    }
+  }
+
+  /// p50, p99 and max of the range latencies (microseconds), under mutex_.
+  nlohmann::json range_latency_json() const {
+    nlohmann::json j = {{"ranges", range_latencies_}};
+    if (range_latency_us_.empty()) return j;
+    std::vector<double> v = range_latency_us_;
+    std::sort(v.begin(), v.end());
+    const auto at = [&](double q) {  // nearest rank
+      const double rank = q * static_cast<double>(v.size() - 1) + 0.5;
+      return v[std::min(v.size() - 1, static_cast<std::size_t>(rank))];
+    };
+    j["p50_us"] = at(0.50);
+    j["p99_us"] = at(0.99);
+    j["max_us"] = v.back();
+    j["min_us"] = v.front();
+    j["above_1s"] = static_cast<std::size_t>(v.end() - std::upper_bound(v.begin(), v.end(), 1e6));
+    j["samples"] = v.size();
+    // The slowest ten, with the range stamps they came from, for a look at the tail.
+    nlohmann::json slow = nlohmann::json::array();
+    std::vector<std::size_t> idx(range_latency_us_.size());
+    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return range_latency_us_[a] > range_latency_us_[b]; });
+    for (std::size_t k = 0; k < std::min<std::size_t>(10, idx.size()); ++k)
+      slow.push_back({{"range_stamp_ns", range_latency_stamp_ns_[idx[k]]}, {"us", range_latency_us_[idx[k]]}});
+    j["slowest"] = slow;
+    return j;
   }
 
   /// Participants that now both read our nav topic and sent us inputs, not seen before.
@@ -380,6 +436,9 @@ class EstimatorComponent : public runtime::dds::Component {
                      {"ranges_failed", f.ranges_failed},
                      {"next_output_ns", fusion_->next_output_ns()},
                      {"last_dr_ns", fusion_->last_sample().stamp_ns}};
+      // Real time from a measured range's arrival to the first NavEstimate that used it
+      // (written): what a vehicle waits for a fix. In simulation it measures the pacing.
+      j["range_to_estimate_latency"] = range_latency_json();
     }
     j["published"][nav_->topic()] = nav_->published();
     j["published"][health_->topic()] = health_->published();
@@ -419,6 +478,15 @@ class EstimatorComponent : public runtime::dds::Component {
   // states published as not known (NaN value or sigma).
   std::uint64_t extras_refused_ = 0, extras_not_finite_ = 0;
   std::int64_t resumed_from_ns_ = INT64_MIN;
+  struct RangeArrival {
+    std::int64_t stamp_ns;
+    std::chrono::steady_clock::time_point arrival;
+  };
+  static constexpr std::size_t kLatencySamples = 100000;
+  std::deque<RangeArrival> range_arrivals_;  // under mutex_
+  std::vector<double> range_latency_us_;     // under mutex_
+  std::vector<std::int64_t> range_latency_stamp_ns_;  // under mutex_: the range of each
+  std::uint64_t range_latencies_ = 0;        // under mutex_
 };
 
 }  // namespace
