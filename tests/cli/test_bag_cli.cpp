@@ -177,6 +177,7 @@ TEST(BagCli, prune_removes_the_oldest_files_until_the_folder_fits_its_cap) {
   EXPECT_NE(missing.output.find("is not a folder"), std::string::npos) << missing.output;
   EXPECT_EQ(sbnav_cmd("bag prune " + d.string() + " --max-size 20G").status, 0);
   EXPECT_EQ(sbnav_cmd("bag prune " + d.string() + " --max-size 1.5GiB").status, 0);
+  fs::remove_all(d);
 }
 
 // What sbnav@.service runs before each start: a bag its recorder did not close (the launcher
@@ -209,6 +210,7 @@ TEST(BagCli, recover_cut_in_repairs_unclosed_bags_in_place_and_leaves_the_rest) 
   EXPECT_EQ(sbnav_cmd("bag recover --cut-in " + d.string() + " x.mcap").status, 2);
   EXPECT_EQ(sbnav_cmd("bag recover --cut-in " + d.string() + " --min-age-s -1").status, 2);
   EXPECT_EQ(sbnav_cmd("bag recover").status, 2);
+  fs::remove_all(d);
 }
 
 TEST(BagCli, info_and_cat_read_files_written_by_other_tools) {

@@ -51,6 +51,7 @@ TEST(Cli, estimators_writes_a_vehicle_file_that_the_estimator_component_takes) {
   EXPECT_NE(out.output.find("run: [dr, pf]"), std::string::npos) << out.output;
   EXPECT_EQ(sbnav("estimators " + kMissions + "paper_sim.yaml --vehicle auv9").status, 2);
   EXPECT_EQ(sbnav("estimators " + kMissions + "paper_sim.yaml --vehicle auv1 --world ukf").status, 2);
+  fs::remove_all(d);
 }
 
 // The version a Debian package and a bag carry: upstream+git<commit date>.<hash7> and the
@@ -65,7 +66,9 @@ TEST(Cli, version_names_the_package_version_and_the_commit) {
     ASSERT_TRUE(m[2].matched) << "a build from git must carry +git<date>.<hash>: " << r.output;
     EXPECT_EQ(m[4].str(), m[5].str().substr(0, 7)) << r.output;
     const Outcome head = sbnav::test::run_command("git -C " SBNAV_SOURCE_DIR " rev-parse HEAD 2>/dev/null");
-    if (head.status == 0) EXPECT_EQ(m[5].str() + "\n", head.output) << "a stale version: rebuild";
+    if (head.status == 0) {
+      EXPECT_EQ(m[5].str() + "\n", head.output) << "a stale version: rebuild";
+    }
   }
 }
 

@@ -89,7 +89,8 @@ fi
 
 # 6. lintian.
 if command -v lintian >/dev/null; then
-  lintian --tag-display-limit 0 --display-info "$deb" > "$tmp/lintian.txt" 2>&1 || true
+  # TMPDIR: lintian leaves its mldbm-elf-* caches behind; in $tmp they go with it.
+  TMPDIR="$tmp" lintian --tag-display-limit 0 --display-info "$deb" > "$tmp/lintian.txt" 2>&1 || true
   echo "lintian: $(grep -c '^E:' "$tmp/lintian.txt" || true) errors, $(grep -c '^W:' "$tmp/lintian.txt" || true) warnings, $(grep -c '^I:' "$tmp/lintian.txt" || true) infos"
   cat "$tmp/lintian.txt"
   if grep -q '^E:' "$tmp/lintian.txt"; then bad "lintian reports errors"; fi

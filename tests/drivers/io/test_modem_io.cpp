@@ -9,6 +9,7 @@
 #include <boost/asio/read.hpp>
 #include <boost/asio/write.hpp>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -122,6 +123,10 @@ std::map<int, int> read_ports(const std::string& path) {
 TEST_F(ModemIo, evologics_ranges_equal_the_true_distance_through_emulator_and_both_drivers) {
   TruthPublisher truth(*p_, ns_, {{"auv1", auv}, {"asv1", asv}}, "asv1");
   const std::string ports_file = ::testing::TempDir() + "/modem_ports_" + ns_;
+  struct Remove {
+    std::string path;
+    ~Remove() { std::remove(path.c_str()); }
+  } remove_ports_file{ports_file};
   Running emulator(
       sim::emulators::modem::make_modem_emulator_component(),
       "ns: " + ns_ + "\naddresses: \"1, 2\"\nvehicles: \"auv1, asv1\"\nports_file: " + ports_file +

@@ -4,6 +4,7 @@
 #include <sbnav/msg/DvlVelocityPubSubTypes.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "pd6_component.hpp"
@@ -48,6 +49,10 @@ int read_port(const std::string& path) {
 TEST_F(Pd6Io, pd6_emulator_to_dvl_driver_gives_the_truth_within_noise) {
   TruthPublisher truth(*p_, ns_, {{"auv1", auv}});
   const std::string port_file = ::testing::TempDir() + "/pd6_port_" + ns_;
+  struct Remove {
+    std::string path;
+    ~Remove() { std::remove(path.c_str()); }
+  } remove_port_file{port_file};
   Running emulator(sim::emulators::pd6::make_pd6_emulator_component(),
                    "ns: " + ns_ + "\nvehicle: auv1\nport_file: " + port_file +
                        "\nrate_hz: 20\nspeed_noise_mps: 0.002\nheading_noise_deg: 0.05\n"
