@@ -20,6 +20,7 @@
 
 #include "launch_test_util.hpp"
 #include "sbnav/runtime/launch/systemd.hpp"
+#include "support/process.hpp"
 
 namespace sbnav::runtime::launch {
 namespace {
@@ -103,22 +104,6 @@ class NotifySocket {
   bool ok_ = false;
 };
 
-struct Shell {
-  int status;
-  std::string output;
-};
-
-/// Runs a shell command to completion, its stdout (2>&1 in `cmd` for stderr too).
-Shell run_shell(const std::string& cmd) {
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = ::pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
 bool has(const std::string& msg, const std::string& line) {
   return ("\n" + msg + "\n").find("\n" + line + "\n") != std::string::npos ||
          ("\n" + msg).find("\n" + line) != std::string::npos;
@@ -197,7 +182,7 @@ TEST(LaunchSystemd, journal_output_falls_back_to_the_launchers_stderr_without_jo
   TempDir d;
   std::ofstream(d / "l.yaml") << "launch: j\nprocesses:\n"
                                  "  - {name: say, command: [sh, -c, 'echo said-by-child'], role: main, output: journal}\n";
-  const auto r = run_shell((test::kSbnav + " launch " + (d / "l.yaml") + " --shm-dir " + d.str() + " 2>&1"));
+  const auto r = sbnav::test::run_command(test::kSbnav + " launch " + (d / "l.yaml") + " --shm-dir " + d.str());
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("said-by-child"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("no journald here"), std::string::npos) << r.output;
@@ -206,12 +191,12 @@ TEST(LaunchSystemd, journal_output_falls_back_to_the_launchers_stderr_without_jo
 TEST(LaunchSystemd, a_launch_for_the_other_host_refuses_with_exit_2) {
   TempDir d;
   std::ofstream(d / "l.yaml") << "launch: h\nprocesses:\n  - {name: v, command: [sbnav, --version], role: main}\n";
-  const std::string cmd = test::kSbnav + " launch " + (d / "l.yaml") + " --quiet --shm-dir " + d.str() + " --host auv 2>&1";
-  const auto wrong = run_shell("SBNAV_HOST=asv " + cmd);
+  const std::string cmd = test::kSbnav + " launch " + (d / "l.yaml") + " --quiet --shm-dir " + d.str() + " --host auv";
+  const auto wrong = sbnav::test::run_command("SBNAV_HOST=asv " + cmd);
   EXPECT_EQ(wrong.status, 2) << wrong.output;
   EXPECT_NE(wrong.output.find("this host is 'asv'"), std::string::npos) << wrong.output;
-  EXPECT_EQ(run_shell("SBNAV_HOST=auv " + cmd).status, 0);
-  EXPECT_EQ(run_shell("SBNAV_HOST= " + cmd).status, 0) << "an empty SBNAV_HOST: any launch";
+  EXPECT_EQ(sbnav::test::run_command("SBNAV_HOST=auv " + cmd).status, 0);
+  EXPECT_EQ(sbnav::test::run_command("SBNAV_HOST= " + cmd).status, 0) << "an empty SBNAV_HOST: any launch";
 }
 
 }  // namespace
