@@ -209,16 +209,31 @@ std::string result_table(const Mission& m, const MissionResult& r) {
                 m.name.c_str(), static_cast<unsigned long long>(r.seed),
                 ns_to_s(r.duration_ns) / 3600.0, r.wall_s);
   os << buf;
-  std::snprintf(buf, sizeof buf, "%-10s %-11s %9s %9s %9s %9s %9s %8s\n", "vehicle", "est",
-                "rms_m", "max_m", "final_m", "final_dx", "final_dy", "in95");
+  // bound_m: the RMS of the posterior bound of the estimator's model over the same cycles;
+  // x_bnd: the estimator's RMS over the bound's after the first hour, how the filters are
+  // judged (bound_report.hpp). "-" without a model (dr) or without cycles after 1 h.
+  std::snprintf(buf, sizeof buf, "%-10s %-11s %9s %9s %9s %9s %9s %8s %9s %6s\n", "vehicle", "est",
+                "rms_m", "max_m", "final_m", "final_dx", "final_dy", "in95", "bound_m", "x_bnd");
   os << buf;
+  bool any_bound = false;
   for (const auto& s : r.series) {
     const ErrorStats st = error_stats(s, m.acoustic.cycle_ns);
-    std::snprintf(buf, sizeof buf, "%-10s %-11s %9.2f %9.2f %9.2f %9.2f %9.2f %7.0f%%\n",
+    const BoundStats b = bound_stats(s, m.acoustic.cycle_ns);
+    const std::optional<double> after = rms_after_1h_m(s, m.acoustic.cycle_ns);
+    char bound[32] = "-", ratio[32] = "-";
+    if (b.cycles > 0) {
+      any_bound = true;
+      std::snprintf(bound, sizeof bound, "%.2f", b.rms_m);
+      if (after && b.cycles_after_1h > 0 && b.rms_after_1h_m > 0.0)
+        std::snprintf(ratio, sizeof ratio, "%.2f", *after / b.rms_after_1h_m);
+    }
+    std::snprintf(buf, sizeof buf, "%-10s %-11s %9.2f %9.2f %9.2f %9.2f %9.2f %7.0f%% %9s %6s\n",
                   s.vehicle.c_str(), s.estimator.c_str(), st.rms_m, st.max_m, st.final_m,
-                  st.final_dx_m, st.final_dy_m, 100.0 * st.inside_95_fraction);
+                  st.final_dx_m, st.final_dy_m, 100.0 * st.inside_95_fraction, bound, ratio);
     os << buf;
   }
+  if (any_bound)
+    os << "bound_m: RMS of the posterior bound of the estimator's model; x_bnd: rms / bound after the first hour\n";
   return os.str();
 }
 
