@@ -163,6 +163,14 @@ int bag_play(int argc, char** argv) {
   for (const auto& [t, n] : s.per_topic) std::printf("%-48s %10llu\n", t.c_str(), static_cast<unsigned long long>(n));
   std::printf("published %llu messages in %.2f s%s\n", static_cast<unsigned long long>(s.published), s.wall_s,
               s.loops ? (" (" + std::to_string(s.loops) + " loops)").c_str() : "");
+  if (s.upgraded > 0)
+    std::printf("%llu of them recorded with an older schema, republished with its appended members at 0\n",
+                static_cast<unsigned long long>(s.upgraded));
+  if (s.undecodable > 0) {
+    std::fprintf(stderr, "sbnav bag play: %llu messages did not decode with their bag schema and were not published\n",
+                 static_cast<unsigned long long>(s.undecodable));
+    return 1;
+  }
   return 0;
 }
 

@@ -404,6 +404,11 @@ int cmd_replay(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     std::fprintf(stderr, "replay: played %llu sensor messages in %.2f s\n",
                  static_cast<unsigned long long>(ps.published), ps.wall_s);
+    if (ps.upgraded > 0)
+      std::fprintf(stderr, "replay: %llu of them were recorded with an older schema (appended members at 0)\n",
+                   static_cast<unsigned long long>(ps.upgraded));
+    if (ps.undecodable > 0)
+      failure = std::to_string(ps.undecodable) + " sensor messages did not decode with their bag schema";
   } catch (const std::exception& e) {
     failure = e.what();
   }

@@ -3,7 +3,7 @@
 # idl/CMakeLists.txt). sbnav_recorder_schema_builtin: those embedded texts, sbnav::recorder::schema::builtin_idl().
 add_library(sbnav_recorder_schema src/idl_lexer.cpp src/idl_parser.cpp src/idl_types.cpp
             src/idl_const_expr.cpp src/registry.cpp src/cdr_decode.cpp
-            src/cdr_encode.cpp src/utf8.cpp)
+            src/cdr_encode.cpp src/utf8.cpp src/upgrade.cpp)
 target_include_directories(sbnav_recorder_schema PUBLIC include)
 target_link_libraries(sbnav_recorder_schema PUBLIC nlohmann_json::nlohmann_json PRIVATE sbnav_warnings)
 set_target_properties(sbnav_recorder_schema PROPERTIES POSITION_INDEPENDENT_CODE ON)

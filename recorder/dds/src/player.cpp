@@ -10,6 +10,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include <spdlog/spdlog.h>
+#include "sbnav/recorder/schema/builtin.hpp"
+#include "sbnav/recorder/schema/upgrade.hpp"
 #include "sbnav/runtime/dds/dds.hpp"
 #include "sbnav/runtime/dds/raw.hpp"
 
@@ -38,6 +41,28 @@ struct Output {
   bool reliable = true;
 };
 
+/// The upgrade of a channel whose bag schema is an older version of one of sbnav's types
+/// (upgrade.hpp): null when the payloads can go out as recorded (the same type, a type that is
+/// not sbnav's, or a schema that is not an older version of ours: a newer sbnav's appended
+/// members are ignored by our readers, so its payloads are passed on, with a warning).
+std::unique_ptr<recorder::schema::PayloadUpgrade> upgrade_for(const recorder::storage::Channel& c,
+                                                             const std::string& type) {
+  if (c.schema.encoding != "omgidl" || c.schema.data.empty()) return nullptr;
+  const std::string* current = recorder::schema::find_builtin_idl(type);
+  if (!current || *current == c.schema.data) return nullptr;
+  try {
+    auto u = std::make_unique<recorder::schema::PayloadUpgrade>(c.schema.data, *current, type);
+    if (u->change() == recorder::schema::SchemaChange::same) return nullptr;
+    spdlog::info("play: {} was recorded with an older {}: its payloads get the appended members (zero)",
+                 c.topic, type);
+    return u;
+  } catch (const recorder::schema::SchemaError& e) {
+    spdlog::warn("play: {}: the bag's schema of {} is not an older version of this sbnav's ({}); "
+                 "its payloads are published as recorded", c.topic, type, e.what());
+    return nullptr;
+  }
+}
+
 }  // namespace
 
 PlayStats play(recorder::storage::Reader& reader, const PlayOptions& o, const std::atomic<bool>* stop) {
@@ -51,6 +76,7 @@ PlayStats play(recorder::storage::Reader& reader, const PlayOptions& o, const st
   const auto channels = reader.channels();
   std::vector<std::unique_ptr<Output>> owned;
   std::map<recorder::storage::ChannelId, Output*> route;
+  std::map<recorder::storage::ChannelId, std::unique_ptr<recorder::schema::PayloadUpgrade>> upgrades;
   std::map<std::string, Output*> by_topic;
   uint64_t first_log_ns = std::numeric_limits<uint64_t>::max();
   std::set<std::string> found;
@@ -67,6 +93,7 @@ PlayStats play(recorder::storage::Reader& reader, const PlayOptions& o, const st
     if (c.channel.message_encoding != "cdr")
       throw std::runtime_error("channel " + topic + " is '" + c.channel.message_encoding +
                                "', not cdr: it cannot be published on DDS");
+    if (auto u = upgrade_for(c.channel, type)) upgrades[c.id] = std::move(u);
     const std::string out_topic = o.remap.count(topic) ? o.remap.at(topic) : topic;
     if (by_topic.count(out_topic)) {  // two channels remapped onto one topic: one writer
       route[c.id] = by_topic[out_topic];
@@ -133,7 +160,19 @@ PlayStats play(recorder::storage::Reader& reader, const PlayOptions& o, const st
         }
       }
       Output* out = it->second;
-      out->writer->buffer().assign(m.data, m.data + m.size);
+      if (auto u = upgrades.find(m.channel); u != upgrades.end()) {
+        try {
+          out->writer->buffer() = (*u->second)(m.data, m.size);
+        } catch (const recorder::schema::SchemaError& e) {
+          // The bag's own schema does not decode it: a damaged message, counted, not sent.
+          ++stats.undecodable;
+          if (stats.undecodable == 1) spdlog::warn("play: {}: a message does not decode with its schema: {}", out->topic, e.what());
+          return true;
+        }
+        ++stats.upgraded;
+      } else {
+        out->writer->buffer().assign(m.data, m.data + m.size);
+      }
       // A reliable writer blocks while a reader's history is full (max_blocking_time, then
       // false): retry, so nothing is dropped, until stopped.
       while (!out->writer->write()) {

@@ -139,12 +139,14 @@ Sample dvl_velocity() {
   m.vz_mps(kNaN);
   m.valid(false);
   m.bottom_range_m(-1.0);
+  m.water_track(true);
   return sample<msg::DvlVelocityPubSubType>(m, {{"stamp_ns", m.stamp_ns()},
                                                 {"vx_mps", d(m.vx_mps())},
                                                 {"vy_mps", d(m.vy_mps())},
                                                 {"vz_mps", d(m.vz_mps())},
                                                 {"valid", m.valid()},
-                                                {"bottom_range_m", d(m.bottom_range_m())}});
+                                                {"bottom_range_m", d(m.bottom_range_m())},
+                                                {"water_track", m.water_track()}});
 }
 
 Sample gnss_fix() {

@@ -35,6 +35,9 @@ struct PlayOptions {
 
 struct PlayStats {
   std::uint64_t published = 0, skipped = 0, loops = 0;
+  /// Messages of an older schema republished in the current one (upgrade.hpp), and messages
+  /// of such a channel that did not decode with the bag's schema (not published).
+  std::uint64_t upgraded = 0, undecodable = 0;
   std::map<std::string, std::uint64_t> per_topic;  ///< after remapping
   double wall_s = 0.0;
   /// Largest lateness of a publication against its due time (paced play), seconds.
