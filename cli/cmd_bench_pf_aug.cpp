@@ -68,6 +68,7 @@ int bench_pf_aug(int argc, char** argv) {
   // 50 s north at 1 m/s, 500 samples of 0.05 m/s and 0.5 deg white noise.
   estimator::Displacement d;
   d.dt_s = 50.0;
+  d.water_dt_s = 50.0;  // water track throughout: a current state has its full cost
   d.d_m = {50.0, 0.0};
   d.jac_bias << 50.0, 0.0, 0.0, 50.0;
   d.white_m2 << 500 * 0.01 * 0.05 * 0.05, 0.0, 0.0, 500 * 0.01 * std::pow(deg_to_rad(0.5), 2);

@@ -93,9 +93,10 @@ estimators:
     states:
       speed_bias: {sigma_mps: 0.03}
       heading_bias: {sigma_deg: 0.3}
-      # Currents of a few tenths of a m/s; the random walk lets the state follow the switch of
-      # the DVL to bottom track, after which the DR no longer misses the current.
-      current: {sigma_mps: 0.3, random_walk_mps_per_sqrt_s: 0.003}
+      # Currents of a few tenths of a m/s. The current moves the estimate only while the DVL
+      # tracks the water (it says which it tracks: DvlVelocity.water_track), so the switch to
+      # bottom track needs no random walk to follow; this one is constant, as the truth.
+      current: {sigma_mps: 0.3}
   # The augmented particle filter (docs/architecture.md, "Augmented particle filter"): full-state
   # particles over the same states as ekf_aug, the same true sensor sigmas.
   - name: pf_aug
@@ -108,4 +109,4 @@ estimators:
     states:
       speed_bias: {sigma_mps: 0.03}
       heading_bias: {sigma_deg: 0.3}
-      current: {sigma_mps: 0.3, random_walk_mps_per_sqrt_s: 0.005}
+      current: {sigma_mps: 0.3}

@@ -108,6 +108,7 @@ void DdsLink::dr_sample(std::size_t auv, const estimator::DrSample& s) {
   d.vx_mps(s.speed_mps);
   d.valid(true);
   d.bottom_range_m(-1.0);
+  d.water_track(s.water_track);
   put(v.dvl, d);
   msg::Attitude a;
   a.stamp_ns(at(s.stamp_ns));

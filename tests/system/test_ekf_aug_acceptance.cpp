@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "sbnav/estimator/registry.hpp"
+#include "sbnav/sim/bound_report.hpp"
 #include "sbnav/sim/mission_loader.hpp"
 #include "sbnav/sim/report.hpp"
 #include "sbnav/sim/simulator.hpp"
@@ -170,9 +171,10 @@ TEST(EkfAugAcceptance, heading_bias_on_a_straight_line_with_a_fixed_beacon_stays
 /// first hour.
 struct Medians {
   std::map<std::string, double> rms, after_1h;
+  std::map<std::string, double> bound_after_1h;  ///< the bound of the estimator's model, same cycles
 };
 Medians medians(const Mission& m) {
-  std::map<std::string, std::vector<double>> rms, late;
+  std::map<std::string, std::vector<double>> rms, late, bound;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     for (const auto& s : run_mission(m, seed).series) {
       rms[s.estimator].push_back(error_stats(s, m.acoustic.cycle_ns).rms_m);
@@ -184,11 +186,14 @@ Medians medians(const Mission& m) {
         ++n;
       }
       late[s.estimator].push_back(std::sqrt(sum / n));
+      const BoundStats b = bound_stats(s, m.acoustic.cycle_ns);
+      if (b.cycles_after_1h > 0) bound[s.estimator].push_back(b.rms_after_1h_m);
     }
   }
   Medians out;
   for (auto& [e, v] : rms) out.rms[e] = percentile(v, 50);
   for (auto& [e, v] : late) out.after_1h[e] = percentile(v, 50);
+  for (auto& [e, v] : bound) out.bound_after_1h[e] = percentile(v, 50);
   return out;
 }
 
@@ -196,15 +201,17 @@ Mission mission_without_pf(const std::string& name) {
   return only(load_mission(SBNAV_SOURCE_DIR "/missions/" + name + ".yaml"), {"dr", "ekf", "ekf_aug"});
 }
 
-// The table for the missions whose errors the paper's filters cannot model: at least
-// 3 x better than the paper's EKF on the same mission, and the range scale without a profile
-// within 1 m on sound_speed.
+// The table for the missions whose errors the paper's filters cannot model: within
+// 1.3 x that mission's bound (after the first hour, see bound_report.hpp), at least 3 x better
+// than the paper's EKF on the same mission, and the range scale without a profile within 1 m on
+// sound_speed.
 TEST(EkfAugAcceptance, beats_the_papers_ekf_3_times_where_its_model_misses_the_error) {
   for (const std::string name : {"dvl_scale", "compass_bias", "current_drift", "sound_speed"}) {
     const Medians md = medians(mission_without_pf(name));
-    std::printf("%s: ekf %.3f m, ekf_aug %.3f m (after 1 h %.3f m)\n", name.c_str(), md.rms.at("ekf"),
-                md.rms.at("ekf_aug"), md.after_1h.at("ekf_aug"));
+    std::printf("%s: ekf %.3f m, ekf_aug %.3f m (after 1 h %.3f m, its bound %.3f m)\n", name.c_str(),
+                md.rms.at("ekf"), md.rms.at("ekf_aug"), md.after_1h.at("ekf_aug"), md.bound_after_1h.at("ekf_aug"));
     EXPECT_LE(3.0 * md.rms.at("ekf_aug"), md.rms.at("ekf")) << name;
+    EXPECT_LE(md.after_1h.at("ekf_aug"), 1.3 * md.bound_after_1h.at("ekf_aug")) << name;
     if (name == "sound_speed") {
       EXPECT_LE(md.rms.at("ekf_aug"), 1.0);
     }

@@ -117,7 +117,7 @@ class EstimatorComponent : public runtime::dds::Component {
     };
     dvl_ = std::make_unique<runtime::dds::Reader<msg::DvlVelocity, msg::DvlVelocityPubSubType>>(
         *participant_, runtime::dds::topic_name(ns_, vehicle_, "dvl"), [this, feed](const msg::DvlVelocity& m) {
-          feed([&] { fusion_->on_velocity(m.stamp_ns(), m.vx_mps(), m.valid()); });
+          feed([&] { fusion_->on_velocity(m.stamp_ns(), m.vx_mps(), m.valid(), m.water_track()); });
         });
     attitude_ = std::make_unique<runtime::dds::Reader<msg::Attitude, msg::AttitudePubSubType>>(
         *participant_, runtime::dds::topic_name(ns_, vehicle_, "attitude"), [this, feed](const msg::Attitude& m) {

@@ -36,6 +36,7 @@ struct Increment {
   Eigen::Matrix2d speed_m2 = Eigen::Matrix2d::Zero();    // per (m/s)^2 of white speed noise
   Eigen::Matrix2d heading_m2 = Eigen::Matrix2d::Zero();  // per rad^2 of white heading noise
   double dt_s = 0.0;
+  double water_dt_s = 0.0;  // with the DVL tracking the water
 
   void add(const Increment& o, double f) {
     d_m += f * o.d_m;
@@ -44,12 +45,14 @@ struct Increment {
     speed_m2 += f * o.speed_m2;
     heading_m2 += f * o.heading_m2;
     dt_s += f * o.dt_s;
+    water_dt_s += f * o.water_dt_s;
   }
   /// As DeadReckoner::between gives it for the DR model `dr`.
   estimator::Displacement displacement(const estimator::DrErrorModel& dr) const {
     estimator::Displacement d;
     d.d_m = d_m;
     d.dt_s = dt_s;
+    d.water_dt_s = water_dt_s;
     d.jac_bias.col(0) = u_m;
     d.jac_bias.col(1) = j_heading_m;
     d.white_m2 = dr.speed_sigma_mps * dr.speed_sigma_mps * speed_m2 +
@@ -65,6 +68,15 @@ struct BoundTracker::Entry {
   estimator::PosteriorBound bound;
   estimator::DrErrorModel dr_model;
   estimator::RangeErrorModel range_model;
+  /// The estimator's sound speed correction: with a profile, the ranges it sees are scaled by
+  /// c_eff(profile) / assumed, and so are their sigmas (sound_speed_correction.hpp).
+  std::optional<estimator::SoundSpeedConfig> sound_speed;
+
+  /// The factor the estimator multiplies a range from depth `beacon_z_m` to `auv_z_m` by.
+  double correction(double beacon_z_m, double auv_z_m) const {
+    if (!sound_speed || !sound_speed->profile) return 1.0;
+    return sound_speed->profile->effective_mps(beacon_z_m, auv_z_m) / sound_speed->assumed_mps;
+  }
 };
 
 struct BoundTracker::Auv {
@@ -80,10 +92,11 @@ struct BoundTracker::Auv {
   Increment since_last;      // DR from last_ns to the newest sample
   // The newest clean sample: the trapezoidal rule of DeadReckoner::add on the clean samples.
   double speed_mps = 0.0, course_rad = 0.0, cos_course = 1.0, sin_course = 0.0;
+  bool water_track = false;  // of the newest sample
   // The truth at the last two steps, for the AUV's position at a range's reception stamp.
   std::int64_t prev_ns = 0, cur_ns = 0;
   Eigen::Vector3d prev_m = Eigen::Vector3d::Zero(), cur_m = Eigen::Vector3d::Zero();
-  // The true values of the extra states (the current only when the DVL does not see it).
+  // The true values of the extra states.
   double speed_bias_mps = 0.0, speed_scale = 0.0, heading_bias_rad = 0.0;
   Eigen::Vector2d current_mps = Eigen::Vector2d::Zero();
 
@@ -126,7 +139,7 @@ BoundTracker::BoundTracker(const Mission& m, std::uint64_t seed, const std::set<
       if (!cfg) continue;
       const estimator::AugModel model(*cfg);
       a->entries.push_back({name, estimator::PosteriorBound(model, c->dr_model, model.initial_covariance(bank.initial_sigma_m)),
-                            c->dr_model, c->range_model});
+                            c->dr_model, c->range_model, c->sound_speed});
     }
     const AuvSensors& s = m.auvs[i].sensors;
     a->speed_bias_mps = s.speed_bias_mps;
@@ -141,7 +154,8 @@ void BoundTracker::dr(std::size_t auv, std::int64_t t_ns, const AuvState& truth,
   Auv& a = *auvs_[auv];
   if (a.entries.empty()) return;
   a.heading_bias_rad = sensors.spec().heading_bias_rad + sensors.heading_bias_drift_rad();
-  a.current_mps = sensors.last_track() == DvlTrack::kWater ? truth.current_mps : Eigen::Vector2d::Zero();
+  a.current_mps = truth.current_mps;
+  const bool water = sensors.last_track() == DvlTrack::kWater;
   const double v1 = sensors.last_clean_speed_mps();
   // Clean samples keep their course between turns: no trigonometry for a repeated one.
   const double course = sensors.last_course_rad();
@@ -154,6 +168,7 @@ void BoundTracker::dr(std::size_t auv, std::int64_t t_ns, const AuvState& truth,
     a.started = true;
     a.last_ns = a.prev_ns = a.cur_ns = t_ns;
     a.prev_m = a.cur_m = now;
+    a.water_track = water;
     a.speed_mps = v1;
     a.cos_course = c1;
     a.sin_course = s1;
@@ -173,6 +188,8 @@ void BoundTracker::dr(std::size_t auv, std::int64_t t_ns, const AuvState& truth,
   step.j_heading_m = Eigen::Vector2d(-dt * v * sn, dt * v * c);
   step.speed_m2 = step.u_m * step.u_m.transpose();
   step.heading_m2 = step.j_heading_m * step.j_heading_m.transpose();
+  step.water_dt_s = 0.5 * dt * ((a.water_track ? 1.0 : 0.0) + (water ? 1.0 : 0.0));
+  a.water_track = water;
   a.speed_mps = v1;
   a.cos_course = c1;
   a.sin_course = s1;
@@ -191,9 +208,12 @@ void BoundTracker::dr(std::size_t auv, std::int64_t t_ns, const AuvState& truth,
     a.advance(at);
     const double rho = estimator::expected_range(p.head<2>(), p.z(), r.beacon_m);
     for (Entry& e : a.entries) {
-      // The sigma the estimator gives a range: its model at the range it would measure.
-      e.bound.update(a.truth(e.bound.model(), p.head<2>(), r.range_scale), p.z(), r.beacon_m,
-                     e.range_model.sigma_at(rho / r.range_scale));
+      // The sigma the estimator gives a range: its model at the range it would measure, scaled
+      // as the range is by its sound speed correction; the range scale left is the truth's
+      // over that correction.
+      const double corr = e.correction(r.beacon_m.z(), p.z());
+      e.bound.update(a.truth(e.bound.model(), p.head<2>(), r.range_scale / corr), p.z(), r.beacon_m,
+                     corr * e.range_model.sigma_at(rho / r.range_scale));
     }
   }
   a.pending.erase(a.pending.begin(), a.pending.begin() + static_cast<std::ptrdiff_t>(used));

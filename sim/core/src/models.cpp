@@ -144,6 +144,7 @@ estimator::DrSample DrSensorModel::sample(std::int64_t t_ns, const AuvState& tru
   s.speed_mps = speed + sensors_.speed_bias_mps + sensors_.speed_sigma_mps * speed_rng_.normal();
   s.heading_rad = course + sensors_.heading_sigma_rad * heading_rng_.normal();
   s.depth_m = truth.depth_m + sensors_.depth_sigma_m * depth_rng_.normal();
+  s.water_track = last_track_ == DvlTrack::kWater;
   return s;
 }
 

@@ -161,7 +161,7 @@ std::vector<WorldPlan> plan_worlds(const Mission& m) {
   return out;
 }
 
-double ExtraTruth::value(const std::string& name) const {
+double ExtraTruth::value(const std::string& name, const std::optional<estimator::SoundSpeedConfig>& ss) const {
   using estimator::AugState;
   using estimator::aug_state_name;
   if (name == aug_state_name(AugState::kSpeedBias)) return speed_bias_mps;
@@ -169,8 +169,15 @@ double ExtraTruth::value(const std::string& name) const {
   if (name == aug_state_name(AugState::kHeadingBias)) return heading_bias_rad;
   if (name == aug_state_name(AugState::kCurrentN)) return current_n_mps;
   if (name == aug_state_name(AugState::kCurrentE)) return current_e_mps;
-  if (name == aug_state_name(AugState::kRangeScale)) return range_scale;
+  if (name == aug_state_name(AugState::kRangeScale)) return range_scale_for(ss);
   return std::nan("");
+}
+
+double ExtraTruth::range_scale_for(const std::optional<estimator::SoundSpeedConfig>& ss) const {
+  if (!ss || !ss->profile) return range_scale;
+  // The estimator multiplies each measured range by c_eff(profile) / its assumed speed, so what
+  // is left for its range-scale state is the true effective speed over the profile's.
+  return range_scale * ss->assumed_mps / ss->profile->effective_mps(ping_beacon_depth_m, ping_auv_depth_m);
 }
 
 namespace {
@@ -192,6 +199,7 @@ struct World::Auv {
   NavBelief belief;  // its own DR, integrated like eq. (1), from the dive point
   Eigen::Vector2d dr_velocity_mps = Eigen::Vector2d::Zero();
   double range_scale = 1.0;  // true k of its last ping (before the first: its first beacon's)
+  double ping_beacon_depth_m = 0.0, ping_auv_depth_m = 0.0;  // that ping's path
 
   void believe(double dt_s) {
     const Eigen::Vector2d v =
@@ -246,6 +254,7 @@ World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
       const std::string& e = est.name;
       if (plan_.recorded.count(e) && plan_.enabled.count(e)) {
         series_.push_back({m.auvs[i].name, e, plan_.name, {}, {}, {}});
+        series_sound_speed_.push_back(est.sound_speed);
         auvs_[i].series.push_back(series_.size() - 1);
       }
     }
@@ -255,6 +264,8 @@ World::World(const Mission& m, std::uint64_t seed, WorldPlan plan,
     for (const Ping& p : pings_) {
       if (p.auv != i) continue;
       auvs_[i].range_scale = true_range_scale(m.acoustic, m.beacons[p.beacon].depth_m, m.auvs[i].start_depth_m);
+      auvs_[i].ping_beacon_depth_m = m.beacons[p.beacon].depth_m;
+      auvs_[i].ping_auv_depth_m = m.auvs[i].start_depth_m;
       break;
     }
   }
@@ -276,6 +287,8 @@ ExtraTruth World::extra_truth(std::size_t auv) const {
   x.current_n_mps = a.motion.state().current_mps.x();
   x.current_e_mps = a.motion.state().current_mps.y();
   x.range_scale = a.range_scale;
+  x.ping_beacon_depth_m = a.ping_beacon_depth_m;
+  x.ping_auv_depth_m = a.ping_auv_depth_m;
   return x;
 }
 
@@ -365,6 +378,8 @@ void World::transmit(std::size_t i, std::int64_t t) {
   const PingOutcome out =
       channels_[i].ping(t, truth, reported, auvs_[p.auv].motion.state(), static_cast<int>(p.beacon));
   auvs_[p.auv].range_scale = true_range_scale(m_.acoustic, depth, auvs_[p.auv].motion.state().depth_m);
+  auvs_[p.auv].ping_beacon_depth_m = depth;
+  auvs_[p.auv].ping_auv_depth_m = auvs_[p.auv].motion.state().depth_m;
   AcousticCounters& c = acoustic_[p.auv];
   ++c.pings;
   switch (out.kind) {
@@ -391,7 +406,7 @@ void World::evaluate(std::int64_t t) {
       Sample smp{t, e->x_m, auvs_[i].motion.state().xy_m, e->p_m2, e->n_eff, e->extra, {}};
       if (!smp.extra.empty()) {
         const ExtraTruth x = extra_truth(i);
-        for (const auto& st : smp.extra) smp.extra_truth.push_back(x.value(st.name));
+        for (const auto& st : smp.extra) smp.extra_truth.push_back(x.value(st.name, series_sound_speed_[s]));
       }
       se.samples.push_back(std::move(smp));
       if (const auto b = bounds_->trace_at(i, se.estimator, t)) se.bound_trace_m2.push_back(*b);

@@ -116,7 +116,7 @@ Eigen::Vector2d AugModel::displacement(const Displacement& d, double speed_bias_
   const double c = std::cos(heading_bias_rad), s = std::sin(heading_bias_rad);
   // R(-b) g: rotate by -b (towards north for a positive, clockwise bias).
   const Eigen::Vector2d r(c * g.x() + s * g.y(), -s * g.x() + c * g.y());
-  return r / (1.0 + speed_scale) + d.dt_s * Eigen::Vector2d(current_n_mps, current_e_mps);
+  return r / (1.0 + speed_scale) + d.water_dt_s * Eigen::Vector2d(current_n_mps, current_e_mps);
 }
 
 AugVector AugModel::predict(const AugVector& x, const Displacement& d) const {
@@ -142,8 +142,8 @@ AugMatrix AugModel::transition_jacobian(const AugVector& x, const Displacement& 
   if (int i = index(AugState::kSpeedBias); i >= 0) f.block<2, 1>(0, i) = -inv * rot * u;
   if (int i = index(AugState::kSpeedScale); i >= 0) f.block<2, 1>(0, i) = -inv * inv * rot * g;
   if (int i = index(AugState::kHeadingBias); i >= 0) f.block<2, 1>(0, i) = inv * drot * g;
-  if (int i = index(AugState::kCurrentN); i >= 0) f(0, i) = d.dt_s;
-  if (int i = index(AugState::kCurrentE); i >= 0) f(1, i) = d.dt_s;
+  if (int i = index(AugState::kCurrentN); i >= 0) f(0, i) = d.water_dt_s;
+  if (int i = index(AugState::kCurrentE); i >= 0) f(1, i) = d.water_dt_s;
   return f;
 }
 

@@ -17,7 +17,7 @@ bool DeadReckoner::add(const DrSample& s) {
   if (records_.empty()) {
     t0_ns_ = s.stamp_ns;
     records_.push_back({s.stamp_ns, Eigen::Vector2d::Zero(), Eigen::Matrix2d::Zero(),
-                        Eigen::Matrix2d::Zero(), s.depth_m});
+                        Eigen::Matrix2d::Zero(), s.depth_m, 0.0});
     last_ = s;
     return true;
   }
@@ -38,7 +38,8 @@ bool DeadReckoner::add(const DrSample& s) {
   // White noise of one sample moves the position by j * noise * dt_sample / dt: with one sample
   // per step the step covariance is j diag(var) j^T.
   const Eigen::Matrix2d w = j * var.asDiagonal() * j.transpose();
-  records_.push_back({s.stamp_ns, prev.pos + step, prev.jac + j, prev.white + w, s.depth_m});
+  const double water = 0.5 * dt * ((last_.water_track ? 1.0 : 0.0) + (s.water_track ? 1.0 : 0.0));
+  records_.push_back({s.stamp_ns, prev.pos + step, prev.jac + j, prev.white + w, s.depth_m, prev.water_s + water});
   last_ = s;
   return true;
 }
@@ -52,7 +53,8 @@ DeadReckoner::Record DeadReckoner::interpolate(std::int64_t t_ns) const {
   const Record& a = *(it - 1);
   const double f = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
   return {t_ns, a.pos + f * (b.pos - a.pos), a.jac + f * (b.jac - a.jac),
-          a.white + f * (b.white - a.white), a.depth_m + f * (b.depth_m - a.depth_m)};
+          a.white + f * (b.white - a.white), a.depth_m + f * (b.depth_m - a.depth_m),
+          a.water_s + f * (b.water_s - a.water_s)};
 }
 
 Eigen::Vector2d DeadReckoner::position_at(std::int64_t t_ns) const {
@@ -70,6 +72,7 @@ Displacement DeadReckoner::between(std::int64_t t0_ns, std::int64_t t1_ns) const
   out.dt_s = 1e-9 * static_cast<double>(t1_ns - t0_ns);
   out.white_m2 = b.white - a.white;
   out.jac_bias = b.jac - a.jac;
+  out.water_dt_s = b.water_s - a.water_s;
   out.cov_m2 = covariance(out.white_m2, out.jac_bias, out.dt_s);  // N_k
   return out;
 }

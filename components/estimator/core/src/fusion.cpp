@@ -16,7 +16,7 @@ bool FusionEstimator::repeated(std::int64_t stamp_ns, std::int64_t& last_ns) {
   return false;
 }
 
-void FusionEstimator::on_velocity(std::int64_t stamp_ns, double speed_mps, bool valid) {
+void FusionEstimator::on_velocity(std::int64_t stamp_ns, double speed_mps, bool valid, bool water_track) {
   if (!std::isfinite(speed_mps) || std::fabs(speed_mps) > 50.0) {
     ++counters_.inputs_rejected;
     return;
@@ -25,6 +25,7 @@ void FusionEstimator::on_velocity(std::int64_t stamp_ns, double speed_mps, bool 
   auto& p = partial_[stamp_ns];
   p.speed = speed_mps;
   p.valid = valid;
+  p.water_track = water_track;
   complete(stamp_ns);
 }
 
@@ -64,6 +65,7 @@ void FusionEstimator::complete(std::int64_t stamp_ns) {
   s.speed_mps = p.valid ? *p.speed : last_valid_speed_mps_;
   s.heading_rad = *p.heading;
   s.depth_m = *p.depth;
+  s.water_track = p.water_track;
   partial_.erase(partial_.begin(), std::next(it));
   if (bank_.dead_reckoner().empty() && cfg_.output_period_ns > 0) {
     // The first output instant DR can cover: ceil(stamp / period) * period.

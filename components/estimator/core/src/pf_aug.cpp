@@ -161,7 +161,7 @@ void AugParticleFilter::init_gaussian(const AugVector& mean, const AugMatrix& co
 
 bool AugParticleFilter::predict(const Displacement& d) {
   if (!d.d_m.allFinite() || !d.white_m2.allFinite() || !d.jac_bias.allFinite() ||
-      !std::isfinite(d.dt_s) || d.dt_s < 0.0)
+      !std::isfinite(d.dt_s) || d.dt_s < 0.0 || !std::isfinite(d.water_dt_s))
     return false;
   if (n_ == 0) return true;
   // The mean alone (the full moments only when already cached): the covariance is not needed.
@@ -198,7 +198,7 @@ bool AugParticleFilter::predict(const Displacement& d) {
   }
   const std::size_t per = 2 + walks.size();
   const double dx = d.d_m.x(), dy = d.d_m.y(), ux = d.jac_bias(0, 0), uy = d.jac_bias(1, 0);
-  const double dt = d.dt_s;
+  const double dt = d.water_dt_s;  // the current moves the AUV unseen only through the water
   double* x = col(0);
   double* y = col(1);
   noise_.resize(per * kBlock);
@@ -214,7 +214,7 @@ bool AugParticleFilter::predict(const Displacement& d) {
       double sb = 0.0, cb = 1.0;
       small_angle_sin_cos(hb.at(i), sb, cb);
       const double inv = 1.0 / (1.0 + sc.at(i));
-      // R(-b) g / (1 + s) + c dt, as AugModel::displacement.
+      // R(-b) g / (1 + s) + c dt_water, as AugModel::displacement.
       x[i] += (cb * gx + sb * gy) * inv + dt * cn.at(i) + l11 * n1[j];
       y[i] += (-sb * gx + cb * gy) * inv + dt * ce.at(i) + l21 * n1[j] + l22 * n2[j];
     }

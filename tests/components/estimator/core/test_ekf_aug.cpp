@@ -23,7 +23,8 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr std::int64_t kStepNs = 100'000'000;  // 10 Hz DR
 
 /// Measured samples of a curving, accelerating track (so that every column of the Jacobian is
-/// exercised: the heading changes, the speed changes).
+/// exercised: the heading changes, the speed changes), the DVL tracking the water for 15 s,
+/// then the bottom for 15 s, and so on (so that the current acts over part of an interval).
 std::vector<DrSample> curving_samples(int n, double heading0_rad = 0.3) {
   std::vector<DrSample> out;
   for (int i = 0; i < n; ++i) {
@@ -32,9 +33,18 @@ std::vector<DrSample> curving_samples(int n, double heading0_rad = 0.3) {
     s.speed_mps = 1.2 + 0.3 * std::sin(0.05 * i);
     s.heading_rad = heading0_rad + 0.02 * i + 0.2 * std::sin(0.03 * i);
     s.depth_m = 100.0;
+    s.water_track = (i / 150) % 2 == 0;
     out.push_back(s);
   }
   return out;
+}
+
+/// The time the samples' speed was through the water between samples a and b: the trapezoidal
+/// rule on the track flag, as the speeds.
+double water_time_s(const std::vector<DrSample>& s, int a, int b) {
+  double t = 0.0;
+  for (int i = a + 1; i <= b; ++i) t += 0.05 * ((s[i - 1].water_track ? 1 : 0) + (s[i].water_track ? 1 : 0));
+  return t;
 }
 
 DeadReckoner reckon(const std::vector<DrSample>& samples, DrErrorModel m = {}) {
@@ -97,6 +107,8 @@ std::vector<AugModelConfig> subsets() {
 TEST(AugModel, transition_jacobian_matches_central_differences_for_every_subset_of_states) {
   const DeadReckoner dr = reckon(curving_samples(600));
   const Displacement d = dr.between(7 * kStepNs, 513 * kStepNs);
+  ASSERT_GT(d.water_dt_s, 0.0);
+  ASSERT_LT(d.water_dt_s, d.dt_s);
   for (const auto& cfg : subsets()) {
     const AugModel m(cfg);
     const AugVector x = busy_state(m);
@@ -152,8 +164,9 @@ TEST(AugModel, predict_equals_dead_reckoning_of_the_bias_corrected_samples) {
   for (auto [a, b] : {std::pair<int, int>{0, 2999}, {40, 41}, {1234, 2500}}) {
     const Displacement d = dr.between(a * kStepNs, b * kStepNs);
     const AugVector p = m.predict(x, d);
+    EXPECT_NEAR(d.water_dt_s, water_time_s(measured, a, b), 1e-9) << a << ".." << b;
     const Eigen::Vector2d want =
-        x.head<2>() + truth.between(a * kStepNs, b * kStepNs).d_m + c * d.dt_s;
+        x.head<2>() + truth.between(a * kStepNs, b * kStepNs).d_m + c * water_time_s(measured, a, b);
     EXPECT_NEAR((p.head<2>() - want).norm(), 0.0, 1e-9) << a << ".." << b;
     EXPECT_EQ(p.tail(m.dim() - 2), x.tail(m.dim() - 2));  // the extras are constants
   }
@@ -334,6 +347,7 @@ TEST(EkfAug, current_without_ranges_stays_at_its_prior_and_the_filter_stays_cons
       s.stamp_ns = i * kStepNs;
       s.speed_mps = 1.0 + dm.speed_sigma_mps * rng.normal();
       s.heading_rad = heading + dm.heading_sigma_rad * rng.normal();
+      s.water_track = true;
       dr.add(s);
       if (i > 0 && i % 500 == 0) {
         f.predict(dr.between(last, s.stamp_ns));
@@ -358,6 +372,49 @@ TEST(EkfAug, current_without_ranges_stays_at_its_prior_and_the_filter_stays_cons
   // Mean of chi-square(2) over 400 seeds: 2 +- 0.2 (2 sigma of the mean).
   EXPECT_NEAR(mean_nees, 2.0, 0.3);
   EXPECT_NEAR(static_cast<double>(inside) / seeds, 0.95, 0.03);
+}
+
+// Over ground the DVL measures the current's push too, so a current state must stop moving the
+// AUV (and stop growing its position sigma) the moment the DVL switches to bottom track, while
+// the current's own sigma stays where the water track left it: nothing observes it any more.
+TEST(EkfAug, a_switch_to_bottom_track_stops_the_current_from_moving_the_estimate) {
+  AugModelConfig cfg;
+  cfg.current = on(0.0, 0.2, 0.0);
+  DrErrorModel dm;
+  dm.speed_sigma_mps = 0.05;
+  dm.heading_sigma_rad = 0.5 * kDeg;
+  EkfAug f(cfg, dm, 25.0);
+  f.init({0.0, 0.0}, 1.0);
+  DeadReckoner dr(dm);
+  std::int64_t last = 0;
+  double sigma_at_switch = 0.0, sigma_c_at_switch = 0.0;
+  for (int i = 0; i <= 2000; ++i) {
+    DrSample s;
+    s.stamp_ns = i * kStepNs;
+    s.speed_mps = 1.0;
+    s.water_track = i < 1000;  // 100 s through the water, then 100 s over ground
+    dr.add(s);
+    if (i > 0 && i % 100 == 0) {
+      const Displacement d = dr.between(last, s.stamp_ns);
+      // The step across the switch counts half (trapezoidal, as the speeds).
+      EXPECT_NEAR(d.water_dt_s, i < 1000 ? 10.0 : (i == 1000 ? 9.95 : 0.0), 1e-9) << i;
+      f.predict(d);
+      last = s.stamp_ns;
+    }
+    if (i == 1000) {
+      sigma_at_switch = std::sqrt(f.p()(0, 0));
+      sigma_c_at_switch = std::sqrt(f.p()(2, 2));
+      // 100 s of an unknown 0.2 m/s current: about 20 m of north sigma.
+      EXPECT_NEAR(sigma_at_switch, std::hypot(1.0, 20.0), 0.5);
+    }
+  }
+  EXPECT_LT(std::sqrt(f.p()(0, 0)) - sigma_at_switch, 0.05);  // only the samples' white noise
+  EXPECT_DOUBLE_EQ(std::sqrt(f.p()(2, 2)), sigma_c_at_switch);
+  // A current estimate of 0.3 m/s, planted, changes nothing over ground.
+  AugVector x = f.x();
+  x(2) = 0.3;
+  const Displacement ground = dr.between(1500 * kStepNs, 2000 * kStepNs);
+  EXPECT_EQ(f.model().predict(x, ground).head<2>(), x.head<2>() + ground.d_m);
 }
 
 }  // namespace

@@ -181,6 +181,7 @@ TEST(PfAug, the_kernel_keeps_a_static_state_from_collapsing_onto_few_values) {
   bare.init_disc({0.0, 0.0}, 2.0);
   estimator::Displacement d;
   d.dt_s = 50.0;
+  d.water_dt_s = 50.0;  // water track: the current moves the particles
   d.d_m = {50.0, 0.0};
   d.jac_bias << 50.0, 0.0, 0.0, 50.0;
   d.white_m2 << 0.0125, 0.0, 0.0, 0.0004;

@@ -42,11 +42,21 @@ struct ExtraTruth {
   double speed_bias_mps = 0.0;    ///< the speed sensor's bias
   double speed_scale = 0.0;       ///< the DVL's scale factor - 1
   double heading_bias_rad = 0.0;  ///< fixed bias + its Gauss-Markov drift
-  double current_n_mps = 0.0;     ///< the water's, whether or not DR feels it
+  /// The water's, whether or not DR feels it: the current states move the AUV only while the
+  /// DVL tracks the water (aug_model.hpp), so the water's current is their truth throughout.
+  double current_n_mps = 0.0;
   double current_e_mps = 0.0;
   double range_scale = 1.0;       ///< true / assumed effective sound speed, last ping
-  /// The value of the state called `name`, NaN for a name it does not know.
-  double value(const std::string& name) const;
+  /// The last ping's path (before the first: the AUV's start depth and its first beacon's), for
+  /// the range scale of an estimator that corrects with a profile of its own.
+  double ping_beacon_depth_m = 0.0;
+  double ping_auv_depth_m = 0.0;
+  /// The value of the state called `name`, NaN for a name it does not know, for an estimator
+  /// with the sound speed settings `ss` (none: it uses the ranges as measured).
+  double value(const std::string& name, const std::optional<estimator::SoundSpeedConfig>& ss = std::nullopt) const;
+  /// The range scale an estimator sees: for one that corrects each range with its profile
+  /// (sound_speed_correction.hpp), true over its profile's effective speed; else range_scale.
+  double range_scale_for(const std::optional<estimator::SoundSpeedConfig>& ss) const;
 };
 
 struct Series {

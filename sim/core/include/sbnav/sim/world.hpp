@@ -128,6 +128,8 @@ class World {
   std::vector<AcousticChannel> channels_;
   std::vector<Ping> pings_;
   std::vector<Series> series_;
+  /// Each series' estimator's sound speed settings (series_ order): its range-scale truth.
+  std::vector<std::optional<estimator::SoundSpeedConfig>> series_sound_speed_;
   std::vector<AcousticCounters> acoustic_;
   WaterCurrent current_;
   std::unique_ptr<BoundTracker> bounds_;

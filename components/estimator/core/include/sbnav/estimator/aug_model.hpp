@@ -9,7 +9,7 @@
 /// | speed bias       | `speed_bias_mps`   | m/s   | measured speed = (1 + s) true speed + b_v               |
 /// | speed scale      | `speed_scale`      | 1     | s above (a DVL scale factor 1.002 is s = 0.002)         |
 /// | heading bias     | `heading_bias_rad` | rad   | measured heading = true heading + b_phi                 |
-/// | water current    | `current_n_mps`, `current_e_mps` | m/s | drift the DR sensors do not see (water-track DVL) |
+/// | water current    | `current_n_mps`, `current_e_mps` | m/s | drift the DR sensors do not see (while the DVL tracks the water) |
 /// | range scale      | `range_scale`      | 1     | k = true / assumed effective sound speed: true slant range = k * measured range |
 ///
 /// in that order, each switched on in the estimator's `states:` section with its own prior and
@@ -21,10 +21,15 @@
 /// integral U of [cos phi, sin phi] dt (Displacement::jac_bias column 0). Since the heading bias
 /// is constant over the interval, rotating every velocity sample by -b_phi rotates their sum, and
 ///
-///     p' = p + R(-b_phi) (D - b_v U) / (1 + s) + c dt,      the extra states unchanged,
+///     p' = p + R(-b_phi) (D - b_v U) / (1 + s) + c dt_w,    the extra states unchanged,
 ///
 /// is exactly the trapezoidal dead reckoning of the corrected samples; its Jacobians below are
-/// exact too (a test checks them against finite differences).
+/// exact too (a test checks them against finite differences). dt_w is the part of the interval
+/// the DVL tracked the water (Displacement::water_dt_s): over ground it measures the current's
+/// push as well, so the current moves the AUV unseen only through the water. A DVL reports
+/// which it tracks, so a filter that knows it follows a switch to bottom lock at once, where a
+/// current modelled over the whole interval would have to random-walk to 0 (issue 17: that
+/// made the current_drift filters sit far below the bound of their own model).
 ///
 /// **Process noise.** The white noise of the samples (Displacement::white_m2, rotated and scaled
 /// as the displacement), the DR model's bias terms for the biases *not* carried as states (as
@@ -108,7 +113,7 @@ class AugModel {
   AugMatrix process_noise(const AugVector& x, const Displacement& d, const DrErrorModel& dr) const;
 
   /// The corrected displacement alone (for particle filters, which propagate one state at a
-  /// time): R(-b_phi) (D - b_v U) / (1 + s) + c dt.
+  /// time): R(-b_phi) (D - b_v U) / (1 + s) + c dt_w.
   static Eigen::Vector2d displacement(const Displacement& d, double speed_bias_mps, double speed_scale,
                                       double heading_bias_rad, double current_n_mps,
                                       double current_e_mps);

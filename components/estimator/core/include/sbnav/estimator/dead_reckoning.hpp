@@ -15,6 +15,9 @@ struct DrSample {
   double speed_mps = 0.0;    ///< forward speed over ground
   double heading_rad = 0.0;  ///< heading, 0 = north, positive clockwise (towards east)
   double depth_m = 0.0;      ///< depth below the surface, positive down
+  /// The speed is through the water (a DVL tracking the water layer, not the bottom): the DR
+  /// then misses the water's current, which the augmented filters' current states model.
+  bool water_track = false;
 };
 
 /// The DR error model the estimators assume: white noise of each sample plus a bias that is
@@ -41,6 +44,10 @@ struct Displacement {
   /// (column 1, m per rad).
   Eigen::Matrix2d white_m2 = Eigen::Matrix2d::Zero();
   Eigen::Matrix2d jac_bias = Eigen::Matrix2d::Zero();
+  /// The part of dt_s the speed was through the water (DrSample::water_track, trapezoidal
+  /// like the speeds): the time over which a current moves the AUV unseen by its DR. Over
+  /// ground the DVL measures the current's push too, so a current state has no effect there.
+  double water_dt_s = 0.0;
 };
 
 /// Integrates DR samples by eq. (1) with the trapezoidal rule on the velocity vector and keeps
@@ -88,6 +95,7 @@ class DeadReckoner {
     Eigen::Matrix2d jac;   // cumulative d(pos)/d(speed bias, heading bias)
     Eigen::Matrix2d white; // cumulative white-noise covariance
     double depth_m;
+    double water_s;        // cumulative time with the speed through the water
   };
   Record interpolate(std::int64_t t_ns) const;
   Eigen::Matrix2d covariance(const Eigen::Matrix2d& white, const Eigen::Matrix2d& jac,

@@ -64,7 +64,8 @@ class FusionEstimator {
  public:
   FusionEstimator(BankConfig bank, FusionConfig cfg);
 
-  void on_velocity(std::int64_t stamp_ns, double speed_mps, bool valid);
+  /// `water_track`: the velocity is through the water, not over ground (DrSample::water_track).
+  void on_velocity(std::int64_t stamp_ns, double speed_mps, bool valid, bool water_track = false);
   void on_attitude(std::int64_t stamp_ns, double heading_rad);
   void on_depth(std::int64_t stamp_ns, double depth_m);
   void on_range(const RangeInput& r);
@@ -98,6 +99,7 @@ class FusionEstimator {
   struct Partial {
     std::optional<double> speed, heading, depth;
     bool valid = true;
+    bool water_track = false;
   };
   void complete(std::int64_t stamp_ns);
   void process();
