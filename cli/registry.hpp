@@ -1,6 +1,7 @@
 #pragma once
 // Every component sbnav can run, by name: the top floor is the only code that knows them all.
 
+#include "bridge_component.hpp"
 #include "estimator_component.hpp"
 #include "evologics_component.hpp"
 #include "gpsd_component.hpp"
@@ -20,6 +21,8 @@ inline runtime::dds::Registry component_registry() {
         sim::make_sim_component);
   r.add("estimator", "DR, EKF and PF of one vehicle", estimator::make_estimator_component);
   r.add("recorder", "every topic (or a list) into an MCAP bag", recorder::make_recorder_component);
+  r.add("bridge", "Foxglove WebSocket server: every topic, and map/3D/log channels, for Foxglove or Lichtblick",
+        bridge::make_bridge_component);
   r.add("evologics", "EvoLogics S2C modem driver: vehicle role ranges, beacon role answers pings",
         drivers::evologics::make_component);
   r.add("pd6", "Teledyne RDI PD6 DVL driver: DvlVelocity, Attitude, Depth",
