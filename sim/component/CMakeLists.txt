@@ -1,3 +1,3 @@
 add_library(sbnav_sim_component sim_component.cpp dds_link.cpp journal.cpp)
 target_include_directories(sbnav_sim_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sbnav_sim_component PUBLIC sbnav_runtime_dds PRIVATE sbnav_sim_core sbnav_warnings)
+target_link_libraries(sbnav_sim_component PUBLIC sbnav_runtime_dds PRIVATE sbnav_sim_core sbnav_geodesy sbnav_warnings)

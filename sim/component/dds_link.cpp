@@ -25,7 +25,7 @@ DdsLink::DdsLink(runtime::dds::Participant& p, const sim::Mission& m, const std:
                  const std::atomic<bool>& stop, LinkClock clock, bool sensors,
                  std::int64_t truth_period_ns, std::chrono::milliseconds timeout, nlohmann::json* traffic,
                  std::unique_ptr<Journal> journal, std::deque<JournalRecord> replay)
-    : m_(m), world_(world), stop_(stop), clock_(clock), sensors_(sensors), truth_period_ns_(truth_period_ns),
+    : m_(m), frame_(Geodetic{m.datum.lat_deg, m.datum.lon_deg, m.datum.alt_m}), world_(world), stop_(stop), clock_(clock), sensors_(sensors), truth_period_ns_(truth_period_ns),
       timeout_(timeout), traffic_(traffic), journal_(std::move(journal)), replay_(std::move(replay)),
       replay_records_(replay_.size()) {
   for (const auto& a : m.auvs) {
@@ -194,9 +194,10 @@ void DdsLink::beacon_fix(std::size_t b, std::int64_t t, const Eigen::Vector2d& /
   if (!sensors_) return;
   msg::GnssFix f;
   f.stamp_ns(at(t));
-  f.lat_deg(std::nan(""));  // simulated missions have no geodetic datum yet
-  f.lon_deg(std::nan(""));
-  f.alt_m(0.0);
+  const Geodetic g = frame_.to_geodetic_2d(fix_m);  // the fix's position through the mission datum
+  f.lat_deg(g.lat_deg);
+  f.lon_deg(g.lon_deg);
+  f.alt_m(g.height_m);
   f.x_m(fix_m.x());
   f.y_m(fix_m.y());
   f.fix_type(sigma_m < 0.1 ? 6 : 3);  // RTK fixed for centimetre sigmas, else 3-D

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "journal.hpp"
+#include "sbnav/common/local_frame.hpp"
 #include "sbnav/runtime/dds/dds.hpp"
 #include "sbnav/sim/world.hpp"
 
@@ -114,6 +115,7 @@ class DdsLink : public sim::NavigationLink {
   void pace(std::int64_t t_ns);
 
   const sim::Mission& m_;
+  LocalFrame frame_;  ///< the mission datum: the beacons' GNSS fixes get latitudes through it
   std::string world_;
   const std::atomic<bool>& stop_;
   LinkClock clock_;

@@ -314,6 +314,15 @@ Mission read(const YAML::Node& root, const std::string& source) {
     a.done();
   }
   m.seabed_depth_m = top.number("seabed_depth_m", 0.0, {0.0, 11000.0, true});
+  if (top.has("datum")) {
+    Section d = top.section("datum");
+    m.datum.lat_deg = d.number("lat_deg", m.datum.lat_deg, {-90.0, 90.0});
+    m.datum.lon_deg = d.number("lon_deg", m.datum.lon_deg, {-180.0, 180.0});
+    m.datum.alt_m = d.number("alt_m", m.datum.alt_m, {-1000.0, 10000.0});
+    d.done();
+  } else {
+    top.take("datum");
+  }
   if (top.has("current")) {
     Section c = top.section("current");
     m.current.enabled = true;

@@ -144,6 +144,14 @@ struct CurrentSpec {
 
 enum class WorldMode { kPerEstimator, kShared };
 
+/// The geodetic origin of the local NED frame (`datum:` in a mission). The default is the one
+/// of launch/params (the Novik Bay area), so that a mission without one still has latitudes.
+struct Datum {
+  double lat_deg = 43.0;
+  double lon_deg = 131.9;
+  double alt_m = 0.0;  ///< height above the WGS-84 ellipsoid
+};
+
 struct Mission {
   std::string name;
   std::string source;  ///< file it was loaded from
@@ -157,6 +165,7 @@ struct Mission {
   AcousticSpec acoustic;
   CurrentSpec current;
   double seabed_depth_m = 0.0;  ///< 0: not given
+  Datum datum;
   /// In the order they are reported. An entry without a DR model of its own assumes each AUV's
   /// sensor errors, one without a range model the acoustic noise (see estimator::bank_config).
   std::vector<estimator::EstimatorEntry> estimators;
