@@ -1,6 +1,12 @@
 // sbnav run: every component of a mission in its own OS process, over DDS, through the launcher.
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <cstdio>
@@ -40,6 +46,33 @@ void write_yaml(const fs::path& p, const std::vector<std::pair<std::string, std:
 
 std::string quoted(const std::string& s) { return nlohmann::json(s).dump(); }
 
+std::string number_text(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+/// Why `port` on `bind` cannot be listened on, or "" when it can (tried and closed at once).
+std::string live_port_problem(const std::string& bind, int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return std::strerror(errno);
+  const int one = 1;
+  ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  std::string why;
+  if (::inet_pton(AF_INET, bind.c_str(), &a.sin_addr) != 1) {
+    why = "--live-bind '" + bind + "' is not an IPv4 address";
+  } else if (::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 || ::listen(fd, 1) != 0) {
+    why = errno == EADDRINUSE ? "the port is taken on " + bind + " (address already in use)"
+                              : "cannot listen on " + bind + ": " + std::strerror(errno);
+  }
+  ::close(fd);
+  return why;
+}
+
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
@@ -51,6 +84,10 @@ int cmd_run(int argc, char** argv) {
       "timeout", po::value<double>()->default_value(120.0), "longest wait for discovery or an estimate (s)")(
       "no-record", po::bool_switch(), "do not record the mission's topics into DIR/mission.mcap")(
       "no-render", po::bool_switch(), "do not render the bag into DIR/<vehicle>/*.png")(
+      "live", po::value<int>(), "serve the mission live to Foxglove on this port (a bridge process); --rate then defaults to 10")(
+      "live-bind", po::value<std::string>()->default_value("0.0.0.0"), "address the live bridge listens on")(
+      "live-wait-clients", po::value<int>()->default_value(0),
+      "the mission starts once N clients subscribed to the topics, and they miss nothing")(
       "quiet,q", po::bool_switch(), "no table");
   po::positional_options_description pos;
   pos.add("mission", 1);
@@ -67,12 +104,32 @@ int cmd_run(int argc, char** argv) {
   const sim::Mission& m = *loaded;
   const std::uint64_t seed = p.vm.count("seed") ? p.vm["seed"].as<std::uint64_t>() : m.seed;
   const fs::path out = fs::absolute(p.vm.count("out") ? p.vm["out"].as<std::string>() : "out/" + m.name + "-run");
-  const double rate = p.vm["rate"].as<double>();
+  const int live_port = p.vm.count("live") ? p.vm["live"].as<int>() : -1;
+  const int wait_clients = p.vm["live-wait-clients"].as<int>();
+  // Live, a person watches: 10 x real time unless asked otherwise.
+  const double rate = live_port >= 0 && p.vm["rate"].defaulted() ? 10.0 : p.vm["rate"].as<double>();
   const double timeout = p.vm["timeout"].as<double>();
   if (rate < 0.0 || !(timeout > 0.0)) {
     std::cerr << "sbnav run: --rate must be >= 0 and --timeout > 0\n";
     return 2;
   }
+  if (p.vm.count("live") && (live_port < 0 || live_port > 65535)) {
+    std::cerr << "sbnav run: --live takes a TCP port (0-65535)\n";
+    return 2;
+  }
+  if (wait_clients < 0 || (wait_clients > 0 && live_port < 0)) {
+    std::cerr << "sbnav run: --live-wait-clients needs --live PORT and N >= 0\n";
+    return 2;
+  }
+  if (live_port > 0) {
+    // Before any process starts: a taken port fails the run here, with the reason.
+    if (const std::string why = live_port_problem(p.vm["live-bind"].as<std::string>(), live_port); !why.empty()) {
+      std::cerr << "sbnav run: --live " << live_port << ": " << why << "\n";
+      return 1;
+    }
+  }
+  // A bridge that waits for its clients is one more reader every writer waits for.
+  const int bridge_readers = wait_clients > 0 ? 1 : 0;
   try {
     runtime::dds::dds_log_level();  // every process would fail on it: say so once, before any starts
   } catch (const runtime::dds::DdsError& e) {
@@ -127,7 +184,8 @@ int cmd_run(int argc, char** argv) {
               {"timeout_s", std::to_string(timeout)}, {"journal_dir", quoted(internal.string())},
               // With a recorder: it reads every sensor topic too, and the truth, GNSS and
               // health topics must wait for it.
-              {"readers", record ? "2" : "1"}, {"recorders", record ? "1" : "0"}});
+              {"readers", std::to_string((record ? 2 : 1) + bridge_readers)},
+              {"recorders", std::to_string((record ? 1 : 0) + bridge_readers)}});
   sim_proc.command = {"sbnav", "component", "sim", "--params", (internal / "params" / "sim.yaml").string()};
   spec.processes.push_back(sim_proc);
   for (const auto& plan : sim::plan_worlds(m)) {
@@ -149,7 +207,8 @@ int cmd_run(int argc, char** argv) {
       std::ofstream(estimators) << sim::vehicle_estimators_yaml(m, sim::vehicle_estimators(m, a, seed, plan.enabled));
       write_yaml(params, {{"estimators", quoted(estimators.string())}, {"vehicle", quoted(a.name)}, {"ns", quoted(ns)},
                           {"stats_file", quoted((internal / ("stats-" + e.name + ".json")).string())},
-                          {"nav_readers", record ? "2" : "0"}, {"health_readers", record ? "1" : "0"},
+                          {"nav_readers", std::to_string(bridge_readers > 0 ? (record ? 3 : 2) : (record ? 2 : 0))},
+                          {"health_readers", std::to_string((record ? 1 : 0) + bridge_readers)},
                           {"match_timeout_s", std::to_string(timeout)},
                           {"checkpoint_file", quoted((internal / ("checkpoint-" + e.name + ".json")).string())}});
       e.command = {"sbnav", "component", "estimator", "--params", params.string()};
@@ -174,9 +233,33 @@ int cmd_run(int argc, char** argv) {
                 {"seed", quoted(std::to_string(seed))},
                 // The simulator writes it at its end; the recorder stores it in the bag at close.
                 {"bound_file", quoted((out / "bound.json").string())},
+                {"health_readers", std::to_string(1 + bridge_readers)},
                 {"stats_file", quoted((internal / "stats-recorder.json").string())}});
     r.command = {"sbnav", "component", "recorder", "--params", (internal / "params" / "recorder.yaml").string()};
     spec.processes.push_back(r);
+  }
+  if (live_port >= 0) {
+    // Stopped after the recorder (stage 2), so that its clients get every message the bag has,
+    // the recorder's last Health included.
+    runtime::launch::ProcessSpec b;
+    b.name = "bridge";
+    b.role = runtime::launch::Role::kService;
+    b.stop_stage = 2;
+    b.output = runtime::launch::Output::kFile;
+    b.output_path = (out / "logs" / "bridge.log").string();
+    write_yaml(internal / "params" / "bridge.yaml",
+               {{"port", std::to_string(live_port)}, {"bind", quoted(p.vm["live-bind"].as<std::string>())},
+                {"wait_clients", std::to_string(wait_clients)},
+                {"datum_lat_deg", number_text(m.datum.lat_deg)}, {"datum_lon_deg", number_text(m.datum.lon_deg)},
+                {"datum_alt_m", number_text(m.datum.alt_m)},
+                {"health_readers", std::to_string((record ? 1 : 0) + bridge_readers)},
+                {"match_timeout_s", std::to_string(timeout)},
+                {"stats_file", quoted((internal / "stats-bridge.json").string())}});
+    b.command = {"sbnav", "component", "bridge", "--params", (internal / "params" / "bridge.yaml").string()};
+    spec.processes.push_back(b);
+    std::cerr << "sbnav run: live on ws://" << p.vm["live-bind"].as<std::string>() << ":" << live_port
+              << " (Foxglove: open connection, Foxglove WebSocket), rate " << rate << " x real time"
+              << (wait_clients > 0 ? ", waiting for " + std::to_string(wait_clients) + " client(s)" : std::string()) << "\n";
   }
   std::ofstream launch_log(out / "logs" / "launch.log");
   runtime::launch::SupervisorOptions opts;
@@ -208,6 +291,7 @@ int cmd_run(int argc, char** argv) {
     for (const auto& [t, v] : s["received"].items())
       received[t] = received.value(t, std::uint64_t{0}) + v.get<std::uint64_t>();
     if (s.value("component", "") == "recorder") recorder_stats = s;
+    if (s.value("component", "") == "bridge") summary["live"] = s.value("bridge", nlohmann::json::object());
     if (s.value("component", "") == "sim") {
       summary["gaps"] = s.value("gaps", nlohmann::json::array());
       sim_resumed = s.value("resumed", nlohmann::json::array());

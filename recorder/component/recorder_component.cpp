@@ -119,6 +119,8 @@ class RecorderComponent : public runtime::dds::Component {
     seed_ = p.string("seed", "", "mission seed, stored in the metadata");
     bound_file_ = p.string("bound_file", "",
                            "JSON the simulator writes at its end (bound.json), stored at close as metadata sbnav_bound");
+    health_readers_ = static_cast<int>(p.integer(
+        "health_readers", 1, 1, 64, "readers (itself, a live bridge) its Health waits for, up to 5 s, before the first"));
     health_period_ns_ = static_cast<std::int64_t>(
         1e9 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period (wall clock)"));
     if (!mission_file_.empty()) {
@@ -197,7 +199,7 @@ class RecorderComponent : public runtime::dds::Component {
  private:
   void health_loop() {
     // The recorder records its own Health too: wait (briefly) until it has discovered it.
-    health_->wait_for_readers(1, std::chrono::seconds(5));
+    health_->wait_for_readers(health_readers_, std::chrono::seconds(5));
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stop_) {
       lock.unlock();
@@ -278,6 +280,7 @@ class RecorderComponent : public runtime::dds::Component {
   recorder::mcap::WriterOptions options_;
   std::int64_t chunk_mission_ns_ = 1'000'000'000;
   std::int64_t health_period_ns_ = 1'000'000'000;
+  int health_readers_ = 1;
   std::unique_ptr<runtime::dds::Participant> health_participant_;
   std::unique_ptr<runtime::dds::HealthPublisher> health_;
   std::unique_ptr<recorder::storage::Writer> writer_;

@@ -115,3 +115,22 @@ target_compile_definitions(sbnav_run_bound_tests PRIVATE
   SBNAV_BINARY="$<TARGET_FILE:sbnav>")
 add_dependencies(sbnav_run_bound_tests sbnav)
 gtest_discover_tests(sbnav_run_bound_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds RUN_SERIAL TRUE)
+
+# The live bridge with Foxglove's official WebSocket client (tools/foxglove-check, node >= 20;
+# skipped without it): a short mission watched from its start (every CDR message decoded from the
+# advertised schema, counts equal the recorder's, nothing dropped, LocationFix round trip <= 1 mm),
+# 10 clients of which one never reads, and bad frames against a bridge alone.
+set(foxglove_check ${PROJECT_SOURCE_DIR}/tools/foxglove-check/ctest_check.sh)
+set(foxglove_work ${CMAKE_CURRENT_BINARY_DIR}/foxglove-check)
+add_test(NAME bridge.official_client.sees_every_recorded_message_of_a_live_run
+  COMMAND bash ${foxglove_check} run $<TARGET_FILE:sbnav> ${foxglove_work}
+          ${PROJECT_SOURCE_DIR}/missions/novik_bay_2014.yaml 50)
+add_test(NAME bridge.official_client.ten_clients_and_a_stalled_one_do_not_slow_the_mission
+  COMMAND bash ${foxglove_check} load $<TARGET_FILE:sbnav> ${foxglove_work}
+          ${PROJECT_SOURCE_DIR}/missions/novik_bay_2014.yaml 0)
+add_test(NAME bridge.official_client.bad_frames_get_a_status_or_a_close
+  COMMAND bash ${foxglove_check} faults $<TARGET_FILE:sbnav> ${foxglove_work})
+set_tests_properties(bridge.official_client.sees_every_recorded_message_of_a_live_run
+  bridge.official_client.ten_clients_and_a_stalled_one_do_not_slow_the_mission
+  bridge.official_client.bad_frames_get_a_status_or_a_close
+  PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS "dds;node" TIMEOUT 600)

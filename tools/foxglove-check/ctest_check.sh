@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# CTest driver of the live bridge's tests with Foxglove's official WebSocket client: installs the
+# pinned npm packages into WORKDIR (npm ci from package-lock.json, once), then runs a scenario.
+# Exit 77 (skip) without node >= 20 / npm or registry. Every DDS run belongs in
+# /work/briefs/isolated or an equivalent private network namespace.
+#
+#   ctest_check.sh run    SBNAV WORKDIR MISSION RATE    a mission with one client subscribed from
+#                                                       the start: counts equal the recorder's, 0
+#                                                       dropped, LocationFix round trip <= 1 mm
+#   ctest_check.sh load   SBNAV WORKDIR MISSION RATE    10 clients, one never reads
+#   ctest_check.sh faults SBNAV WORKDIR                 bad frames against a bridge alone
+set -euo pipefail
+scenario="$1" sbnav="$2" work="$3"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  echo "SKIP: node or npm not found"; exit 77
+fi
+major="$(node -p 'process.versions.node.split(".")[0]')"
+if (( major < 20 )); then echo "SKIP: node $(node --version) is older than 20"; exit 77; fi
+mkdir -p "$work"
+(
+  flock 9
+  if ! cmp -s "$here/package-lock.json" "$work/package-lock.json" || [[ ! -d "$work/node_modules" ]]; then
+    cp "$here/package.json" "$here/package-lock.json" "$work/"
+    if ! (cd "$work" && timeout 600 npm ci --no-audit --no-fund --prefer-offline >npm-ci.log 2>&1); then
+      tail -5 "$work/npm-ci.log"
+      rm -f "$work/package-lock.json"
+      echo "SKIP: npm ci failed (registry unreachable?), see $work/npm-ci.log"; exit 77
+    fi
+  fi
+  cp "$here/foxglove-check.mjs" "$work/"
+) 9>"$work/.lock"
+check="$work/foxglove-check.mjs"
+# A free TCP port of this namespace (the kernel's pick, released at once).
+port="$(node -e 'const s=require("net").createServer().listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})')"
+url="ws://127.0.0.1:$port"
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; }
+trap cleanup EXIT
+
+case "$scenario" in
+  run|load)
+    mission="$4" rate="$5" out="$work/$scenario-run"
+    rm -rf "$out"
+    clients=1
+    if [[ $scenario == run ]]; then
+      node "$check" client "$url" --out "$work/client.json" & pids+=($!)
+    else
+      clients=10
+      node "$check" load "$url" --clients 10 --stalled 1 --out "$work/load.json" & pids+=($!)
+    fi
+    node_pid=${pids[-1]}
+    status=0
+    "$sbnav" run "$mission" --rate "$rate" --live "$port" --live-bind 127.0.0.1 --live-wait-clients "$clients" \
+      --out "$out" --no-render -q || status=$?
+    wait "$node_pid" || { echo "node client failed"; exit 1; }
+    pids=()
+    if (( status != 0 )); then echo "sbnav run failed ($status)"; tail -20 "$out/logs/bridge.log" || true; exit 1; fi
+    if [[ $scenario == run ]]; then
+      datum="$(node -e 'const y=require("fs").readFileSync(process.argv[1],"utf8").match(/^datum_(lat_deg|lon_deg|alt_m): *(.*)$/mg)||[];const d={};for(const l of y){const [k,v]=l.split(/: */);d[k]=v}console.log([d.datum_lat_deg,d.datum_lon_deg,d.datum_alt_m].join(","))' "$out/internal/params/bridge.yaml")"
+      "$sbnav" bag cat "$out/mission.mcap" --topic rt/sbnav/health --json > "$work/bag-health.jsonl"
+      node "$check" verify "$work/client.json" "$out/summary.json" --datum "$datum" --bag-health "$work/bag-health.jsonl"
+    else
+      node -e '
+        const fs = require("fs");
+        const load = JSON.parse(fs.readFileSync(process.argv[1])), s = JSON.parse(fs.readFileSync(process.argv[2]));
+        const recorded = {};
+        for (const [t, e] of Object.entries(s.messages)) recorded[t] = e.recorded;
+        const problems = [];
+        load.forEach((c, i) => {
+          if (c.errors.length) problems.push(`client ${i}: ${c.errors[0]}`);
+          if (c.stalled) return;
+          for (const [t, n] of Object.entries(recorded))
+            if ((c.counts[t] ?? 0) !== n) problems.push(`client ${i}: ${t}: ${c.counts[t] ?? 0} of ${n}`);
+        });
+        const total = Object.values(recorded).reduce((a, b) => a + b, 0);
+        const stalled = load.filter((c) => c.stalled).map((c) => c.received);
+        if (s.messages_lost !== 0) problems.push(`sbnav run lost ${s.messages_lost} on DDS`);
+        if (!(s.live.dropped > 0)) problems.push(`the stalled client dropped nothing (${s.live.dropped}): no back-pressure tested`);
+        console.log(`load: ${load.length} clients; the ${load.length - stalled.length} readers got all ${total} recorded messages each; ` +
+                    `the stalled one received ${stalled} and the bridge dropped ${s.live.dropped} for it; DDS lost ${s.messages_lost}`);
+        if (problems.length) { console.log(problems.join("\n")); process.exit(1); }' "$work/load.json" "$out/summary.json"
+    fi
+    ;;
+  faults)
+    printf 'port: %s\nbind: "127.0.0.1"\nmax_request_bytes: 65536\nmax_clients: 4\n' "$port" > "$work/bridge-faults.yaml"
+    "$sbnav" component bridge --params "$work/bridge-faults.yaml" > "$work/bridge-faults.log" 2>&1 & pids+=($!)
+    bridge_pid=${pids[-1]}
+    status=0
+    node "$check" faults "$url" --out "$work/faults.json" --oversize 1048576 || status=$?
+    if ! kill -0 "$bridge_pid" 2>/dev/null; then echo "the bridge died"; tail -20 "$work/bridge-faults.log"; exit 1; fi
+    kill -TERM "$bridge_pid"
+    bstatus=0
+    wait "$bridge_pid" || bstatus=$?
+    pids=()
+    if (( bstatus != 0 )); then echo "the bridge exited $bstatus"; tail -20 "$work/bridge-faults.log"; exit 1; fi
+    # A second bridge on the same port: the error says so, exit 1.
+    "$sbnav" component bridge --params "$work/bridge-faults.yaml" > "$work/bridge-a.log" 2>&1 & pids+=($!)
+    for _ in $(seq 100); do grep -q "listening on" "$work/bridge-a.log" && break; sleep 0.1; done
+    taken=0
+    "$sbnav" component bridge --params "$work/bridge-faults.yaml" > "$work/bridge-b.log" 2>&1 || taken=$?
+    kill -TERM "${pids[-1]}"; wait "${pids[-1]}" || true; pids=()
+    if (( taken != 1 )) || ! grep -q "is taken" "$work/bridge-b.log"; then
+      echo "port taken: exit $taken, expected 1 with the reason:"; cat "$work/bridge-b.log"; exit 1
+    fi
+    echo "port taken: exit 1, $(grep -o 'port [0-9]* on [^ ]* is taken[^:]*' "$work/bridge-b.log" | head -1)"
+    exit "$status"
+    ;;
+  *) echo "unknown scenario $scenario"; exit 2 ;;
+esac
