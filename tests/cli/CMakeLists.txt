@@ -127,7 +127,7 @@ add_test(NAME bridge.official_client.sees_every_recorded_message_of_a_live_run
           ${PROJECT_SOURCE_DIR}/missions/novik_bay_2014.yaml 50)
 add_test(NAME bridge.official_client.ten_clients_and_a_stalled_one_do_not_slow_the_mission
   COMMAND bash ${foxglove_check} load $<TARGET_FILE:sbnav> ${foxglove_work}
-          ${PROJECT_SOURCE_DIR}/missions/novik_bay_2014.yaml 0)
+          ${PROJECT_SOURCE_DIR}/missions/novik_bay_2014.yaml 50)
 add_test(NAME bridge.official_client.bad_frames_get_a_status_or_a_close
   COMMAND bash ${foxglove_check} faults $<TARGET_FILE:sbnav> ${foxglove_work})
 set_tests_properties(bridge.official_client.sees_every_recorded_message_of_a_live_run

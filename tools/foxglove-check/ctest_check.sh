@@ -46,7 +46,9 @@ case "$scenario" in
     if [[ $scenario == run ]]; then
       node "$check" client "$url" --out "$work/client.json" & pids+=($!)
     else
-      clients=10
+      # The mission waits for the 9 clients that read: the stalled one stops reading at the
+      # first message and would never subscribe to the channels advertised after it.
+      clients=9
       node "$check" load "$url" --clients 10 --stalled 1 --out "$work/load.json" & pids+=($!)
     fi
     node_pid=${pids[-1]}
@@ -70,8 +72,14 @@ case "$scenario" in
         load.forEach((c, i) => {
           if (c.errors.length) problems.push(`client ${i}: ${c.errors[0]}`);
           if (c.stalled) return;
-          for (const [t, n] of Object.entries(recorded))
-            if ((c.counts[t] ?? 0) !== n) problems.push(`client ${i}: ${t}: ${c.counts[t] ?? 0} of ${n}`);
+          // (Health, within 3: the bridge stops after the recorder and its own last Health reaches
+          // the clients but not the bag, and the stalled client counts towards the 9 the first
+          // Health readers wait for, so a reader may subscribe a Health or two late. The run
+          // scenario checks Health message by message.)
+          for (const [t, n] of Object.entries(recorded)) {
+            const got = c.counts[t] ?? 0;
+            if (t === "rt/sbnav/health" ? Math.abs(got - n) > 3 : got !== n) problems.push(`client ${i}: ${t}: ${got} of ${n}`);
+          }
         });
         const total = Object.values(recorded).reduce((a, b) => a + b, 0);
         const stalled = load.filter((c) => c.stalled).map((c) => c.received);

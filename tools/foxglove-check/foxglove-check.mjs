@@ -12,8 +12,8 @@
 //                                    every estimator's LocationFix round-trips to its NavEstimate
 //                                    within 1 mm through the datum
 //   load URL --clients N --stalled K --out FILE
-//                                    N clients at once, K of which subscribe to everything and then
-//                                    never read again (their socket is paused)
+//                                    N clients at once, K of which stop reading their socket at the
+//                                    mission's first message (subscribed to all they saw by then)
 //   faults URL --out FILE            garbage frames, an unknown op, an unknown channel id, a binary
 //                                    frame, an oversize frame, a client that leaves mid-frame, a
 //                                    non-WebSocket peer; then a new client must still be served
@@ -85,7 +85,6 @@ class Watcher {
           const sub = client.subscribe(c.id);
           this.subs.set(sub, c);
         }
-        if (this.stalled && this.ws._socket) this.ws._socket.pause(); // never reads again
       });
       client.on("unadvertise", (ids) => { for (const id of ids) this.channels.delete(id); });
       client.on("message", ({ subscriptionId, data }) => this.onMessage(subscriptionId, data));
@@ -98,6 +97,12 @@ class Watcher {
 
   onMessage(subscriptionId, data) {
     const c = this.subs.get(subscriptionId);
+    // A stalled client subscribes to what it saw advertised before the mission's first sensor
+    // message, then never reads its socket again.
+    if (this.stalled && this.ws._socket && !this.paused && c && c.topic.startsWith("rt/sbnav/") && c.topic !== "rt/sbnav/health") {
+      this.paused = true;
+      this.ws._socket.pause();
+    }
     if (!c) {
       this.errors.push(`message for unknown subscription ${subscriptionId}`);
       return;
