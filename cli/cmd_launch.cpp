@@ -47,7 +47,11 @@ int dry_run(const runtime::launch::LaunchSpec& spec, const runtime::launch::Supe
       status = 1;
     }
     std::printf("  %-16s %-7s %s\n", p.name.c_str(),
-                p.role == runtime::launch::Role::kMain ? "main" : "service", cmd.c_str());
+                !p.enabled ? "off" : p.role == runtime::launch::Role::kMain ? "main" : "service", cmd.c_str());
+    if (!p.enabled) {
+      std::printf("  %-16s disabled (enabled: false): not started\n", "");
+      continue;
+    }
     std::string vars;
     for (const auto& [k, v] : spec.env) vars += " " + k + "=" + quoted(v);
     for (const auto& [k, v] : p.env) vars += " " + k + "=" + quoted(v);

@@ -21,3 +21,9 @@ processes:
     command: [sbnav, component, recorder, --params, launch/params/asv_recorder.yaml]
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
     stop_stage: 1
+  # Live view for Foxglove / Lichtblick (Foxglove WebSocket on port 8765, docs/bridge.md).
+  - name: bridge
+    command: [sbnav, component, bridge, --params, launch/params/asv_bridge.yaml]
+    start_delay_s: 1
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
+    stop_stage: 2

@@ -24,3 +24,11 @@ processes:
     command: [sbnav, component, recorder, --params, launch/params/auv_recorder.yaml]
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
     stop_stage: 1
+  # Live view for Foxglove / Lichtblick (Foxglove WebSocket on port 8765, docs/bridge.md).
+  # Off on the AUV: its acoustic link carries no WebSocket; enable it for bench tests on a tether.
+  - name: bridge
+    command: [sbnav, component, bridge, --params, launch/params/auv_bridge.yaml]
+    enabled: false
+    start_delay_s: 1
+    restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 30}
+    stop_stage: 2

@@ -131,6 +131,7 @@ ProcessSpec read_process(Section& s, const std::map<std::string, std::string>& l
   }
   p.stop_stage = static_cast<int>(s.integer("stop_stage", 0, 0, kMaxStopStage));
   p.start_delay_s = s.number("start_delay_s", 0.0, 0.0, kMaxSeconds);
+  p.enabled = s.boolean("enabled", true);
   std::string out = s.string("output", "inherit");
   {
     std::string why;

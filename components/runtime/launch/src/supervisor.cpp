@@ -27,8 +27,17 @@
 
 namespace sbnav::runtime::launch {
 
+namespace {
+/// The processes that run: `enabled: false` ones are left out here, once, for everything after.
+LaunchSpec enabled_only(LaunchSpec s) {
+  s.processes.erase(std::remove_if(s.processes.begin(), s.processes.end(), [](const ProcessSpec& p) { return !p.enabled; }),
+                    s.processes.end());
+  return s;
+}
+}  // namespace
+
 Supervisor::Impl::Impl(LaunchSpec s, SupervisorOptions o)
-    : spec(std::move(s)), opts(std::move(o)), shm(opts.shm), rt(spec.processes.size()) {
+    : spec(enabled_only(std::move(s))), opts(std::move(o)), shm(opts.shm), rt(spec.processes.size()) {
   report.launch = spec.name;
   for (const auto& p : spec.processes) {
     ProcessReport r;

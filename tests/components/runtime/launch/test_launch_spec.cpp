@@ -78,6 +78,15 @@ TEST(LaunchParse, good_file_gives_every_field) {
   EXPECT_NO_THROW(validate(l));
 }
 
+TEST(LaunchParse, a_process_with_enabled_false_is_read_and_marked_off) {
+  const LaunchSpec s = parse_launch("launch: x\nprocesses:\n  - name: a\n    command: [/bin/true]\n"
+                                    "  - name: b\n    command: [/bin/true]\n    enabled: false\n", "t.yaml");
+  ASSERT_EQ(s.processes.size(), 2u);
+  EXPECT_TRUE(s.processes[0].enabled);
+  EXPECT_FALSE(s.processes[1].enabled);
+  EXPECT_NE(error_of("launch: x\nprocesses:\n  - name: a\n    command: [/bin/true]\n    enabled: maybe\n"), "");
+}
+
 TEST(LaunchParse, defaults_are_documented_values) {
   const LaunchSpec l = parse_launch(kHead, "t.yaml");
   EXPECT_DOUBLE_EQ(l.grace_s, 5.0);

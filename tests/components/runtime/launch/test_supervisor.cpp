@@ -55,6 +55,18 @@ TEST(LaunchSupervisor, main_exiting_0_completes_and_services_get_sigterm) {
   EXPECT_NE(r.table().find("svc_a"), std::string::npos);
 }
 
+TEST(LaunchSupervisor, a_disabled_process_is_not_started) {
+  TempDir d;
+  auto off = child("off", {"--pidfile", d.str(), "--sleep", "30"});
+  off.enabled = false;
+  Running run(launch_of({child("main", {"--pidfile", d.str(), "--exit", "0"}, Role::kMain), off}));
+  const LaunchReport r = run.join();
+  EXPECT_TRUE(r.ok()) << r.table();
+  EXPECT_EQ(r.processes.size(), 1u);
+  EXPECT_EQ(r.find("off"), nullptr);
+  EXPECT_FALSE(std::filesystem::exists(d / "off.0.pid"));
+}
+
 TEST(LaunchSupervisor, service_killed_by_sigkill_is_restarted_and_the_launch_goes_on) {
   TempDir d;
   Running run(launch_of({child("svc", {"--pidfile", d.str(), "--sleep", "30"}),

@@ -58,6 +58,9 @@ struct ProcessSpec {
   /// components it records publish: what a volatile topic publishes before the recorder
   /// matched is not in the bag (counted as the writer's leading loss).
   double start_delay_s = 0.0;
+  /// `enabled: false` keeps a process in the file (checked, shown by --dry-run) without
+  /// starting it: a vehicle's optional processes (the AUV's live bridge) are one line away.
+  bool enabled = true;
 };
 
 struct LaunchSpec {
