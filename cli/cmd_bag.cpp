@@ -17,6 +17,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <sstream>
+#include <yaml-cpp/yaml.h>
+
+#include "bridge_component.hpp"
 #include "commands.hpp"
 #include "options.hpp"
 #include "sbnav/common/version.hpp"
@@ -26,6 +30,7 @@
 #include "sbnav/recorder/dds/player.hpp"
 #include "sbnav/recorder/dds/recorder.hpp"
 #include "sbnav/recorder/schema/cdr.hpp"
+#include "sbnav/sim/mission.hpp"
 
 namespace sbnav::cli {
 namespace {
@@ -126,7 +131,10 @@ int bag_play(int argc, char** argv) {
       "start", po::value<double>()->default_value(0.0), "skip the first S seconds of the bag")(
       "loop", po::bool_switch(), "start again at the end, until SIGINT/SIGTERM")(
       "remap", po::value<std::vector<std::string>>()->composing(), "FROM:=TO topic remapping (repeatable)")(
-      "wait-readers", po::value<int>()->default_value(0), "wait until every topic has N readers first");
+      "wait-readers", po::value<int>()->default_value(0), "wait until every topic has N readers first")(
+      "live", po::value<int>(), "serve the played topics to Foxglove on this port (a bridge in this process)")(
+      "live-bind", po::value<std::string>()->default_value("0.0.0.0"), "address the live bridge listens on")(
+      "live-wait-clients", po::value<int>()->default_value(0), "play once N clients subscribed to every topic");
   po::positional_options_description pos;
   pos.add("file", 1);
   auto p = parse_options(argc, argv, "sbnav bag play FILE [--rate R | --fast] [--topics T...] [--exclude REGEX] [--start S] [--loop] [--remap FROM:=TO]", desc, pos,
@@ -159,7 +167,51 @@ int bag_play(int argc, char** argv) {
     return 2;
   }
   install_stop_handlers();
+  // --live: a bridge in this process, with the recorded mission's datum (the default without one).
+  std::unique_ptr<runtime::dds::Component> bridge;
+  if (p.vm.count("live")) {
+    const int port = p.vm["live"].as<int>();
+    if (port < 0 || port > 65535) {
+      std::cerr << "sbnav bag play: --live takes a TCP port (0-65535)\n";
+      return 2;
+    }
+    sim::Datum datum;
+    const auto md = reader->metadata();
+    if (md.count("sbnav") && md.at("sbnav").count("mission_yaml")) {
+      try {
+        const YAML::Node d = YAML::Load(md.at("sbnav").at("mission_yaml"))["datum"];
+        if (d && d.IsMap()) {
+          datum.lat_deg = d["lat_deg"] ? d["lat_deg"].as<double>() : datum.lat_deg;
+          datum.lon_deg = d["lon_deg"] ? d["lon_deg"].as<double>() : datum.lon_deg;
+          datum.alt_m = d["alt_m"] ? d["alt_m"].as<double>() : datum.alt_m;
+        }
+      } catch (const YAML::Exception&) {
+        // the bag's mission is only read for its datum: without one, the default
+      }
+    }
+    std::ostringstream params;
+    params.precision(17);
+    params << "port: " << port << "\nbind: " << nlohmann::json(p.vm["live-bind"].as<std::string>()).dump()
+           << "\ndatum_lat_deg: " << datum.lat_deg << "\ndatum_lon_deg: " << datum.lon_deg
+           << "\ndatum_alt_m: " << datum.alt_m << "\nwait_clients: " << std::max(0, p.vm["live-wait-clients"].as<int>())
+           << "\n";
+    try {
+      bridge = bridge::make_bridge_component();
+      auto bp = runtime::dds::Params::from_text(params.str(), "bag play --live");
+      bridge->configure(bp);
+      bridge->activate();
+    } catch (const std::exception& e) {
+      std::cerr << "sbnav bag play: --live " << port << ": " << e.what() << "\n";
+      if (bridge) bridge->release();
+      return 1;
+    }
+    // The bridge is a reader of every topic: the player waits for it, so that it misses nothing.
+    o.wait_for_readers = std::max(o.wait_for_readers, 1);
+    std::fprintf(stderr, "sbnav bag play: live on ws://%s:%d (Foxglove: open connection, Foxglove WebSocket)\n",
+                 p.vm["live-bind"].as<std::string>().c_str(), port);
+  }
   const auto s = recorder::dds::play(*reader, o, &g_bag_stop);
+  if (bridge) bridge->release();  // its clients get what is queued first
   for (const auto& [t, n] : s.per_topic) std::printf("%-48s %10llu\n", t.c_str(), static_cast<unsigned long long>(n));
   std::printf("published %llu messages in %.2f s%s\n", static_cast<unsigned long long>(s.published), s.wall_s,
               s.loops ? (" (" + std::to_string(s.loops) + " loops)").c_str() : "");

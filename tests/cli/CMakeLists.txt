@@ -128,6 +128,12 @@ add_test(NAME bridge.official_client.sees_every_recorded_message_of_a_live_run
 add_test(NAME bridge.official_client.ten_clients_and_a_stalled_one_do_not_slow_the_mission
   COMMAND bash ${foxglove_check} load $<TARGET_FILE:sbnav> ${foxglove_work}
           ${PROJECT_SOURCE_DIR}/missions/novik_bay_2014.yaml 50)
+# The bag of the first test, played back live (sbnav bag play --live) at twice its speed.
+add_test(NAME bridge.official_client.sees_every_message_of_a_bag_played_live
+  COMMAND bash ${foxglove_check} play $<TARGET_FILE:sbnav> ${foxglove_work} ${foxglove_work}/run-run/mission.mcap 2)
+set_tests_properties(bridge.official_client.sees_every_recorded_message_of_a_live_run PROPERTIES FIXTURES_SETUP live_bag)
+set_tests_properties(bridge.official_client.sees_every_message_of_a_bag_played_live PROPERTIES FIXTURES_REQUIRED live_bag
+  SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS "dds;node" TIMEOUT 600)
 add_test(NAME bridge.official_client.bad_frames_get_a_status_or_a_close
   COMMAND bash ${foxglove_check} faults $<TARGET_FILE:sbnav> ${foxglove_work})
 set_tests_properties(bridge.official_client.sees_every_recorded_message_of_a_live_run

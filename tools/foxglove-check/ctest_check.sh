@@ -8,6 +8,7 @@
 #                                                       the start: counts equal the recorder's, 0
 #                                                       dropped, LocationFix round trip <= 1 mm
 #   ctest_check.sh load   SBNAV WORKDIR MISSION RATE    10 clients, one never reads
+#   ctest_check.sh play   SBNAV WORKDIR BAG RATE        a client watches `sbnav bag play --live`
 #   ctest_check.sh faults SBNAV WORKDIR                 bad frames against a bridge alone
 set -euo pipefail
 scenario="$1" sbnav="$2" work="$3"
@@ -89,6 +90,31 @@ case "$scenario" in
                     `the stalled one received ${stalled} and the bridge dropped ${s.live.dropped} for it; DDS lost ${s.messages_lost}`);
         if (problems.length) { console.log(problems.join("\n")); process.exit(1); }' "$work/load.json" "$out/summary.json"
     fi
+    ;;
+  play)
+    # ctest_check.sh play SBNAV WORKDIR BAG RATE: a client watches a bag played at RATE x its
+    # recorded speed (--fast would outrun a node client: the bridge then drops, by design).
+    bag="$4" rate="$5"
+    node "$check" client "$url" --out "$work/play-client.json" & pids+=($!)
+    node_pid=${pids[-1]}
+    "$sbnav" bag play "$bag" --rate "$rate" --live "$port" --live-bind 127.0.0.1 --live-wait-clients 1 > "$work/play.txt"
+    wait "$node_pid" || { echo "node client failed"; exit 1; }
+    pids=()
+    "$sbnav" bag info "$bag" --json > "$work/play-info.json"
+    node -e '
+      const fs = require("fs");
+      const c = JSON.parse(fs.readFileSync(process.argv[1])), info = JSON.parse(fs.readFileSync(process.argv[2]));
+      const problems = [...c.errors];
+      let n = 0, topics = 0;
+      for (const ch of info.channels) {
+        const t = ch.topic, want = ch.message_count, got = c.counts[t] ?? 0;
+        topics++; n += got;
+        // The bridge serves its own Health on the same topic besides the played one.
+        if (t === "rt/sbnav/health" ? got < want : got !== want) problems.push(`${t}: ${got} of ${want}`);
+      }
+      if (problems.length) { console.log(problems.join("\n")); process.exit(1); }
+      console.log(`bag play --live: ${topics} topics, ${n} messages decoded, every played message received`);' \
+      "$work/play-client.json" "$work/play-info.json"
     ;;
   faults)
     printf 'port: %s\nbind: "127.0.0.1"\nmax_request_bytes: 65536\nmax_clients: 4\n' "$port" > "$work/bridge-faults.yaml"
