@@ -1,5 +1,5 @@
 add_executable(sbnav main.cpp cmd_sim.cpp cmd_sweep.cpp cmd_sweep_plot.cpp cmd_bound.cpp cmd_bench.cpp cmd_launch.cpp cmd_component.cpp cmd_run.cpp
-               cmd_bag.cpp cmd_replay.cpp cmd_bench_record.cpp cmd_bench_pf_aug.cpp
+               cmd_bag.cpp cmd_replay.cpp cmd_bench_record.cpp cmd_bench_bridge.cpp cmd_bench_pf_aug.cpp
                cmd_render.cpp bag_scene.cpp bag_messages.cpp cmd_soundspeed.cpp cmd_soundspeed_publish.cpp replay_config.cpp
                cmd_bag_prune.cpp)
 target_link_libraries(sbnav PRIVATE sbnav_sim_core sbnav_estimator_core sbnav_runtime_launch

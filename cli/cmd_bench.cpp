@@ -167,16 +167,19 @@ int cmd_bench(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "pf_aug") return bench_pf_aug(argc - 1, argv + 1);
   if (argc >= 2 && std::string(argv[1]) == "dds") return bench_dds(argc - 1, argv + 1);
   if (argc >= 2 && std::string(argv[1]) == "record") return bench_record(argc - 1, argv + 1);
+  if (argc >= 2 && std::string(argv[1]) == "bridge") return bench_bridge(argc - 1, argv + 1);
   const bool help = argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h");
   std::fprintf(help ? stdout : stderr,
                "usage: sbnav bench pf --particles N [--cycles C] [--json]\n"
                "       sbnav bench pf_aug --particles N [--cycles C] [--states LIST] [--json]\n"
                "       sbnav bench dds [--messages N] [--json]\n"
-               "       sbnav bench record [--messages N] [--size BYTES] [--json]\n\n"
+               "       sbnav bench record [--messages N] [--size BYTES] [--json]\n"
+               "       sbnav bench bridge [--messages N] [--size BYTES] [--clients K...] [--json]\n\n"
                "benchmarks:\n  pf   full particle-filter cycles on one core\n"
                "  pf_aug  the same for the augmented-state particle filter (biases as states)\n"
                "  dds  bare reliable pub/sub between two processes (the ceiling of sbnav run)\n"
-               "  record  recorder into MCAP against the bare pub/sub ceiling, same samples\n");
+               "  record  recorder into MCAP against the bare pub/sub ceiling, same samples\n"
+               "  bridge  DDS -> live bridge -> K WebSocket clients against the bare pub/sub ceiling\n");
   return help ? 0 : 2;
 }
 

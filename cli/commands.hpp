@@ -24,6 +24,7 @@ int cmd_render(int argc, char** argv);
 int cmd_soundspeed(int argc, char** argv);
 int cmd_soundspeed_publish(int argc, char** argv);
 int bench_record(int argc, char** argv);  // sbnav bench record
+int bench_bridge(int argc, char** argv);  // sbnav bench bridge
 int bag_prune(int argc, char** argv);     // sbnav bag prune
 int bench_pf_aug(int argc, char** argv);  // sbnav bench pf_aug
 

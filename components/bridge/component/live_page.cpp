@@ -59,7 +59,8 @@ function legend() {
 }
 const ws = new WebSocket(`ws://${location.host}/`, ["foxglove.websocket.v1"]);
 ws.binaryType = "arraybuffer";
-const subs = new Map();  // subscription id -> topic
+const subs = new Map();  // subscription id -> {topic, channel}
+const fixChannels = new Set();
 let nextSub = 1;
 ws.onopen = () => { document.getElementById("state").textContent = "connected"; };
 ws.onclose = () => { document.getElementById("state").textContent = "disconnected"; draw(); };
@@ -67,16 +68,21 @@ ws.onmessage = (ev) => {
   if (typeof ev.data === "string") {
     const m = JSON.parse(ev.data);
     if (m.op === "advertise") {
-      const want = m.channels.filter((c) => c.schemaName === "foxglove.LocationFix");
-      const list = want.map((c) => { const id = nextSub++; subs.set(id, c.topic); return { id, channelId: c.id }; });
+      // ?all=1: every channel (a bridge that waits for its clients opens a topic once they
+      // all subscribed to it); by default only what the map draws.
+      const all = new URLSearchParams(location.search).get("all") === "1";
+      const want = m.channels.filter((c) => all || c.schemaName === "foxglove.LocationFix");
+      for (const c of want) if (c.schemaName === "foxglove.LocationFix") fixChannels.add(c.id);
+      const list = want.map((c) => { const id = nextSub++; subs.set(id, { topic: c.topic, channel: c.id }); return { id, channelId: c.id }; });
       if (list.length) ws.send(JSON.stringify({ op: "subscribe", subscriptions: list }));
     }
     return;
   }
   const v = new DataView(ev.data);
   if (v.getUint8(0) !== 1) return;
-  const topic = subs.get(v.getUint32(1, true));
-  if (!topic) return;
+  const sub = subs.get(v.getUint32(1, true));
+  if (!sub || !fixChannels.has(sub.channel)) return;
+  const topic = sub.topic;
   const fix = JSON.parse(new TextDecoder().decode(new Uint8Array(ev.data, 13)));
   if (!isFinite(fix.latitude) || !isFinite(fix.longitude)) return;
   if (!tracks.has(topic)) { tracks.set(topic, { topic, points: [], color: palette[tracks.size % palette.length] }); legend(); }
