@@ -60,6 +60,18 @@ TEST(MissionLoader, reads_a_minimal_mission_with_defaults_and_units) {
   EXPECT_EQ(m.estimators[2].name, "pf");
 }
 
+TEST(MissionLoader, a_datum_section_places_the_local_frame_and_defaults_to_launch_params) {
+  const Mission def = parse_mission(kMinimal, "m.yaml");
+  EXPECT_DOUBLE_EQ(def.datum.lat_deg, 43.0);
+  EXPECT_DOUBLE_EQ(def.datum.lon_deg, 131.9);
+  const Mission m = parse_mission(kMinimal + "datum: {lat_deg: -33.5, lon_deg: 151.25, alt_m: 12}\n", "m.yaml");
+  EXPECT_DOUBLE_EQ(m.datum.lat_deg, -33.5);
+  EXPECT_DOUBLE_EQ(m.datum.lon_deg, 151.25);
+  EXPECT_DOUBLE_EQ(m.datum.alt_m, 12.0);
+  EXPECT_NE(error_of(kMinimal + "datum: {lat_deg: 91}\n").find("datum.lat_deg"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "datum: {lat: 1}\n").find("unknown key"), std::string::npos);
+}
+
 TEST(MissionLoader, unknown_keys_are_errors_naming_key_and_line) {
   const std::string e = error_of(replace(kMinimal, "    depth_m: 20\n", "    depth_m: 20\n    dpeth_m: 3\n"));
   EXPECT_NE(e.find("m.yaml:8:"), std::string::npos) << e;
