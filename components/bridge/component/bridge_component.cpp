@@ -71,6 +71,8 @@ class BridgeComponent : public runtime::dds::Component {
     datum.lon_deg = p.number("datum_lon_deg", 131.9, "deg", -180.0, 180.0, "mission datum: longitude");
     datum.height_m = p.number("datum_alt_m", 0.0, "m", -1000.0, 10000.0, "mission datum: height above the ellipsoid");
     deriver_ = std::make_unique<Deriver>(datum);
+    health_readers_ = static_cast<int>(p.integer("health_readers", 0, 0, 64, "readers (recorders) the Health topic must have before the first Health, for up to match_timeout_s"));
+    match_timeout_ms_ = static_cast<int>(1000.0 * p.number("match_timeout_s", 10.0, "s", 0.1, 3600.0, "longest wait for those readers"));
     health_period_ms_ = static_cast<int>(1000.0 * p.number("health_period_s", 1.0, "s", 0.01, 3600.0, "Health publication period"));
     stats_file_ = p.string("stats_file", "", "where the counters go at release (JSON; empty: none)");
     const bool page = p.boolean("page", true, "serve the live map page at http://HOST:PORT/");
@@ -107,13 +109,15 @@ class BridgeComponent : public runtime::dds::Component {
     }
     if (worker_.joinable()) worker_.join();
     if (health_thread_.joinable()) health_thread_.join();
+    // The last Health first, while the recorder and this bridge's own reader still take it.
+    publish_health();
+    if (health_) health_->wait_for_acknowledgments(std::chrono::seconds(2));
     for (auto& [name, t] : topics_) {
       if (!t->reader) continue;
       t->reader->stop_listening();
       take(*t, *t->reader);  // what arrived after the last callback
     }
     server_->stop(5000);  // the clients get what is queued
-    publish_health();
     for (auto& [name, t] : topics_) t->reader.reset();
     participant_.reset();
     write_stats();
@@ -273,6 +277,8 @@ class BridgeComponent : public runtime::dds::Component {
   }
 
   void health_loop() {
+    // A recorder records every Health from the first: wait (briefly) until it has matched.
+    if (health_readers_ > 0) health_->wait_for_readers(health_readers_, std::chrono::milliseconds(match_timeout_ms_));
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stop_) {
       lock.unlock();
@@ -348,7 +354,7 @@ class BridgeComponent : public runtime::dds::Component {
   std::regex whitelist_;
   int wait_clients_ = 0;
   bool derived_ = true;
-  int health_period_ms_ = 1000;
+  int health_period_ms_ = 1000, health_readers_ = 0, match_timeout_ms_ = 10000;
   std::string stats_file_;
   std::unique_ptr<Deriver> deriver_;  // used under take_mutex_
   std::unique_ptr<Server> server_;
