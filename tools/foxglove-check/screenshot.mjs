@@ -15,7 +15,9 @@ const width = Number(arg("--width", "1100")), height = Number(arg("--height", "8
 const profile = fs.mkdtempSync(path.join(os.tmpdir(), "sbnav-chromium-"));
 const port = 9300 + (process.pid % 500);
 const child = spawn(chromium, ["--headless", "--no-sandbox", "--disable-gpu", `--remote-debugging-port=${port}`,
-  `--user-data-dir=${profile}`, `--window-size=${width},${height}`, "about:blank"], { stdio: "ignore" });
+  `--user-data-dir=${profile}`, `--window-size=${width},${height}`, "about:blank"],
+  // Its singleton socket folder goes in the profile too, which is removed at the end.
+  { stdio: "ignore", env: { ...process.env, TMPDIR: profile } });
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 try {
   let target;
