@@ -1,4 +1,5 @@
 add_subdirectory(bridge/core)
+add_subdirectory(bridge/component)
 add_subdirectory(estimator/component)
 add_subdirectory(runtime/dds)
 add_subdirectory(runtime/launch)
