@@ -278,7 +278,13 @@ class BridgeComponent : public runtime::dds::Component {
 
   void health_loop() {
     // A recorder records every Health from the first: wait (briefly) until it has matched.
-    if (health_readers_ > 0) health_->wait_for_readers(health_readers_, std::chrono::milliseconds(match_timeout_ms_));
+    // In short waits, so that a stop during it is not held up.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(match_timeout_ms_);
+    while (health_readers_ > 0 && !health_->wait_for_readers(health_readers_, std::chrono::milliseconds(100)) &&
+           std::chrono::steady_clock::now() < until) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stop_) return;
+    }
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stop_) {
       lock.unlock();
