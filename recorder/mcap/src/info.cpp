@@ -35,6 +35,7 @@ BagInfo bag_info(McapReader& reader, const std::string& path) {
   info.message_count = s.message_count;
   info.start_time_ns = s.message_start_time_ns;
   info.end_time_ns = s.message_end_time_ns;
+  info.times_known = s.message_times_known;
   if (info.message_count > 0 && info.end_time_ns > info.start_time_ns) {
     info.duration_s = static_cast<double>(info.end_time_ns - info.start_time_ns) * 1e-9;
   }
@@ -102,9 +103,14 @@ std::string format_bag_info(const BagInfo& info) {
                                     : "not used, data section scanned: " + info.scan_reason);
   std::snprintf(line, sizeof line, "%.3f s", info.duration_s);
   add("duration:", line);
-  if (info.message_count > 0) {
+  // Every log time is shown as the number it is, 2^64 - 1 included (a valid MCAP log time).
+  if (info.message_count > 0 && info.times_known) {
     add("start:", iso_utc(info.start_time_ns) + " (" + std::to_string(info.start_time_ns) + ")");
     add("end:", iso_utc(info.end_time_ns) + " (" + std::to_string(info.end_time_ns) + ")");
+  } else if (info.message_count > 0) {
+    const std::string why = " (no index, chunk or message of the bag gives the log times)";
+    add("start:", "unknown" + why);
+    add("end:", "unknown" + why);
   }
   add("messages:",
       std::to_string(info.message_count) +
@@ -161,8 +167,10 @@ nlohmann::json to_json(const BagInfo& info) {
   j["message_count"] = info.message_count;
   j["start_time_ns"] = info.start_time_ns;
   j["end_time_ns"] = info.end_time_ns;
-  j["start_time_utc"] = info.message_count > 0 ? iso_utc(info.start_time_ns) : "";
-  j["end_time_utc"] = info.message_count > 0 ? iso_utc(info.end_time_ns) : "";
+  j["times_known"] = info.times_known;
+  const bool times = info.message_count > 0 && info.times_known;
+  j["start_time_utc"] = times ? iso_utc(info.start_time_ns) : "";
+  j["end_time_utc"] = times ? iso_utc(info.end_time_ns) : "";
   j["duration_s"] = info.duration_s;
   j["chunk_count"] = info.chunk_count;
   j["chunks_by_compression"] = info.chunks_by_compression;

@@ -175,7 +175,7 @@ std::vector<ChannelStats> McapReader::channels() const {
     const auto a = impl_->acc.find(id);
     if (a != impl_->acc.end() && a->second.count > 0) {
       s.message_count = a->second.count;
-      if (a->second.first != std::numeric_limits<uint64_t>::max()) {
+      if (a->second.timed) {
         s.first_log_time_ns = a->second.first;
         s.last_log_time_ns = a->second.last;
       }

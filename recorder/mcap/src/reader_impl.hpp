@@ -46,10 +46,17 @@ struct ChannelAcc {
   uint64_t count = 0;
   uint64_t first = std::numeric_limits<uint64_t>::max();
   uint64_t last = 0;
+  // Whether first and last are log times that were seen. 2^64 - 1 is a valid log time (the
+  // MCAP spec keeps no sentinel), so `first` at its initial value does not say "unknown".
+  bool timed = false;
   void add(uint64_t t) {
     ++count;
+    saw(t);
+  }
+  void saw(uint64_t t) {
     first = std::min(first, t);
     last = std::max(last, t);
+    timed = true;
   }
 };
 

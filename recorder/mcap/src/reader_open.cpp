@@ -290,16 +290,16 @@ void McapReader::Impl::setup_indexed() {
               [](const ChunkRef* x, const ChunkRef* y) { return x->start_time < y->start_time; });
     std::vector<uint64_t> times;
     for (const ChunkRef* r : list) {
-      if (r->start_time >= a.first) break;
+      if (a.timed && r->start_time >= a.first) break;
       read_message_index(*r, ch, r->index_offsets.at(ch), &times);
-      for (uint64_t t : times) a.first = std::min(a.first, t);
+      for (uint64_t t : times) a.saw(t);
     }
     std::sort(list.begin(), list.end(),
               [](const ChunkRef* x, const ChunkRef* y) { return x->end_time > y->end_time; });
     for (const ChunkRef* r : list) {
-      if (r->end_time <= a.last && a.last != 0) break;
+      if (a.timed && r->end_time <= a.last) break;
       read_message_index(*r, ch, r->index_offsets.at(ch), &times);
-      for (uint64_t t : times) a.last = std::max(a.last, t);
+      for (uint64_t t : times) a.saw(t);
     }
   }
   if (statistics) {
@@ -313,6 +313,7 @@ void McapReader::Impl::setup_indexed() {
     summary.message_count = statistics->message_count;
     summary.message_start_time_ns = statistics->message_start_time;
     summary.message_end_time_ns = statistics->message_end_time;
+    summary.message_times_known = true;  // the writer's own record of them
   }
 }
 
@@ -358,6 +359,7 @@ void McapReader::Impl::finish_linear() {
   summary.message_count = n;
   summary.message_start_time_ns = n > 0 ? first : 0;
   summary.message_end_time_ns = n > 0 ? last : 0;
+  summary.message_times_known = true;  // a scan sees every message
 }
 
 void McapReader::Impl::fill_summary() {
@@ -380,17 +382,19 @@ void McapReader::Impl::fill_summary() {
   uint64_t n = 0;
   uint64_t first = std::numeric_limits<uint64_t>::max();
   uint64_t last = 0;
+  bool timed = false;
   for (const auto& [ch, a] : acc) {
     n += a.count;
-    if (a.count > 0 && a.first != std::numeric_limits<uint64_t>::max()) {
+    if (a.count > 0 && a.timed) {
       first = std::min(first, a.first);
       last = std::max(last, a.last);
+      timed = true;
     }
   }
   summary.message_count = n;
-  summary.message_start_time_ns =
-      n > 0 && first != std::numeric_limits<uint64_t>::max() ? first : 0;
-  summary.message_end_time_ns = n > 0 ? last : 0;
+  summary.message_times_known = n == 0 || timed;
+  summary.message_start_time_ns = n > 0 && timed ? first : 0;
+  summary.message_end_time_ns = n > 0 && timed ? last : 0;
 }
 
 void McapReader::Impl::verify() {

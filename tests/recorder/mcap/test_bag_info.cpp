@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 
 #include "bag_test_util.hpp"
 #include "support/mock_storage.hpp"
@@ -118,6 +119,52 @@ TEST(BagInfo, says_when_it_had_to_scan_and_why) {
   EXPECT_EQ(info.channels.at(0).message_count, 40u);
   EXPECT_NE(format_bag_info(info).find("not used, data section scanned"), std::string::npos);
   EXPECT_THROW(bag_info(dir.file("missing.mcap")), BagError);
+}
+
+// 2^64 - 1 is a log time like any other (the MCAP spec keeps no sentinel for it): a bag whose
+// messages are all logged then shows that number as its start, end and per-channel times,
+// whether read from the summary or scanned, never 0 or "unknown".
+TEST(BagInfo, a_log_time_of_2_pow_64_minus_1_is_shown_as_the_number) {
+  constexpr uint64_t kMax = std::numeric_limits<uint64_t>::max();
+  TempDir dir;
+  std::vector<uint8_t> bytes;
+  {
+    auto w = open_mcap_memory_writer(bytes, fixture_options());
+    const ChannelId late = w->add_channel(make_channel("rt/sbnav/auv1/nav", "sbnav::msg::NavEstimate"));
+    const ChannelId both = w->add_channel(make_channel("rt/sbnav/auv1/depth", "sbnav::msg::Depth"));
+    for (uint32_t i = 0; i < 3; ++i) {
+      const auto p = payload(i, 16);
+      w->write({late, i, kMax, kMax, p.data(), p.size()});
+    }
+    const auto q = payload(7, 16);
+    w->write({both, 0, kMax - 1, kMax - 1, q.data(), q.size()});
+    w->write({both, 1, kMax, kMax, q.data(), q.size()});
+    w->close();
+  }
+  const std::string whole = dir.file("max.mcap");
+  const std::string cut = dir.file("max_cut.mcap");
+  storage::testing::write_bytes(whole, bytes, bytes.size());
+  storage::testing::write_bytes(cut, bytes, bytes.size() - 3);  // no summary: scanned
+  for (const std::string& path : {whole, cut}) {
+    const BagInfo info = bag_info(path);
+    EXPECT_EQ(info.summary_used, path == whole);
+    EXPECT_TRUE(info.times_known);
+    EXPECT_EQ(info.message_count, 5u);
+    EXPECT_EQ(info.start_time_ns, kMax - 1) << path;
+    EXPECT_EQ(info.end_time_ns, kMax) << path;
+    ASSERT_EQ(info.channels.size(), 2u);
+    EXPECT_EQ(info.channels[0].first_log_time_ns, kMax) << path;
+    EXPECT_EQ(info.channels[0].last_log_time_ns, kMax) << path;
+    EXPECT_EQ(info.channels[1].first_log_time_ns, kMax - 1) << path;
+    const std::string text = format_bag_info(info);
+    EXPECT_NE(text.find("(18446744073709551614)"), std::string::npos) << text;
+    EXPECT_NE(text.find("(18446744073709551615)"), std::string::npos) << text;
+    EXPECT_EQ(text.find("unknown"), std::string::npos) << text;
+    const nlohmann::json j = to_json(info);
+    EXPECT_EQ(j.at("end_time_ns").get<uint64_t>(), kMax);
+    EXPECT_EQ(j.at("channels").at(0).at("first_log_time_ns").get<uint64_t>(), kMax);
+    EXPECT_EQ(j.at("times_known"), true);
+  }
 }
 
 TEST(BagInfo, formats_utc_times_with_nanoseconds) {

@@ -34,6 +34,9 @@ struct BagInfo {
   uint64_t message_count = 0;
   uint64_t start_time_ns = 0;  // log times; 0 without messages
   uint64_t end_time_ns = 0;
+  // False when the bag counts its messages but nothing in it gives their times (see
+  // FileSummary::message_times_known); the times above are then shown as unknown.
+  bool times_known = true;
   double duration_s = 0.0;
   std::vector<ChannelInfo> channels;  // by channel id
   uint64_t chunk_count = 0;

@@ -84,6 +84,10 @@ struct FileSummary {
   uint64_t message_count = 0;
   uint64_t message_start_time_ns = 0;  // 0 when there is no message
   uint64_t message_end_time_ns = 0;
+  // False only when messages are counted (Statistics) but no index, chunk or message gave their
+  // times; then the two times above are 0 and mean nothing. Every value of a known time is a
+  // time, 2^64 - 1 included: MCAP has no "unknown" sentinel for log times.
+  bool message_times_known = true;
   uint64_t schema_count = 0;
   uint64_t channel_count = 0;
   uint64_t attachment_count = 0;
