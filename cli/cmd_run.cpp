@@ -334,6 +334,7 @@ int cmd_run(int argc, char** argv) {
   for (const auto& pr : rep.processes) {
     nlohmann::json e = {{"name", pr.name}, {"pids", pr.pids}, {"restarts", pr.restarts}, {"exit", pr.last.describe()}};
     if (!pr.shm_ports_held.empty()) e["shm_ports_held"] = pr.shm_ports_held;
+    if (pr.state == runtime::launch::ProcessState::kNotStarted) e["not_started"] = pr.why;
     if (const auto it = input_repeats.find(pr.name); it != input_repeats.end()) e.update(it->second);
     procs.push_back(e);
   }

@@ -39,6 +39,8 @@ const char* to_string(ProcessState s) {
       return "failed";
     case ProcessState::kStopped:
       return "stopped";
+    case ProcessState::kNotStarted:
+      return "not started";
   }
   return "?";
 }
@@ -86,16 +88,19 @@ std::string LaunchReport::table() const {
   std::snprintf(line, sizeof line, "launch %s %s after %.1f s", launch.c_str(), to_string(outcome),
                 wall_s);
   os << line << (message.empty() ? "" : ": " + message) << "\n";
-  std::snprintf(line, sizeof line, "%-16s %-7s %-8s %6s %8s  %-18s %4s  %s\n", "process", "role",
+  std::snprintf(line, sizeof line, "%-16s %-7s %-11s %6s %8s  %-18s %4s  %s\n", "process", "role",
                 "state", "starts", "restarts", "last", "shm", "pids");
   os << line;
   for (const auto& p : processes) {
     std::string pids;
     for (const pid_t pid : p.pids) pids += (pids.empty() ? "" : ",") + std::to_string(pid);
-    std::snprintf(line, sizeof line, "%-16s %-7s %-8s %6d %8d  %-18s %4d  ", p.name.c_str(),
+    std::snprintf(line, sizeof line, "%-16s %-7s %-11s %6d %8d  %-18s %4d  ", p.name.c_str(),
                   p.role == Role::kMain ? "main" : "service", to_string(p.state), p.starts,
                   p.restarts, p.last.describe().c_str(), p.shm_removed);
     os << line << (pids.empty() ? "-" : pids) << "\n";
+  }
+  for (const auto& p : processes) {
+    if (!p.why.empty()) os << p.name << ": " << to_string(p.state) << ": " << p.why << "\n";
   }
   if (!shm_removed.empty()) {
     os << "removed " << shm_removed.size() << " leftover shared-memory file"

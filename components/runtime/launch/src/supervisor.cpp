@@ -183,11 +183,21 @@ bool Supervisor::Impl::complete() const {
   return has_main ? mains_done : all_done;
 }
 
-void Supervisor::Impl::stop_all(std::unique_lock<std::mutex>& lk) {
+void Supervisor::Impl::stop_all(std::unique_lock<std::mutex>& lk, const std::string& why) {
   for (std::size_t i = 0; i < rt.size(); ++i) {
     ProcessReport& r = report.processes[i];
-    if (rt[i].pid <= 0 && r.state == ProcessState::kPending && r.starts > 0)
+    if (rt[i].pid > 0 || r.state != ProcessState::kPending) continue;
+    if (r.starts > 0) {
       r.state = ProcessState::kStopped;  // a restart that will not happen
+      continue;
+    }
+    // A delayed first start the launch outlived: "pending" would read as if it still might.
+    char text[160];
+    std::snprintf(text, sizeof text, " after %.3g s, before its start delay of %.3g s ended",
+                  elapsed_s(), spec.processes[i].start_delay_s);
+    r.state = ProcessState::kNotStarted;
+    r.why = "the launch ended (" + why + ")" + text;
+    log(spec.processes[i].name + ": not started: " + r.why);
   }
   std::set<int> stages;
   for (const auto& p : spec.processes) stages.insert(p.stop_stage);
@@ -322,7 +332,7 @@ void Supervisor::Impl::supervise(std::unique_lock<std::mutex>& lk) {
   }
   log(why, outcome == Outcome::kFailed);
   if (opts.on_stopping) opts.on_stopping(why);
-  stop_all(lk);
+  stop_all(lk, why);
   shm.release();  // every child has stopped: the held ports go with the rest
   clean_shm(nullptr);
   finish(outcome, sig, why);

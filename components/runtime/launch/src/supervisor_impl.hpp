@@ -95,7 +95,8 @@ struct Supervisor::Impl {
   /// Launch complete: every main exited 0, or with no main, nothing is left to run.
   bool complete() const;
 
-  void stop_all(std::unique_lock<std::mutex>& lk);
+  /// `why`: the reason the launch ends, given to processes that never started.
+  void stop_all(std::unique_lock<std::mutex>& lk, const std::string& why);
 
   /// SIGTERM to the running processes of one stop stage, SIGKILL after the grace period (or at
   /// a second SIGINT / SIGTERM, which also kills every later stage: returns false then).

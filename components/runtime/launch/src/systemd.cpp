@@ -26,6 +26,7 @@ ServiceHealth service_health(const LaunchReport& r) {
         all_well = false;
         if (p.starts > 0) down += (down.empty() ? "" : ", ") + p.name + " restarting";
         break;
+      case ProcessState::kNotStarted:
       case ProcessState::kStopping:
       case ProcessState::kStopped:
         all_well = false;

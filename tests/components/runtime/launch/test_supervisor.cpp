@@ -335,6 +335,33 @@ TEST(LaunchSupervisor, a_start_delay_starts_a_process_after_the_undelayed_ones) 
   EXPECT_THROW(Supervisor(launch_of({late})), LaunchError);
 }
 
+// A launch that ends inside a process's start delay reports that process as not started, with
+// the reason, never as "pending" (which would read as if it still might start).
+TEST(LaunchSupervisor, a_process_whose_start_delay_outlasts_the_launch_is_reported_not_started) {
+  TempDir d;
+  ProcessSpec late;
+  late.name = "late";
+  late.command = {"/bin/sh", "-c", "echo started > " + (d / "late.txt")};
+  late.start_delay_s = 60.0;
+  auto main = child("main", {"--exit", "0"}, Role::kMain);
+  Running run(launch_of({late, main}));
+  const LaunchReport& r = run.join();
+  EXPECT_EQ(r.outcome, Outcome::kCompleted) << r.table();
+  const ProcessReport& l = *r.find("late");
+  EXPECT_EQ(l.state, ProcessState::kNotStarted);
+  EXPECT_STREQ(to_string(l.state), "not started");
+  EXPECT_EQ(l.starts, 0);
+  EXPECT_TRUE(l.pids.empty());
+  EXPECT_NE(l.why.find("every main process exited 0"), std::string::npos) << l.why;
+  EXPECT_NE(l.why.find("start delay of 60 s"), std::string::npos) << l.why;
+  EXPECT_FALSE(fs::exists(d / "late.txt"));
+  const std::string table = r.table();
+  EXPECT_EQ(table.find("pending"), std::string::npos) << table;
+  EXPECT_NE(table.find("late: not started: the launch ended"), std::string::npos) << table;
+  // A process that did start has no reason attached.
+  EXPECT_TRUE(r.find("main")->why.empty());
+}
+
 TEST(LaunchSupervisor, sbnav_as_first_word_runs_the_configured_executable) {
   TempDir d;
   ProcessSpec p;

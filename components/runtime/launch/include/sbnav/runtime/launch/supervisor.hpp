@@ -45,6 +45,9 @@ enum class ProcessState {
   kExited,    ///< exited 0 and is not restarted
   kFailed,    ///< could not start, or died after max_restarts restarts
   kStopped,   ///< stopped by the launcher
+  /// The launch ended before its start delay did: it never ran (ProcessReport::why says so).
+  /// Distinct from kPending, which a finished report would otherwise show for ever.
+  kNotStarted,
 };
 const char* to_string(ProcessState s);
 
@@ -60,6 +63,8 @@ struct ProcessReport {
   /// Fast DDS SHM ports this process held when it died by a signal; the launcher holds them
   /// until it ends, so no later participant takes them over (ShmHygiene::hold_dead_ports).
   std::vector<unsigned> shm_ports_held;
+  /// kNotStarted: why it never started (the launch's end, and its start delay).
+  std::string why;
 };
 
 enum class Outcome {
