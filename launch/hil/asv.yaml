@@ -19,7 +19,7 @@ processes:
   - name: modem
     command: [sbnav, component, evologics, --params, launch/params/asv_modem.yaml,
               --set, "host=${HIL_DEVICES}", --set, "port=9201", --set, "backoff_max_s=1",
-              --set, "stats_file=${HIL_OUT}/stats-modem.json"]
+              --set, "period_s=5", --set, "stats_file=${HIL_OUT}/stats-modem.json"]
     start_delay_s: 2
     restart: {max_restarts: 100, backoff_s: 1, backoff_max_s: 5}
     output: "${HIL_OUT}/modem.log"

@@ -43,7 +43,9 @@ ModemConfig read_modem_config(runtime::dds::Params& p) {
     throw runtime::dds::ParamError(p.source() + ": own_address equals peer_address");
   c.beacon_id = static_cast<int>(
       p.integer("beacon_id", 1, 0, 1'000'000, "AcousticRange.beacon_id of the ranges"));
-  c.period_s = p.number("period_s", 10.0, "s", 0.05, 3600.0, "ranging cycle (vehicle role)");
+  c.period_s = p.number("period_s", 10.0, "s", 0.05, 3600.0,
+                        "ranging cycle (vehicle role: a ping every period_s; beacon role: the "
+                        "AUV's, which bounds the age of a ping it answers)");
   c.sound_speed_mps = p.number("sound_speed_mps", 1500.0, "m/s", 1300.0, 1700.0,
                               "sound speed that turns travel time into range");
   const std::string unit =
@@ -76,8 +78,12 @@ ModemConfig read_modem_config(runtime::dds::Params& p) {
                                  "beacon role: depth of the beacon's transducer");
   c.max_extrapolation_s = p.number("max_extrapolation_s", 2.0, "s", 0.0, 60.0,
                                   "beacon role: how far beyond the last fix to extrapolate");
-  c.max_packet_age_s = p.number("max_packet_age_s", 60.0, "s", 0.0, 86400.0,
-                               "refuse packets older than this (sender clock); 0: no check");
+  // One ranging period: a ping or a reply older than that belongs to a cycle that is over (the
+  // vehicle has pinged again), so answering it would put an old position into a new range.
+  c.max_packet_age_s =
+      p.number("max_packet_age_s", c.period_s, "s", 0.0, 86400.0,
+               "refuse packets older (or further ahead) than this by the sender's clock "
+               "(pkt.stale, pkt.future); default period_s; 0: no check");
   c.relay_estimator = p.string("relay_estimator", "",
                               "vehicle role: the estimator (NavEstimate.estimator on "
                               "rt/sbnav/[ns/]<vehicle>/nav, e.g. ekf) whose latest estimate "

@@ -29,7 +29,8 @@ struct ModemConfig {
   bool vehicle_role = true, data_mode = true;
   int own_address = 1, peer_address = 2, beacon_id = 1;
   double period_s = 10.0, sound_speed_mps = 1500.0, reply_timeout_s = 5.0;
-  double transducer_depth_m = 0.0, max_extrapolation_s = 2.0, max_packet_age_s = 60.0;
+  double transducer_depth_m = 0.0, max_extrapolation_s = 2.0;
+  double max_packet_age_s = 10.0;  ///< default: period_s
   double health_period_s = 1.0;
   Geodetic datum;  ///< height 0: the modems work on the horizontal pair
   io::LinkConfig link;

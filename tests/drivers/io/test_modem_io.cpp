@@ -213,6 +213,52 @@ TEST_F(ModemIo, evologics_forged_reply_is_rejected_and_counted_and_no_range_is_p
             static_cast<int>(runtime::dds::HealthState::kDegraded));
 }
 
+// A reply under the right key but stamped 1 s ago, two of the vehicle's 0.5 s periods (the
+// default of max_packet_age_s is one period), is refused as stale and counted; no range is
+// published from it, the cycles end as failed and Health turns degraded.
+TEST_F(ModemIo, evologics_vehicle_refuses_a_reply_older_than_one_ranging_period_and_counts_it) {
+  auto e = library_emulator();
+  Running vehicle(drivers::evologics::make_component(), vehicle_yaml(e->port(0)));
+  namespace asio = boost::asio;
+  asio::io_context io;
+  asio::ip::tcp::socket s(io);
+  s.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"),
+                                    static_cast<unsigned short>(e->port(1))));
+  const drivers::beacon_packet::Key good = drivers::beacon_packet::Key::from_hex(kKey);
+  drivers::beacon_packet::Sender beacon(good, 2, 1000);
+  drivers::evologics::Decoder dec;
+  int sent = 0;
+  const auto until = std::chrono::steady_clock::now() + 6s;
+  std::array<char, 512> buf{};
+  while (sent < 3 && std::chrono::steady_clock::now() < until) {
+    const std::size_t n = s.read_some(asio::buffer(buf));
+    dec.feed(std::string_view(buf.data(), n), [&](const drivers::evologics::Event& ev) {
+      if (ev.kind != drivers::evologics::EventKind::kRecvIm) return;
+      drivers::beacon_packet::Packet ping;
+      ASSERT_EQ(drivers::beacon_packet::decode(ev.im.data, good, ping), drivers::beacon_packet::Verdict::kAccepted);
+      drivers::beacon_packet::Packet reply;
+      reply.type = drivers::beacon_packet::MessageType::kReply;
+      reply.flags = drivers::beacon_packet::flags::kPositionValid;
+      reply.time_ns = utc_now_ns() - 1'000'000'000;
+      reply.ping_sequence = ping.sequence;
+      reply.lat_deg = 43.1;
+      reply.lon_deg = 131.9;
+      reply.depth_m = 0.0;
+      const auto enc = beacon.send(reply);
+      asio::write(s, asio::buffer(drivers::evologics::encode_send_im(1, enc.view(), false, {})));
+      ++sent;
+    });
+  }
+  ASSERT_EQ(sent, 3);
+  ASSERT_TRUE(health_->wait_counter(vehicle_health(), "pkt.stale", 3, 5s)) << vcount("pkt.stale");
+  EXPECT_GE(vcount("cycle.replies_rejected"), 3u);
+  EXPECT_EQ(vcount("pkt.accepted"), 0u);
+  EXPECT_EQ(vcount("pkt.bad_mac"), 0u);
+  EXPECT_TRUE(wait_ranges(0, 1, 10ms).empty());
+  EXPECT_EQ(health_->state(vehicle_health()).value_or(0),
+            static_cast<int>(runtime::dds::HealthState::kDegraded));
+}
+
 // A beacon with the wrong key refuses every ping (counted on its side); the vehicle's cycles
 // end without reply.
 TEST_F(ModemIo, evologics_beacon_with_wrong_key_refuses_pings_and_vehicle_cycles_fail) {

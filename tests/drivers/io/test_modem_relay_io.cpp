@@ -7,6 +7,9 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/write.hpp>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "io_test_util.hpp"
 #include "evologics_component.hpp"
@@ -335,6 +338,73 @@ TEST_F(ModemRelay, evologics_relay_forged_ping_with_estimate_is_rejected_and_not
   EXPECT_NEAR(std::sqrt(m.cov_xx_m2()), 0.8, 0.05);
   EXPECT_EQ(bcount("estimates_received"), 1u);
   EXPECT_EQ(bcount("estimates_published"), 1u);
+}
+
+// The test plays the AUV's host. A ping older than one ranging period (the beacon's period_s,
+// 2 s here: the default of max_packet_age_s) belongs to a cycle that is over: it is refused as
+// stale, counted in Health and the stats file, and not answered; a younger one is accepted.
+TEST_F(ModemRelay, evologics_beacon_refuses_a_ping_older_than_one_ranging_period_and_counts_it) {
+  TruthPublisher truth(*p_, ns_, {{"asv1", asv}}, "asv1");
+  auto e = emulator();
+  std::this_thread::sleep_for(300ms);
+  const std::string stats = ::testing::TempDir() + "/modem_stale_" + ns_ + ".json";
+  struct Remove {
+    std::string path;
+    ~Remove() { std::remove(path.c_str()); }
+  } remove_stats{stats};
+  auto beacon = std::make_unique<Running>(drivers::evologics::make_component(),
+                                          beacon_yaml(e->port(1), "period_s: 2\nstats_file: " + stats + "\n"));
+  namespace asio = boost::asio;
+  asio::io_context io;
+  asio::ip::tcp::socket s(io);
+  s.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"),
+                                    static_cast<unsigned short>(e->port(0))));
+  drivers::beacon_packet::Sender auv_sender(drivers::beacon_packet::Key::from_hex(kKey), 1, 9000);
+  const auto send_ping_aged = [&](double age_s) {
+    drivers::beacon_packet::Packet ping;
+    ping.type = drivers::beacon_packet::MessageType::kPing;
+    ping.time_ns = utc_now_ns() - static_cast<std::int64_t>(age_s * 1e9);
+    const auto enc = auv_sender.send(ping);
+    asio::write(s, asio::buffer(drivers::evologics::encode_send_im(2, enc.view(), false, {})));
+  };
+  send_ping_aged(3.0);
+  ASSERT_TRUE(health_->wait_counter(beacon_health(), "pkt.stale", 1, 5s)) << bcount("pkt.stale");
+  EXPECT_EQ(bcount("pkt.accepted"), 0u);
+  EXPECT_EQ(bcount("pings_answered"), 0u);
+  EXPECT_EQ(health_->state(beacon_health()).value_or(0),
+            static_cast<int>(runtime::dds::HealthState::kDegraded));
+  send_ping_aged(1.0);
+  ASSERT_TRUE(health_->wait_counter(beacon_health(), "pkt.accepted", 1, 5s));
+  EXPECT_EQ(bcount("pkt.stale"), 1u);
+  beacon.reset();  // deactivation writes the stats file
+  std::ifstream f(stats);
+  ASSERT_TRUE(f.good()) << stats;
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["counters"]["pkt.stale"].get<std::uint64_t>(), 1u) << j.dump();
+  EXPECT_EQ(j["counters"]["pkt.accepted"].get<std::uint64_t>(), 1u) << j.dump();
+}
+
+// The key still overrides the derived default: with max_packet_age_s 60 the same 3 s old ping
+// is accepted.
+TEST_F(ModemRelay, evologics_beacon_max_packet_age_s_overrides_the_one_period_default) {
+  TruthPublisher truth(*p_, ns_, {{"asv1", asv}}, "asv1");
+  auto e = emulator();
+  std::this_thread::sleep_for(300ms);
+  Running beacon(drivers::evologics::make_component(),
+                 beacon_yaml(e->port(1), "period_s: 2\nmax_packet_age_s: 60\n"));
+  namespace asio = boost::asio;
+  asio::io_context io;
+  asio::ip::tcp::socket s(io);
+  s.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"),
+                                    static_cast<unsigned short>(e->port(0))));
+  drivers::beacon_packet::Sender auv_sender(drivers::beacon_packet::Key::from_hex(kKey), 1, 9100);
+  drivers::beacon_packet::Packet ping;
+  ping.type = drivers::beacon_packet::MessageType::kPing;
+  ping.time_ns = utc_now_ns() - 3'000'000'000;
+  const auto enc = auv_sender.send(ping);
+  asio::write(s, asio::buffer(drivers::evologics::encode_send_im(2, enc.view(), false, {})));
+  ASSERT_TRUE(health_->wait_counter(beacon_health(), "pkt.accepted", 1, 5s));
+  EXPECT_EQ(bcount("pkt.stale"), 0u);
 }
 
 // A beacon without relay_vehicle counts the estimates it receives and publishes none.
