@@ -17,7 +17,17 @@ foreach(idl ${SBNAV_IDL_FILES})
     VERBATIM)
   list(APPEND gen_sources ${gen_dir}/${name}.cxx ${gen_dir}/${name}PubSubTypes.cxx)
 endforeach()
-add_library(sbnav_msgs ${gen_sources})
+# The sequence bounds the typed writer checks (fastddsgen 2.x does not): sbnav/msg/bounds.hpp.
+set(bounds_hpp ${gen_dir}/bounds.hpp)
+add_custom_command(
+  OUTPUT ${bounds_hpp}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+  COMMAND ${CMAKE_COMMAND} "-DIDL_FILES=${SBNAV_IDL_FILES}" -DOUTPUT=${bounds_hpp}
+          -P ${PROJECT_SOURCE_DIR}/cmake/IdlBounds.cmake
+  DEPENDS ${SBNAV_IDL_FILES} ${PROJECT_SOURCE_DIR}/cmake/IdlBounds.cmake
+  COMMENT "IDL sequence bounds"
+  VERBATIM)
+add_library(sbnav_msgs ${gen_sources} ${bounds_hpp})
 target_include_directories(sbnav_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)
 target_link_libraries(sbnav_msgs PUBLIC fastcdr fastrtps)
 set_target_properties(sbnav_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -83,6 +83,10 @@ PlayStats play(recorder::storage::Reader& reader, const PlayOptions& o, const st
     q.durability = md.count("durability") && md.at("durability") == "transient_local"
                        ? runtime::dds::Durability::kTransientLocal
                        : runtime::dds::Durability::kVolatile;
+    // A transient-local KEEP_ALL writer keeps every sample for late joiners and blocks once
+    // its history is full (Fast DDS 2.9): such channels (Health) replay with a bounded history.
+    if (q.durability == runtime::dds::Durability::kTransientLocal)
+      q.profile = "sbnav_transient_local_writer";
     q.max_sample_bytes = 64u << 20;
     try {
       out->writer = std::make_unique<runtime::dds::RawWriter>(participant, out_topic, type, q);

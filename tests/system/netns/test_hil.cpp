@@ -23,25 +23,41 @@ json load(const fs::path& p) {
   return json::parse(in);
 }
 
-// Every message a host's components published on a data topic is in its bag, and no writer
-// has a hole after the recorder's first message of it. Health published before the recorder
-// matched (each component starts with it, on a volatile topic) is the only leading loss allowed;
-// it is reported, not hidden.
-void expect_complete(const fs::path& host, const std::vector<std::string>& component_stats) {
+// Every message a host's components published is in its bag, and no writer has a hole, Health
+// included: Health is transient-local (the last 32 samples), so what a component published
+// before the recorder matched it reaches the recorder when it does. With `all_health`, every
+// Health writer of the host has a stats file (the recorder's own included), and the bag holds
+// exactly the Health messages they count; without (the world's emulators write none), at least.
+void expect_complete(const fs::path& host, const std::vector<std::string>& component_stats,
+                     bool all_health = true) {
   SCOPED_TRACE(host.string());
+  const std::string health = "rt/sbnav/health";
   const json rec = load(host / "stats-recorder.json");
+  std::uint64_t health_published = rec["published"].value(health, std::uint64_t{0});
   for (const auto& name : component_stats) {
     const json c = load(host / name);
     for (const auto& [topic, n] : c["published"].items()) {
-      if (topic == "rt/sbnav/health") continue;
+      if (topic == health) {
+        health_published += n.get<std::uint64_t>();
+        continue;
+      }
       ASSERT_TRUE(rec["recorded"].contains(topic)) << topic << " not recorded";
       EXPECT_EQ(rec["recorded"][topic].get<std::uint64_t>(), n.get<std::uint64_t>()) << topic;
     }
   }
+  ASSERT_TRUE(rec["recorded"].contains(health)) << "no Health recorded";
+  const auto health_recorded = rec["recorded"][health].get<std::uint64_t>();
+  if (all_health) {
+    EXPECT_EQ(health_recorded, health_published) << "Health messages recorded vs published";
+  } else {
+    EXPECT_GE(health_recorded, health_published) << "Health messages recorded vs published";
+  }
   for (const auto& [topic, t] : rec["topics"].items()) {
     for (const auto& w : t["writers"]) {
-      const auto leading = w["first_sequence"].get<std::uint64_t>() - 1;
-      EXPECT_EQ(w["lost"].get<std::uint64_t>(), topic == "rt/sbnav/health" ? leading : 0u)
+      if (topic == health)
+        EXPECT_EQ(w["first_sequence"].get<std::uint64_t>(), 1u)
+            << "Health writer " << w["guid"].get<std::string>() << " recorded from a later sample";
+      EXPECT_EQ(w["lost"].get<std::uint64_t>(), 0u)
           << topic << " writer " << w["guid"].get<std::string>() << " has holes";
     }
   }
@@ -83,7 +99,7 @@ TEST(Hil, short_mission_across_three_namespaces_matches_the_simulator) {
   EXPECT_GE(modem["cycle.measured"].get<int>(), 22) << "of 30 cycles, 10 % lost";
   EXPECT_EQ(modem["cycle.replies_rejected"].get<int>(), 0);
 
-  expect_complete(out / "world", {"stats-sim.json"});
+  expect_complete(out / "world", {"stats-sim.json"}, false);
   expect_complete(out / "auv", {"stats-dvl.json", "stats-modem.json", "stats-estimator.json"});
   expect_complete(out / "asv", {"stats-modem.json", "stats-gnss.json"});
   const json asv_rec = load(out / "asv" / "stats-recorder.json");

@@ -62,6 +62,37 @@
       </times>
     </data_writer>
 
+    <!-- Transient-local writers: Health (rt/sbnav/health) and the player's channels recorded
+         as transient-local. The last 32 samples per writer, so a reader that matches late (the
+         recorder, a monitor started after the components) still gets a component's first
+         messages; volatile, those were lost to discovery. KEEP_LAST, because Fast DDS 2.9 never
+         removes acknowledged samples from a transient-local writer's history: KEEP_ALL would
+         block the writer for good once max_samples were written. Health is a state (the newest
+         wins), and 32 samples are 32 s at the usual 1 Hz, far more than discovery takes. -->
+    <data_writer profile_name="sbnav_transient_local_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>32</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>32</max_samples_per_instance>
+          <allocated_samples>32</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>1</sec></max_blocking_time>
+        </reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+
     <data_reader profile_name="sbnav_reliable_reader">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>

@@ -2,8 +2,12 @@
 
 #include <sbnav/msg/DepthPubSubTypes.h>
 #include <sbnav/msg/NavEstimatePubSubTypes.h>
+#include <sbnav/msg/ParticleCloudPubSubTypes.h>
+#include <sbnav/msg/SoundSpeedProfilePubSubTypes.h>
 
+#include <algorithm>
 #include <array>
+#include <map>
 #include <condition_variable>
 #include <cstdlib>
 #include <string>
@@ -12,6 +16,7 @@
 
 #include "sbnav/runtime/dds/cdr.hpp"
 #include "sbnav/runtime/dds/dds.hpp"
+#include "sbnav/runtime/dds/health.hpp"
 #include "sbnav/runtime/dds/raw.hpp"
 #include "sbnav/runtime/dds/topics.hpp"
 
@@ -158,6 +163,147 @@ TEST(DdsRuntime, raw_reader_and_writer_meet_typed_endpoints_bit_for_bit) {
   std::unique_lock<std::mutex> lock(m);
   ASSERT_TRUE(cv.wait_for(lock, 10s, [&] { return typed_got.size() == 3; }));
   EXPECT_EQ(typed_got, (std::vector<double>{10.0, 20.0, 30.0}));
+}
+
+// Health is transient-local with the last 32 samples: a reader that matches late, as the
+// recorder does (it discovers the writer, then subscribes with the writer's durability), still
+// gets a component's first messages, up to the depth; the discovery says what is offered.
+TEST(DdsRuntime, health_published_before_a_late_recorder_matched_still_reaches_it) {
+  runtime::dds::load_profiles();
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<runtime::dds::WriterDiscovery> found;
+  runtime::dds::Participant a("health_side");
+  const std::string component = "health_test_" + std::to_string(::getpid());
+  runtime::dds::HealthPublisher early(a, component + "_early");
+  runtime::dds::HealthPublisher many(a, component + "_many");
+  for (int i = 0; i < 5; ++i) early.publish(runtime::dds::HealthState::kBoot, {{"i", i}}, "");
+  for (int i = 0; i < 40; ++i) many.publish(runtime::dds::HealthState::kNormal, {{"i", i}}, "");
+  EXPECT_EQ(early.published(), 5u);
+  runtime::dds::Participant b("late_recorder", [&](const runtime::dds::WriterDiscovery& d) {
+    std::lock_guard<std::mutex> lock(m);
+    if (d.topic == runtime::dds::kHealthTopic) found.push_back(d);
+    cv.notify_all();
+  });
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 10s, [&] { return found.size() >= 2; }));
+    EXPECT_EQ(found[0].durability, runtime::dds::Durability::kTransientLocal);
+    EXPECT_EQ(found[0].reliability, runtime::dds::Reliability::kReliable);
+  }
+  std::map<runtime::dds::Guid, std::vector<std::int64_t>> sequences;
+  runtime::dds::RawQos q;
+  q.durability = runtime::dds::Durability::kTransientLocal;
+  runtime::dds::RawReader reader(b, runtime::dds::kHealthTopic, "sbnav::msg::Health", q,
+                                 [&](runtime::dds::RawReader& r) {
+                                   std::vector<std::uint8_t> bytes;
+                                   runtime::dds::RawSampleInfo info;
+                                   while (r.take(bytes, info)) {
+                                     std::lock_guard<std::mutex> lock(m);
+                                     sequences[info.writer].push_back(info.sequence);
+                                     cv.notify_all();
+                                   }
+                                 });
+  std::unique_lock<std::mutex> lock(m);
+  ASSERT_TRUE(cv.wait_for(lock, 10s, [&] {
+    std::size_t n = 0;
+    for (const auto& [g, v] : sequences) n += v.size();
+    return n >= 5 + 32;
+  }));
+  ASSERT_EQ(sequences.size(), 2u);
+  std::vector<std::vector<std::int64_t>> got;
+  for (const auto& [g, v] : sequences) got.push_back(v);
+  std::sort(got.begin(), got.end(), [](const auto& x, const auto& y) { return x.size() < y.size(); });
+  EXPECT_EQ(got[0], (std::vector<std::int64_t>{1, 2, 3, 4, 5}));  // every one of them
+  ASSERT_EQ(got[1].size(), 32u);                                  // the depth: the last 32
+  EXPECT_EQ(got[1].front(), 9);
+  EXPECT_EQ(got[1].back(), 40);
+}
+
+// fastddsgen 2.x serialises a bounded sequence of any length. The typed writer refuses a
+// sample that breaks a bound of its IDL, for each kind of bounded field sbnav has: a sequence
+// of structs (Health.counters <= 64), of structs with bounded strings (NavEstimate.extra <= 8)
+// and of numbers (SoundSpeedProfile.depth_m, c_mps <= 10000). Unbounded sequences
+// (ParticleCloud) pass. A bounded string cannot break its bound: fastddsgen makes it a
+// fixed_string<N>, which keeps the first N characters. Refusals are counted per writer, per
+// participant and in every Health the participant publishes.
+TEST(DdsRuntime, a_sample_that_breaks_an_idl_bound_is_refused_counted_and_in_health) {
+  runtime::dds::load_profiles();
+  const std::string ns = "bounds" + std::to_string(::getpid());
+  runtime::dds::Participant p("bounds_test");
+
+  runtime::dds::Writer<msg::Health, msg::HealthPubSubType> health(p, runtime::dds::topic_name(ns, "auv1", "h"));
+  msg::Health h;
+  h.counters().resize(64);
+  EXPECT_TRUE(health.write(h));
+  h.counters().resize(65);
+  EXPECT_EQ(msg::bounds::violation(h), "Health.counters: 65 elements, IDL bound 64");
+  EXPECT_FALSE(health.write(h));
+  EXPECT_EQ(health.published(), 1u);
+  EXPECT_EQ(health.refused(), 1u);
+
+  runtime::dds::Writer<msg::NavEstimate, msg::NavEstimatePubSubType> nav(p, runtime::dds::topic_name(ns, "auv1", "nav"));
+  msg::NavEstimate n;
+  n.extra().resize(8);
+  EXPECT_TRUE(nav.write(n));
+  n.extra().resize(9);
+  EXPECT_FALSE(nav.write(n));
+  EXPECT_EQ(nav.refused(), 1u);
+
+  runtime::dds::Writer<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType> ssp(
+      p, runtime::dds::topic_name(ns, "auv1", "ssp"));
+  msg::SoundSpeedProfile sp;
+  sp.depth_m().assign(10000, 1.0);
+  sp.c_mps().assign(10000, 1500.0);
+  EXPECT_TRUE(ssp.write(sp));
+  sp.depth_m().push_back(1.0);
+  EXPECT_NE(msg::bounds::violation(sp).find("SoundSpeedProfile.depth_m: 10001"), std::string::npos);
+  EXPECT_FALSE(ssp.write(sp));
+  sp.depth_m().pop_back();
+  sp.c_mps().push_back(1500.0);
+  EXPECT_NE(msg::bounds::violation(sp).find("SoundSpeedProfile.c_mps: 10001"), std::string::npos);
+  EXPECT_FALSE(ssp.write(sp));
+  EXPECT_EQ(ssp.refused(), 2u);
+  EXPECT_EQ(ssp.published(), 1u);
+
+  runtime::dds::Writer<msg::ParticleCloud, msg::ParticleCloudPubSubType> cloud(
+      p, runtime::dds::topic_name(ns, "auv1", "cloud"));
+  msg::ParticleCloud c;
+  c.x_m().assign(20000, 1.0f);
+  c.y_m().assign(20000, 1.0f);
+  c.weight().assign(20000, 1.0f);
+  EXPECT_TRUE(msg::bounds::violation(c).empty());
+  EXPECT_TRUE(cloud.write(c));
+
+  msg::Counter named;
+  named.name(std::string(100, 'x'));
+  EXPECT_EQ(named.name().size(), 64u);  // the type holds the bound
+
+  EXPECT_EQ(p.refused_out_of_bounds(), 4u);
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<msg::Health> got;
+  runtime::dds::Reader<msg::Health, msg::HealthPubSubType> reader(
+      p, runtime::dds::kHealthTopic, [&](const msg::Health& x) {
+        std::lock_guard<std::mutex> lock(m);
+        got.push_back(x);
+        cv.notify_all();
+      });
+  const std::string me = "bounds_test_" + std::to_string(::getpid());
+  runtime::dds::HealthPublisher pub(p, me);
+  ASSERT_TRUE(pub.wait_for_readers(1, 10s));
+  pub.publish(runtime::dds::HealthState::kNormal, {{"own", 7}}, "");
+  std::unique_lock<std::mutex> lock(m);
+  ASSERT_TRUE(cv.wait_for(lock, 10s, [&] {
+    return std::any_of(got.begin(), got.end(), [&](const msg::Health& x) { return x.component_name() == me; });
+  }));
+  std::map<std::string, std::uint64_t> counters;
+  for (const auto& x : got) {
+    if (x.component_name() != me) continue;
+    for (const auto& k : x.counters()) counters[k.name().to_string()] = k.value();
+  }
+  EXPECT_EQ(counters["dds.refused_out_of_bounds"], 4u);
+  EXPECT_EQ(counters["own"], 7u);
 }
 
 TEST(DdsRuntime, a_raw_topic_refuses_a_second_type_under_the_same_name) {

@@ -29,6 +29,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <sbnav/msg/bounds.hpp>
 #include <spdlog/spdlog.h>
 
 #include "sbnav/runtime/dds/raw.hpp"
@@ -96,6 +97,9 @@ class Participant {
   const std::string& name() const { return name_; }
   /// The DDS-Security identity in use ($SBNAV_SECURITY_DIR), empty without security.
   const std::string& security_identity() const { return security_identity_; }
+  /// Samples its typed writers refused for breaking a bound of their IDL (Writer::write).
+  std::uint64_t refused_out_of_bounds() const { return refused_out_of_bounds_; }
+  void count_refused_out_of_bounds() { ++refused_out_of_bounds_; }
 
  private:
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
@@ -109,6 +113,7 @@ class Participant {
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, bool> registered_;
+  std::atomic<std::uint64_t> refused_out_of_bounds_{0};
 };
 
 /// Why a secure participant may be refused a writer (`publish`) or reader on `topic`, from its
@@ -193,12 +198,23 @@ class Writer {
   Writer& operator=(const Writer&) = delete;
 
   /// Publishes `sample`, waiting while the readers' history is full. Throws if the writer fails
-  /// or `stop` becomes true while waiting.
-  void write(const T& sample, const std::atomic<bool>* stop = nullptr) {
+  /// or `stop` becomes true while waiting. A sample that breaks a sequence bound of its IDL is
+  /// refused: not published, counted (refused(), the participant's refused_out_of_bounds(), in
+  /// every Health of its process) and logged; returns false then. fastddsgen 2.x would send it
+  /// (or, beyond the type's maximum size, fail the write, which looked like a full history
+  /// here and was retried for ever).
+  bool write(const T& sample, const std::atomic<bool>* stop = nullptr) {
+    if (const std::string why = msg::bounds::violation(sample); !why.empty()) {
+      const std::uint64_t n = ++refused_;
+      p_.count_refused_out_of_bounds();
+      if (n == 1 || n % 1000 == 0)
+        spdlog::warn("{}: sample refused, it breaks its IDL: {} ({} refused so far)", topic_, why, n);
+      return false;
+    }
     for (;;) {
       if (writer_->write(const_cast<T*>(&sample))) {
         ++published_;
-        return;
+        return true;
       }
       ++blocked_;  // max_blocking_time elapsed with the history full: a slow reader
       if (stop && stop->load()) throw DdsError("stopped while writing on " + topic_);
@@ -224,6 +240,8 @@ class Writer {
   std::set<ParticipantId> reader_participants() const { return listener_.counter.peers(); }
   std::uint64_t published() const { return published_; }
   std::uint64_t blocked() const { return blocked_; }
+  /// Samples refused because they break a bound of their IDL (never published).
+  std::uint64_t refused() const { return refused_; }
   const std::string& topic() const { return topic_; }
 
  private:
@@ -242,6 +260,7 @@ class Writer {
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::atomic<std::uint64_t> published_{0};
   std::atomic<std::uint64_t> blocked_{0};
+  std::atomic<std::uint64_t> refused_{0};
 };
 
 /// Typed reader calling `on_sample` for every valid sample, from Fast DDS's threads (callers

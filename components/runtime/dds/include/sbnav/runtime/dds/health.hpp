@@ -14,10 +14,12 @@ namespace sbnav::runtime::dds {
 
 enum class HealthState : unsigned char { kBoot = 0, kNormal = 1, kDegraded = 2, kError = 3 };
 
+/// Transient-local, the last 32 samples (profile sbnav_transient_local_writer): a reader that matches
+/// late, the recorder above all, still gets the component's first messages.
 class HealthPublisher {
  public:
   HealthPublisher(Participant& p, std::string component)
-      : component_(std::move(component)), writer_(p, kHealthTopic) {}
+      : participant_(p), component_(std::move(component)), writer_(p, kHealthTopic, "sbnav_transient_local_writer") {}
 
   void publish(HealthState state, const std::map<std::string, std::uint64_t>& counters,
                const std::string& last_error) {
@@ -27,6 +29,14 @@ class HealthPublisher {
                    .count());
     h.component_name(component_);
     h.state(static_cast<unsigned char>(state));
+    // Samples the process's writers refused for breaking their IDL (Writer::write), first:
+    // the bound below must not cut it off.
+    if (const std::uint64_t refused = participant_.refused_out_of_bounds(); refused > 0) {
+      msg::Counter c;
+      c.name("dds.refused_out_of_bounds");
+      c.value(refused);
+      h.counters().push_back(c);
+    }
     for (const auto& [name, value] : counters) {
       if (h.counters().size() >= 64) break;  // the IDL bound
       msg::Counter c;
@@ -47,6 +57,7 @@ class HealthPublisher {
   }
 
  private:
+  Participant& participant_;
   std::string component_;
   Writer<msg::Health, msg::HealthPubSubType> writer_;
 };
