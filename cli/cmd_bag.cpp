@@ -62,6 +62,8 @@ int bag_record(int argc, char** argv) {
       "output,o", po::value<std::string>()->required(), "bag file to write (.mcap)")(
       "compression", po::value<std::string>()->default_value("zstd"), "zstd, lz4 or none")(
       "duration", po::value<double>()->default_value(0.0), "stop after S seconds (0: at SIGINT/SIGTERM)")(
+      "clock", po::value<std::string>()->default_value("utc"),
+      "log_time: utc (receive time) or mission (each message's mission stamp, for a simulation)")(
       "stats", po::value<std::string>(), "write the recorder's counters to this JSON file");
   po::positional_options_description pos;
   pos.add("topics", -1);
@@ -87,13 +89,15 @@ int bag_record(int argc, char** argv) {
   try {
     std::regex check(o.exclude, std::regex::ECMAScript);
     wo.compression = recorder::mcap::parse_compression(p.vm["compression"].as<std::string>());
+    o.clock = recorder::dds::parse_bag_clock(p.vm["clock"].as<std::string>());
   } catch (const std::exception& e) {
     std::cerr << "sbnav bag record: " << e.what() << "\n";
     return 2;
   }
   install_stop_handlers();
   auto writer = recorder::mcap::open_mcap_writer(p.vm["output"].as<std::string>(), wo);
-  writer->add_metadata("sbnav", {{"version", sbnav::version::full()}, {"commit", sbnav::version::commit()}, {"recorded_by", "sbnav bag record"}});
+  writer->add_metadata("sbnav", {{"version", sbnav::version::full()}, {"commit", sbnav::version::commit()},
+                                 {"recorded_by", "sbnav bag record"}, {"clock", recorder::dds::to_string(o.clock)}});
   recorder::dds::Recorder rec(o, *writer);
   const auto t0 = std::chrono::steady_clock::now();
   while (!g_bag_stop && rec.failure().empty() &&

@@ -172,6 +172,8 @@ int cmd_run(int argc, char** argv) {
     write_yaml(internal / "params" / "recorder.yaml",
                {{"output", quoted((out / "mission.mcap").string())}, {"mission", quoted(mission_path.string())},
                 {"seed", quoted(std::to_string(seed))},
+                // Mission-time stamps: the bag's log times follow them (a 6 h mission spans 6 h).
+                {"clock", "mission"},
                 // The simulator writes it at its end; the recorder stores it in the bag at close.
                 {"bound_file", quoted((out / "bound.json").string())},
                 {"stats_file", quoted((internal / "stats-recorder.json").string())}});

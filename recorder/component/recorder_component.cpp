@@ -117,6 +117,16 @@ class RecorderComponent : public runtime::dds::Component {
     stats_file_ = p.string("stats_file", "", "where to write the counters at release (JSON); {date} as in output");
     mission_file_ = p.string("mission", "", "mission file to store in the bag's metadata (replay needs it)");
     seed_ = p.string("seed", "", "mission seed, stored in the metadata");
+    const std::string clock =
+        p.string("clock", "utc",
+                 "what log_time follows: utc (the wall-clock receive time; a vehicle, where the "
+                 "stamps are UTC) or mission (each message's mission stamp; a simulation, so the "
+                 "bag spans the mission's time, as rosbag2 with use_sim_time)");
+    try {
+      clock_ = dds::parse_bag_clock(clock);
+    } catch (const std::invalid_argument& e) {
+      throw runtime::dds::ParamError(p.source() + ": " + e.what());
+    }
     bound_file_ = p.string("bound_file", "",
                            "JSON the simulator writes at its end (bound.json), stored at close as metadata sbnav_bound");
     health_period_ns_ = static_cast<std::int64_t>(
@@ -153,11 +163,13 @@ class RecorderComponent : public runtime::dds::Component {
       for (const auto& [rel, text] : mission_files_) md["mission_file:" + rel] = text;
     }
     if (!seed_.empty()) md["seed"] = seed_;
+    md["clock"] = dds::to_string(clock_);
     writer_->add_metadata("sbnav", md);
     dds::RecorderOptions o;
     o.topics = topics_;
     o.exclude = exclude_;
     o.chunk_mission_ns = chunk_mission_ns_;
+    o.clock = clock_;
     recorder_ = std::make_unique<dds::Recorder>(o, *writer_);
     stop_ = false;
     health_thread_ = std::thread([this] { health_loop(); });
@@ -273,6 +285,7 @@ class RecorderComponent : public runtime::dds::Component {
   std::size_t refused_logged_ = 0;
   bool failure_logged_ = false;
   std::string output_, path_, exclude_, stats_file_, stats_path_, mission_file_, mission_text_, seed_, bound_file_;
+  dds::BagClock clock_ = dds::BagClock::kUtc;
   std::map<std::string, std::string> mission_files_;  // relative path -> text
   std::vector<std::string> topics_;
   recorder::mcap::WriterOptions options_;

@@ -9,6 +9,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "sbnav/runtime/dds/dds.hpp"
@@ -60,6 +61,14 @@ std::optional<std::int64_t> leading_int64(const uint8_t* data, std::size_t size)
   std::uint64_t v = 0;
   for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(b[little ? i : 7 - i]) << (8 * i);
   return static_cast<std::int64_t>(v);
+}
+
+const char* to_string(BagClock c) { return c == BagClock::kMission ? "mission" : "utc"; }
+
+BagClock parse_bag_clock(const std::string& s) {
+  if (s == "utc") return BagClock::kUtc;
+  if (s == "mission") return BagClock::kMission;
+  throw std::invalid_argument("clock must be utc or mission, not '" + s + "'");
 }
 
 bool mission_stamped(const std::string& type_name) {
@@ -155,7 +164,7 @@ struct Recorder::Impl {
     t->reliability = d.reliability;
     t->durability = d.durability == Durability::kVolatile ? Durability::kVolatile
                                                           : Durability::kTransientLocal;
-    t->stamped = opts.chunk_mission_ns > 0 && mission_stamped(d.type);
+    t->stamped = mission_stamped(d.type);
     recorder::storage::Channel ch;
     ch.topic = d.topic;
     ch.message_encoding = "cdr";
@@ -229,11 +238,13 @@ struct Recorder::Impl {
       m.data = bytes.data();
       m.size = bytes.size();
       try {
-        if (t.stamped) {
+        std::optional<std::int64_t> stamp;
+        if (t.stamped) stamp = leading_int64(bytes.data(), bytes.size());
+        if (stamp) {
           // The mission clock is the latest stamp seen: worlds simulated in parallel run at
           // different mission times, and the leading one drives the chunks.
-          if (auto stamp = leading_int64(bytes.data(), bytes.size())) {
-            mission_clock_ns = std::max(mission_clock_ns.value_or(*stamp), *stamp);
+          mission_clock_ns = std::max(mission_clock_ns.value_or(*stamp), *stamp);
+          if (opts.chunk_mission_ns > 0) {
             if (!chunk_start_ns) {
               chunk_start_ns = mission_clock_ns;
             } else if (*mission_clock_ns >= *chunk_start_ns + opts.chunk_mission_ns) {
@@ -241,6 +252,12 @@ struct Recorder::Impl {
               chunk_start_ns = mission_clock_ns;
             }
           }
+        }
+        if (opts.clock == BagClock::kMission) {
+          // The message's own mission stamp; without one (Health, foreign types) the mission
+          // clock as far as it has come. Before 0 (never in sbnav's missions): 0.
+          const std::int64_t mission = stamp ? *stamp : mission_clock_ns.value_or(0);
+          m.log_time_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(mission, 0));
         }
         storage.write(m);
       } catch (const std::exception& e) {

@@ -2,6 +2,7 @@
 #include <cinttypes>
 #include <cstdio>
 #include <ctime>
+#include <map>
 
 #include "sbnav/recorder/mcap/bag_info.hpp"
 
@@ -17,6 +18,38 @@ std::string iso_utc(uint64_t time_ns) {
                 tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, frac);
   return buf;
 }
+
+std::string clock_of_stamp(int64_t stamp_ns) {
+  return stamp_ns < 100'000'000'000'000'000 ? "mission" : "utc";
+}
+
+namespace {
+
+// The stamp of the first message of an sbnav type that begins with `long long stamp_ns`
+// (every sbnav::msg type but Health, stamped with the wall clock), read from its plain CDR.
+std::string inferred_clock(McapReader& reader) {
+  std::map<ChannelId, bool> stamped;
+  for (const ChannelStats& c : reader.channels()) {
+    const std::string& type = c.channel.schema.name;
+    stamped[c.id] = type.rfind("sbnav::msg::", 0) == 0 && type != "sbnav::msg::Health";
+  }
+  std::string clock;
+  try {
+    reader.read([&](const MessageView& m) {
+      if (!stamped[m.channel] || m.size < 12 || m.data[0] != 0 || m.data[1] > 1) return true;
+      const bool little = m.data[1] == 1;
+      uint64_t v = 0;
+      for (int i = 0; i < 8; ++i) v |= static_cast<uint64_t>(m.data[4 + (little ? i : 7 - i)]) << (8 * i);
+      clock = clock_of_stamp(static_cast<int64_t>(v));
+      return false;
+    });
+  } catch (const BagError&) {
+    // A damaged data section: `info` still shows the rest; the clock stays unknown.
+  }
+  return clock;
+}
+
+}  // namespace
 
 BagInfo bag_info(const std::string& path) {
   auto reader = McapReader::open(path);
@@ -65,7 +98,14 @@ BagInfo bag_info(McapReader& reader, const std::string& path) {
   info.schema_count = s.schema_count;
   info.attachment_count = s.attachment_count;
   info.metadata_count = s.metadata_count;
-  for (const auto& [name, values] : reader.metadata()) info.metadata_names.push_back(name);
+  const auto metadata = reader.metadata();
+  for (const auto& [name, values] : metadata) info.metadata_names.push_back(name);
+  if (const auto it = metadata.find("sbnav"); it != metadata.end() && it->second.count("clock")) {
+    info.clock = it->second.at("clock");
+  } else {
+    info.clock = inferred_clock(reader);
+    info.clock_inferred = !info.clock.empty();
+  }
   return info;
 }
 
@@ -131,6 +171,9 @@ std::string format_bag_info(const BagInfo& info) {
                                             : 0.0);
     add("chunk data:", line);
   }
+  add("clock:", info.clock.empty()      ? std::string("unknown (no stamped sbnav message)")
+                : !info.clock_inferred ? info.clock + " (the recorder's metadata)"
+                                       : info.clock + " (inferred from the stamps; log_time is the receive time)");
   add("attachments:", std::to_string(info.attachment_count));
   std::string names;
   for (const std::string& n : info.metadata_names) names += (names.empty() ? "" : ", ") + n;
@@ -181,6 +224,8 @@ nlohmann::json to_json(const BagInfo& info) {
   j["attachment_count"] = info.attachment_count;
   j["metadata_count"] = info.metadata_count;
   j["metadata_names"] = info.metadata_names;
+  j["clock"] = info.clock;
+  j["clock_inferred"] = info.clock_inferred;
   nlohmann::json channels = nlohmann::json::array();
   for (const ChannelInfo& c : info.channels) {
     channels.push_back({{"id", c.id},

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 #include <sbnav/msg/GroundTruthPubSubTypes.h>
+#include <sbnav/msg/HealthPubSubTypes.h>
 #include <sbnav/msg/NavEstimatePubSubTypes.h>
 #include <unistd.h>
 
@@ -196,6 +197,51 @@ TEST(Recorder, chunks_are_flushed_every_second_of_mission_time) {
   std::vector<std::size_t> expected;
   for (std::size_t s = 1; s <= 10; ++s) expected.push_back(10 * s);
   EXPECT_EQ(storage.bag->flush_after, expected);
+}
+
+// On the mission clock (a simulation), log_time is each message's mission stamp, as rosbag2
+// logs with use_sim_time, so a mission simulated in a fraction of a second still spans its
+// 10 s; a message without a mission stamp (Health, on the wall clock) is logged at the latest
+// mission stamp received before it. publish_time stays the DDS source time (wall clock).
+TEST(Recorder, on_the_mission_clock_log_time_is_the_messages_mission_stamp) {
+  runtime::dds::Participant pub("recorder_test_mission_clock");
+  const std::string nav = unique_topic("mc_nav");
+  const std::string health = unique_topic("mc_health");
+  runtime::dds::Writer<msg::NavEstimate, msg::NavEstimatePubSubType> w(pub, nav);
+  runtime::dds::Writer<msg::Health, msg::HealthPubSubType> wh(pub, health);
+  MemoryStorage storage;
+  RecorderOptions o;
+  o.topics = {nav, health};
+  o.clock = BagClock::kMission;
+  Recorder rec(o, storage.writer);
+  ASSERT_TRUE(rec.wait_for_topics(2, 10s));
+  ASSERT_TRUE(w.wait_for_readers(1, 10s));
+  ASSERT_TRUE(wh.wait_for_readers(1, 10s));
+  const auto before_ns = static_cast<uint64_t>(
+      std::chrono::system_clock::now().time_since_epoch() / std::chrono::nanoseconds(1));
+  msg::Health h;
+  h.stamp_ns(static_cast<long long>(before_ns));
+  h.component_name("test");
+  wh.write(h);  // before any mission stamp: at 0
+  ASSERT_TRUE(wh.wait_for_acknowledgments(10s));
+  for (int k = 0; k <= 100; ++k) w.write(estimate(k));  // 0 .. 10 s at 10 Hz
+  ASSERT_TRUE(w.wait_for_acknowledgments(10s));
+  wh.write(h);  // after the one at 10 s
+  ASSERT_TRUE(wh.wait_for_acknowledgments(10s));
+  rec.stop();
+  ASSERT_EQ(storage.bag->messages.size(), 103u);
+  std::vector<uint64_t> nav_times, health_times;
+  for (const auto& m : storage.bag->messages) {
+    const bool is_nav = storage.bag->channels.at(m.channel - 1).topic == nav;
+    (is_nav ? nav_times : health_times).push_back(m.log_time_ns);
+    EXPECT_GE(m.publish_time_ns, before_ns - 1'000'000'000ull);  // still the source clock
+  }
+  ASSERT_EQ(nav_times.size(), 101u);
+  for (std::size_t k = 0; k < nav_times.size(); ++k) EXPECT_EQ(nav_times[k], k * 100'000'000ull) << k;
+  EXPECT_EQ(health_times, (std::vector<uint64_t>{0, 10'000'000'000ull}));
+  EXPECT_EQ(to_string(BagClock::kMission), std::string("mission"));
+  EXPECT_EQ(parse_bag_clock("utc"), BagClock::kUtc);
+  EXPECT_THROW(parse_bag_clock("gps"), std::invalid_argument);
 }
 
 TEST(Recorder, a_storage_failure_stops_writing_is_reported_and_samples_are_still_counted) {

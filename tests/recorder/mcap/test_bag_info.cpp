@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <map>
 
 #include "bag_test_util.hpp"
 #include "support/mock_storage.hpp"
@@ -159,12 +160,58 @@ TEST(BagInfo, a_log_time_of_2_pow_64_minus_1_is_shown_as_the_number) {
     const std::string text = format_bag_info(info);
     EXPECT_NE(text.find("(18446744073709551614)"), std::string::npos) << text;
     EXPECT_NE(text.find("(18446744073709551615)"), std::string::npos) << text;
-    EXPECT_EQ(text.find("unknown"), std::string::npos) << text;
+    EXPECT_EQ(text.find("start:        unknown"), std::string::npos) << text;
+    EXPECT_EQ(text.find("end:          unknown"), std::string::npos) << text;
     const nlohmann::json j = to_json(info);
     EXPECT_EQ(j.at("end_time_ns").get<uint64_t>(), kMax);
     EXPECT_EQ(j.at("channels").at(0).at("first_log_time_ns").get<uint64_t>(), kMax);
     EXPECT_EQ(j.at("times_known"), true);
   }
+}
+
+// The clock of a bag: from the "sbnav" metadata's "clock" the recorder writes, else (a bag
+// from before it did) inferred from the first message of a stamped sbnav type: a stamp below
+// 10^17 ns is mission time. Health (wall-clock stamps) does not count.
+TEST(BagInfo, shows_the_clock_from_the_metadata_or_infers_it_from_the_stamps) {
+  TempDir dir;
+  // Plain little-endian CDR: the encapsulation header, then the leading long long stamp_ns.
+  const auto cdr = [](int64_t stamp) {
+    std::vector<uint8_t> b = {0, 1, 0, 0};
+    for (int i = 0; i < 8; ++i) b.push_back(static_cast<uint8_t>(static_cast<uint64_t>(stamp) >> (8 * i)));
+    return b;
+  };
+  const auto bag = [&](const std::string& name, const std::map<std::string, std::string>* md,
+                       int64_t stamp) {
+    const std::string path = dir.file(name);
+    auto w = open_mcap_writer(path, fixture_options());
+    if (md) w->add_metadata("sbnav", *md);
+    const ChannelId h = w->add_channel(make_channel("rt/sbnav/health", "sbnav::msg::Health"));
+    const ChannelId nav = w->add_channel(make_channel("rt/sbnav/auv1/nav", "sbnav::msg::NavEstimate"));
+    const auto wall = cdr(1'700'000'000'000'000'000);
+    w->write({h, 1, 1, 1, wall.data(), wall.size()});  // first, and not a mission stamp
+    const auto p = cdr(stamp);
+    w->write({nav, 1, 2, 2, p.data(), p.size()});
+    w->close();
+    return bag_info(path);
+  };
+  const std::map<std::string, std::string> mission{{"clock", "mission"}};
+  BagInfo a = bag("recorded.mcap", &mission, 1'700'000'000'000'000'000);  // the metadata wins
+  EXPECT_EQ(a.clock, "mission");
+  EXPECT_FALSE(a.clock_inferred);
+  EXPECT_NE(format_bag_info(a).find("clock:        mission (the recorder's metadata)"), std::string::npos)
+      << format_bag_info(a);
+  EXPECT_EQ(to_json(a).at("clock"), "mission");
+  BagInfo b = bag("old_sim.mcap", nullptr, 5'000'000'000);
+  EXPECT_EQ(b.clock, "mission");
+  EXPECT_TRUE(b.clock_inferred);
+  EXPECT_NE(format_bag_info(b).find("mission (inferred from the stamps; log_time is the receive time)"),
+            std::string::npos);
+  const std::map<std::string, std::string> no_clock{{"version", "old"}};
+  BagInfo c = bag("old_vehicle.mcap", &no_clock, 1'700'000'000'000'000'000);
+  EXPECT_EQ(c.clock, "utc");
+  EXPECT_TRUE(c.clock_inferred);
+  EXPECT_EQ(clock_of_stamp(99'999'999'999'999'999), "mission");
+  EXPECT_EQ(clock_of_stamp(100'000'000'000'000'000), "utc");
 }
 
 TEST(BagInfo, formats_utc_times_with_nanoseconds) {

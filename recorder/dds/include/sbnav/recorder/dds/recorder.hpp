@@ -26,6 +26,20 @@
 
 namespace sbnav::recorder::dds {
 
+/// Which clock a bag's log_time follows (its "clock" metadata, `bag info` shows it).
+enum class BagClock {
+  /// The wall-clock receive time (UTC), as on a vehicle, where every stamp is UTC too.
+  kUtc,
+  /// Simulation (mission-time stamps, 0 at the start): the message's own stamp_ns, as rosbag2
+  /// logs with use_sim_time; a message without one (Health) at the latest mission stamp
+  /// received so far (0 before any). A 6 h mission simulated in 15 s then spans 6 h, and
+  /// `bag play --rate 1` takes 6 h. publish_time stays the DDS source time (wall clock).
+  kMission,
+};
+const char* to_string(BagClock c);
+/// "utc" or "mission"; throws std::invalid_argument otherwise.
+BagClock parse_bag_clock(const std::string& s);
+
 struct RecorderOptions {
   /// Topics to record (exact names); empty: every topic discovered.
   std::vector<std::string> topics;
@@ -35,6 +49,7 @@ struct RecorderOptions {
   /// Close the open chunk when the mission clock advanced this far since the chunk began
   /// (0: only the storage's own log-time and size limits).
   std::int64_t chunk_mission_ns = 1'000'000'000;
+  BagClock clock = BagClock::kUtc;
   /// The schema of a type name, or nullopt (recorded schemaless). Default: sbnav's own IDL.
   std::function<std::optional<recorder::storage::Schema>(const std::string& type_name)> schema_for;
 };

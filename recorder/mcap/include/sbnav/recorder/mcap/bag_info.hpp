@@ -48,7 +48,17 @@ struct BagInfo {
   uint64_t attachment_count = 0;
   uint64_t metadata_count = 0;
   std::vector<std::string> metadata_names;
+  // The clock of the bag's stamps and, for sbnav's recorder since it wrote it, of its log
+  // times: "mission" (simulation: stamps from 0, log_time the mission stamp) or "utc" (a
+  // vehicle: UTC stamps, log_time the receive time). From the "sbnav" metadata's "clock";
+  // older bags: inferred from the first stamped message (a stamp before 1973, 10^17 ns, is
+  // mission time), and their log times are receive times whatever it says. "" when neither.
+  std::string clock;
+  bool clock_inferred = false;
 };
+
+// The clock a stamp belongs to: "mission" below 10^17 ns (3 years of mission), else "utc".
+std::string clock_of_stamp(int64_t stamp_ns);
 
 // Reads what `info` shows: from the summary section when present (no chunk is decompressed),
 // otherwise by a linear scan. Throws BagError when the bag cannot be read.
