@@ -22,6 +22,11 @@ target_link_libraries(sbnav_render PRIVATE opencv_core opencv_imgproc opencv_img
                       sbnav_warnings)
 
 # Any scene a decoder can produce (NaN, infinities, INT64 stamps, long names) draws without a
-# crash: replayed by CTest as fuzz.render.corpus, fuzzed with scripts/fuzz.sh render.
+# crash: replayed by CTest as fuzz.render.corpus (the scene builder and the layouts, cheap) and
+# fuzz.render_pixels.corpus (drawn), fuzzed with scripts/fuzz.sh render / render_pixels.
 sbnav_add_fuzzer(NAME render SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_render.cpp
+                 LIBS sbnav_render CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)
+# The same inputs drawn to the last pixel: about 25 inputs/s under the sanitizers, so it runs
+# for time, not to 10^7 (BENCHMARKS.md, fuzzing).
+sbnav_add_fuzzer(NAME render_pixels SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_render_pixels.cpp
                  LIBS sbnav_render CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)

@@ -75,9 +75,9 @@ Layout make_layout(cv::Rect avail, Bounds b, cv::Size legend, int column_min_w, 
   return L;
 }
 
-int title_block(cv::Mat* img, const std::string& title, const std::string& subtitle,
+int title_block(cv::Mat* img, int width, const std::string& title, const std::string& subtitle,
                 const Style& st, double* title_font) {
-  const int w = img->cols;
+  const int w = width;
   double tf = st.title_font;
   while (tf > 0.35 && text_box(title, tf, st.title_px).width > w - 2 * st.pad) tf *= 0.94;
   double sf = st.small_font;
@@ -85,11 +85,11 @@ int title_block(cv::Mat* img, const std::string& title, const std::string& subti
   if (title_font) *title_font = tf;
   const TextBox tb = text_box(title, tf, st.title_px);
   int y = st.pad + st.px(4);
-  put_text(*img, title, {w / 2, y}, tf, bgr(kBlack), st.title_px, Align::centre);
+  if (img) put_text(*img, title, {w / 2, y}, tf, bgr(kBlack), st.title_px, Align::centre);
   y += tb.height;
   if (!subtitle.empty()) {
     y += st.px(8);
-    put_text(*img, subtitle, {w / 2, y}, sf, bgr(kMuted), st.text_px, Align::centre);
+    if (img) put_text(*img, subtitle, {w / 2, y}, sf, bgr(kMuted), st.text_px, Align::centre);
     y += text_box(subtitle, sf, st.text_px).height;
   }
   return y + st.px(18);

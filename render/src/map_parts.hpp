@@ -75,7 +75,9 @@ struct Margins {
   int left, right, top, bottom;
 };
 
-int title_block(cv::Mat* img, const std::string& title, const std::string& subtitle,
+/// The title and subtitle, centred on an image `width` pixels wide; returns the y below them.
+/// `img` null: measures only (the layout without pixels).
+int title_block(cv::Mat* img, int width, const std::string& title, const std::string& subtitle,
                 const Style& st, double* title_font = nullptr);
 
 // ---- legend (map_legend.cpp) ----

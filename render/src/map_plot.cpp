@@ -17,11 +17,14 @@
 namespace sbnav::render::detail {
 namespace {
 
-Plot draw_map(const CleanScene& scene, const Map& m, const Options& opt, ImageKind kind) {
+// `pixels` false: the layout only (title block, margins, scale, plot and column), no image;
+// what the cheap fuzz oracle runs (render/fuzz/fuzz_render.cpp).
+Plot draw_map(const CleanScene& scene, const Map& m, const Options& opt, ImageKind kind,
+              bool pixels) {
   Plot out;
   const cv::Size size(opt.width_px, opt.height_px);
   const Style st(size);
-  out.img = cv::Mat(size, CV_8UC3, cv::Scalar(255, 255, 255));
+  if (pixels) out.img = cv::Mat(size, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::Mat& img = out.img;
   (void)scene;
 
@@ -39,7 +42,7 @@ Plot draw_map(const CleanScene& scene, const Map& m, const Options& opt, ImageKi
 
   // Title, margins, layout (twice: the left margin depends on the tick labels).
   out.info.title = m.title;
-  const int top = title_block(&img, m.title, m.subtitle, st);
+  const int top = title_block(pixels ? &img : nullptr, size.width, m.title, m.subtitle, st);
   const TextBox tick_tb = text_box("0", st.tick_font, st.text_px);
   const TextBox label_tb = text_box("east [m]", st.label_font, st.text_px);
   const int tick_len = st.px(7);
@@ -66,6 +69,14 @@ Plot draw_map(const CleanScene& scene, const Map& m, const Options& opt, ImageKi
   const cv::Rect plot = L.plot;
   const MapTransform& t = L.t;
   out.info.map = t;
+  out.info.kind = kind;
+  out.info.width_px = size.width;
+  out.info.height_px = size.height;
+  if (!pixels) {
+    out.info.legend_entries = legend_entries(items);
+    if (L.side) out.info.legend = to_pixel_rect(cv::Rect(L.column.x, L.column.y, legend.width, legend.height));
+    return out;
+  }
 
   // Grid.
   const std::vector<double> te = ticks(t.east_min_m, t.east_max_m(), L.step_m);
@@ -260,7 +271,8 @@ std::string format_duration(double s) {
   return buf;
 }
 
-Plot draw_trajectory(const CleanScene& scene, const CleanVehicle& v, const Options& opt) {
+Plot draw_trajectory(const CleanScene& scene, const CleanVehicle& v, const Options& opt,
+                     bool pixels) {
   Map m;
   m.vehicles = {&v};
   m.beacons = &scene.beacons;
@@ -300,13 +312,13 @@ Plot draw_trajectory(const CleanScene& scene, const CleanVehicle& v, const Optio
                   " range circles");
   }
   m.subtitle = join(sub, ";   ");
-  Plot p = draw_map(scene, m, opt, ImageKind::trajectory);
+  Plot p = draw_map(scene, m, opt, ImageKind::trajectory, pixels);
   p.info.vehicle = v.name;
   p.info.relative_path = std::filesystem::path(v.folder) / "trajectory.png";
   return p;
 }
 
-Plot draw_overview(const CleanScene& scene, const Options& opt) {
+Plot draw_overview(const CleanScene& scene, const Options& opt, bool pixels) {
   Map m;
   m.overview = true;
   m.beacons = &scene.beacons;
@@ -321,7 +333,7 @@ Plot draw_overview(const CleanScene& scene, const Options& opt) {
   const std::string d = duration_of(m.vehicles);
   if (!d.empty()) sub.push_back(d);
   m.subtitle = join(sub, ";   ");
-  Plot p = draw_map(scene, m, opt, ImageKind::overview);
+  Plot p = draw_map(scene, m, opt, ImageKind::overview, pixels);
   p.info.relative_path = "overview.png";
   return p;
 }

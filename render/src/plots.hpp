@@ -15,10 +15,12 @@ struct Plot {
   ImageInfo info;
 };
 
-/// trajectory.png of one vehicle (Figs. 2, 7, 8).
-Plot draw_trajectory(const CleanScene& scene, const CleanVehicle& v, const Options& opt);
+/// trajectory.png of one vehicle (Figs. 2, 7, 8). `pixels` false: its ImageInfo (title, map
+/// transform, legend entries) from the layout alone, no image.
+Plot draw_trajectory(const CleanScene& scene, const CleanVehicle& v, const Options& opt,
+                     bool pixels = true);
 /// overview.png: every vehicle on one map.
-Plot draw_overview(const CleanScene& scene, const Options& opt);
+Plot draw_overview(const CleanScene& scene, const Options& opt, bool pixels = true);
 /// errors.png of one vehicle with truth (Figs. 3, 4).
 Plot draw_errors(const CleanScene& scene, const CleanVehicle& v, const Options& opt);
 

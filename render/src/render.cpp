@@ -99,6 +99,25 @@ Drawing draw_checked(const Scene& scene, const Options& opt) {
 }
 }  // namespace
 
+Drawing lay_out_scene(const Scene& scene, const Options& opt) {
+  check(opt, scene);
+  Drawing d;
+  d.warnings = scene.warnings;
+  const detail::CleanScene clean = detail::clean_scene(scene, opt, d.warnings);
+  if (clean.vehicles.empty()) d.warnings.push_back("the scene has no vehicles; nothing drawn");
+  std::size_t drawn = 0;
+  for (const auto& v : clean.vehicles) {
+    d.stats.insert(d.stats.end(), v.stats.begin(), v.stats.end());
+    if (!drawable(v)) continue;
+    ++drawn;
+    d.images.push_back(to_image(detail::draw_trajectory(clean, v, opt, false)));
+  }
+  if (clean.vehicles.size() > 1 && drawn > 0) {
+    d.images.push_back(to_image(detail::draw_overview(clean, opt, false)));
+  }
+  return d;
+}
+
 RenderResult render_scene(const Scene& scene, const Options& opt, const fs::path& out_dir) {
   std::error_code ec;
   const fs::file_status st = fs::status(out_dir, ec);

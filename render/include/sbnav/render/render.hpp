@@ -231,6 +231,13 @@ struct RenderResult {
 /// covariances) is skipped with a warning.
 Drawing draw_scene(const Scene& scene, const Options& opt);
 
+/// What draw_scene computes before any pixel: the scene's statistics, warnings and notes, and
+/// the ImageInfo of every map (trajectory.png of each drawable vehicle, overview.png), from the
+/// same layout code, with empty `bgr`. No errors.png or states.png: their layouts are drawn as
+/// they go. Throws as draw_scene does. The cheap fuzz oracle (render/fuzz): two orders of
+/// magnitude faster than drawing.
+Drawing lay_out_scene(const Scene& scene, const Options& opt);
+
 /// draw_scene, then PNG files: `<vehicle>/trajectory.png` and `<vehicle>/errors.png` for every
 /// vehicle (always in a folder of its own, even when there is one), `<vehicle>/states.png`
 /// for a vehicle whose estimators carry extra states (each state against time with +/-3 sigma
