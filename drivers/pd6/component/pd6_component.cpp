@@ -288,6 +288,8 @@ class DvlComponent : public runtime::dds::Component {
     j["published"][dvl_->topic()] = dvl_->published();
     j["published"][attitude_->topic()] = attitude_->published();
     j["published"][depth_->topic()] = depth_->published();
+    // Health too, as every component counts it: what the bag must hold of it (HIL test).
+    j["published"][health_->topic()] = health_->published();
     std::ofstream(stats_file_) << j.dump(2) << "\n";
   }
 
