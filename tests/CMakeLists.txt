@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Every test executable runs through tests/support/shm_guard.sh (CTest and gtest_discover_tests
+# prefix a target's CROSSCOMPILING_EMULATOR, which new targets take from this variable): a test
+# that leaves a Fast DDS file in /dev/shm fails and is named. SBNAV_SHM_GUARD=0 turns it off.
+set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/support/shm_guard.sh)
+
 # Tests mirror the source tree: tests/<folder>/ tests <folder>/ (tests/components/estimator/core
 # the estimator core, tests/drivers/pd6 the PD6 driver, ...). tests/cli runs the sbnav executable,
 # tests/system the whole system (statistical acceptance, golden outputs, network namespaces),

@@ -14,3 +14,8 @@ set_tests_properties(repo.a_core_linking_the_runtime_fails_the_configuration PRO
 # their folders.
 add_test(NAME repo.include_prefixes_and_namespaces_follow_the_folders
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout_convention.sh ${PROJECT_SOURCE_DIR})
+
+# The per-test /dev/shm guard every test runs through (tests/CMakeLists.txt): it names a test
+# that leaves a Fast DDS file, and only then fails it.
+add_test(NAME repo.shm_guard_names_a_test_that_leaves_a_shared_memory_file
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shm_guard_check.sh ${PROJECT_SOURCE_DIR})
