@@ -69,7 +69,8 @@ int bag_record(int argc, char** argv) {
   pos.add("topics", -1);
   auto p = parse_options(argc, argv, "sbnav bag record [--all | TOPIC...] [--exclude REGEX] -o FILE.mcap", desc, pos,
                          "Records every topic it discovers (or the TOPICs) as raw CDR with each type's IDL as\n"
-                         "schema, receive time as log_time and source timestamp as publish_time. Prints\n"
+                         "schema, receive time (or with --clock mission the mission stamp) as log_time and\n"
+                         "source timestamp as publish_time. Prints\n"
                          "per-topic counts and losses (from the writers' sequence numbers) at the end.\n"
                          "Exit status: 0 ok, 1 a storage failure or lost messages, 2 bad usage.");
   if (p.exit_status) return *p.exit_status;
@@ -240,6 +241,10 @@ int bag_cat(int argc, char** argv) {
     }
     for (const auto& t : topics)
       if (!present.count(t)) std::cerr << "sbnav bag cat: warning: no topic " << t << " in the bag\n";
+    // A bag on the mission clock: log times are mission seconds, not dates of 1970.
+    const auto md = reader->metadata();
+    const bool mission_clock =
+        md.count("sbnav") && md.at("sbnav").count("clock") && md.at("sbnav").at("clock") == "mission";
     reader->read([&](const recorder::storage::MessageView& m) {
       auto it = routes.find(m.channel);
       if (it == routes.end()) return true;
@@ -271,7 +276,15 @@ int bag_cat(int argc, char** argv) {
       if (json) {
         std::cout << line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
       } else {
-        std::cout << recorder::mcap::iso_utc(m.log_time_ns) << " " << r.topic << " ";
+        if (mission_clock) {
+          char t[48];
+          std::snprintf(t, sizeof t, "%llu.%09llu", static_cast<unsigned long long>(m.log_time_ns / 1'000'000'000u),
+                        static_cast<unsigned long long>(m.log_time_ns % 1'000'000'000u));
+          std::cout << "mission " << t << " s";
+        } else {
+          std::cout << recorder::mcap::iso_utc(m.log_time_ns);
+        }
+        std::cout << " " << r.topic << " ";
         if (line.contains("message"))
           std::cout << line["message"].dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
         else

@@ -71,6 +71,16 @@ void expect_run_matches_sim(const fs::path& mission, const fs::path& dir, std::s
   EXPECT_EQ(ja["bag"]["lost_by_sequence"], 0);
   EXPECT_TRUE(fs::exists(dir / "run" / "mission.mcap"));
   EXPECT_GT(ja["bag"]["messages"].get<long long>(), 1000);
+  // The bag is on the mission clock: it spans the mission from its start (log_time is each
+  // message's mission stamp), not the seconds of wall time the run took.
+  std::string info_out;
+  ASSERT_EQ(run("bag info --json " + (dir / "run" / "mission.mcap").string(), &info_out), 0) << info_out;
+  const auto info = nlohmann::json::parse(info_out.substr(info_out.find('{')));
+  EXPECT_EQ(info["clock"], "mission");
+  EXPECT_EQ(info["clock_inferred"], false);
+  EXPECT_LE(info["start_time_ns"].get<long long>(), 1'000'000'000) << "mission time starts at 0";
+  EXPECT_GT(info["duration_s"].get<double>(), 10.0 * ja["launch_wall_s"].get<double>())
+      << "a mission simulated faster than real time spans its mission time";
   // ... and the bag was rendered, a pair of images per AUV.
   for (const auto& [vehicle, e] : ja["vehicles"].items()) {
     EXPECT_TRUE(fs::exists(dir / "run" / vehicle / "trajectory.png")) << vehicle;

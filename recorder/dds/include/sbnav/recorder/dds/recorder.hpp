@@ -3,7 +3,8 @@
 /// The recorder front end: discovers every DDS writer (built-in discovery gives topic, type
 /// name and QoS), subscribes to the topics it is asked for with raw-bytes readers whose
 /// reliability and durability copy the writer's, and writes each sample to a recorder::storage::Writer with
-/// its receive time (log_time) and source timestamp (publish_time). It counts what it received
+/// its receive time or, on the mission clock, its mission stamp (log_time; see BagClock) and its
+/// source timestamp (publish_time). It counts what it received
 /// per remote writer and detects loss from the writers' sequence numbers.
 ///
 /// Chunks close at least every `chunk_mission_ns` of mission time: sbnav's sensor, estimate
