@@ -26,9 +26,14 @@ list() { find "$dir" -maxdepth 1 \( -name 'fastrtps_*' -o -name 'sem.fastrtps_*'
 # Every file of $dir that some process has open (an fd) or mapped, one pass over /proc.
 in_use_list() {
   {
-    awk -v d="$dir/" 'index($0, d) { print substr($0, index($0, d) + length(d)) }' /proc/[0-9]*/maps 2>/dev/null
+    # cat, not awk on the files: a process that ends meanwhile takes its maps with it, and
+    # mawk stops at the first file it cannot open.
+    cat /proc/[0-9]*/maps 2>/dev/null |
+      awk -v d="$dir/" 'index($0, d) { print substr($0, index($0, d) + length(d)) }'
     find /proc/[0-9]*/fd -maxdepth 1 -lname "$dir/*" -printf '%l\n' 2>/dev/null | sed "s|^$dir/||"
-  } | sed 's/ (deleted)$//' | sort -u
+  } | sed 's/ (deleted)$//' | sort -u |
+    # A segment's named mutex (sem.<segment>_mutex) is open only while locked: in use with it.
+    awk '{ print; print "sem." $0 "_mutex" }' | sort -u
 }
 
 before=$(list)
@@ -36,9 +41,17 @@ before=$(list)
 rc=$?
 after=$(list)
 fresh=$(comm -13 <(printf '%s\n' "$before") <(printf '%s\n' "$after") | sed '/^$/d')
+# Unused new files, looked at twice: a concurrent test that is ending closes its files a little
+# before it removes them, so only what is still there and unused a moment later counts.
+unused() { comm -23 <(printf '%s\n' "$1") <(in_use_list) | sed '/^$/d'; }
 left=()
 if [[ -n "$fresh" ]]; then
-  while IFS= read -r f; do left+=("$f"); done < <(comm -23 <(printf '%s\n' "$fresh") <(in_use_list))
+  candidates=$(unused "$fresh")
+  if [[ -n "$candidates" ]]; then
+    sleep "${SBNAV_SHM_GUARD_SETTLE_S:-2}"
+    candidates=$(comm -12 <(printf '%s\n' "$candidates") <(list))
+    [[ -n "$candidates" ]] && while IFS= read -r f; do left+=("$f"); done < <(unused "$candidates")
+  fi
 fi
 
 if ((${#left[@]} > 0)); then

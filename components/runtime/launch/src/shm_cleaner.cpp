@@ -35,6 +35,16 @@ std::optional<unsigned> port_lock_number(const std::string& name) {
   return static_cast<unsigned>(n);
 }
 
+/// The segment of a port's or segment's named mutex: "fastrtps_port7411" of
+/// "sem.fastrtps_port7411_mutex" (boost::interprocess::named_mutex), or nothing.
+std::optional<std::string> mutex_segment(const std::string& name) {
+  static const std::string head = "sem.", tail = "_mutex";
+  if (name.size() <= head.size() + tail.size() || name.rfind(head, 0) != 0 ||
+      name.compare(name.size() - tail.size(), tail.size(), tail) != 0)
+    return std::nullopt;
+  return name.substr(head.size(), name.size() - head.size() - tail.size());
+}
+
 }  // namespace
 
 std::vector<unsigned> ShmCleaner::held() const {
@@ -95,9 +105,20 @@ std::vector<std::string> ShmCleaner::clean() {
   if (fresh.empty()) return removed;
   const std::set<std::string> used =
       cfg_.keep_in_use ? detail::files_in_use(dir_) : std::set<std::string>{};
+  const std::vector<std::string> all = list();
+  const std::set<std::string> present(all.begin(), all.end());
+  // Whether this pass removes `segment` (a segment is never a port's `_el` lock).
+  const auto goes = [&](const std::string& segment) {
+    return !before_.count(segment) && !(cfg_.keep_in_use && used.count(dir_ + "/" + segment));
+  };
   for (const auto& n : fresh) {
     const std::string path = dir_ + "/" + n;
     if (used.count(path)) continue;
+    // A port's named mutex is open only while it is locked, so it looks unused while its port
+    // lives. Fast DDS's ~Port opens it to remove the port segment and, finding it gone, keeps
+    // the segment for good: the fastrtps_port<N> files that -j2 test runs left behind (a
+    // launcher's clean removed a concurrent test's mutexes). It goes with its segment only.
+    if (const auto segment = mutex_segment(n); segment && present.count(*segment) && !goes(*segment)) continue;
     const auto port = port_lock_number(n);
     const bool in_our_domains = port && (cfg_.port_domains.empty() ||
                                          (*port >= 7400 && cfg_.port_domains.count(static_cast<int>((*port - 7400) / 250))));

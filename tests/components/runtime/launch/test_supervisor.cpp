@@ -527,6 +527,32 @@ TEST(LaunchShm, cleaner_holds_only_ports_of_the_launch_s_domains) {
                                                "fastrtps_port7911_el"}));
 }
 
+// A live port's named mutex (sem.fastrtps_port<N>_mutex) is open only while locked. Removing it
+// made Fast DDS keep the port's segment for ever (~Port opens the mutex to remove it): so it
+// stays while its segment is in use, and goes with its segment, or alone when it has none.
+TEST(LaunchShm, cleaner_keeps_the_mutex_of_a_live_port_and_removes_it_with_its_segment) {
+  TempDir d;
+  ShmHygiene cfg;
+  cfg.dir = d.str();
+  cfg.hold_dead_ports = false;
+  ShmCleaner c(cfg);
+  c.snapshot();
+  for (const std::string f : {"fastrtps_port7410", "sem.fastrtps_port7410_mutex", "fastrtps_port7412",
+                              "sem.fastrtps_port7412_mutex", "sem.fastrtps_port7414_mutex"})
+    std::ofstream(d / f).put('x');
+  const int live = ::open((d / "fastrtps_port7410").c_str(), O_RDONLY | O_CLOEXEC);  // its owner
+  ASSERT_GE(live, 0);
+  auto removed = c.clean();
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_port7412", "sem.fastrtps_port7412_mutex",
+                                               "sem.fastrtps_port7414_mutex"}));
+  EXPECT_TRUE(fs::exists(d / "sem.fastrtps_port7410_mutex")) << "the live port's mutex";
+  ::close(live);  // the owner ended
+  removed = c.clean();
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_port7410", "sem.fastrtps_port7410_mutex"}));
+}
+
 TEST(LaunchShm, cleaner_keeps_the_snapshot_and_does_nothing_when_disabled) {
   TempDir d;
   std::ofstream(d / "fastrtps_old").put('x');
