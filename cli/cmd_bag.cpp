@@ -67,12 +67,15 @@ int bag_record(int argc, char** argv) {
       "output,o", po::value<std::string>()->required(), "bag file to write (.mcap)")(
       "compression", po::value<std::string>()->default_value("zstd"), "zstd, lz4 or none")(
       "duration", po::value<double>()->default_value(0.0), "stop after S seconds (0: at SIGINT/SIGTERM)")(
+      "clock", po::value<std::string>()->default_value("utc"),
+      "log_time: utc (receive time) or mission (each message's mission stamp, for a simulation)")(
       "stats", po::value<std::string>(), "write the recorder's counters to this JSON file");
   po::positional_options_description pos;
   pos.add("topics", -1);
   auto p = parse_options(argc, argv, "sbnav bag record [--all | TOPIC...] [--exclude REGEX] -o FILE.mcap", desc, pos,
                          "Records every topic it discovers (or the TOPICs) as raw CDR with each type's IDL as\n"
-                         "schema, receive time as log_time and source timestamp as publish_time. Prints\n"
+                         "schema, receive time (or with --clock mission the mission stamp) as log_time and\n"
+                         "source timestamp as publish_time. Prints\n"
                          "per-topic counts and losses (from the writers' sequence numbers) at the end.\n"
                          "Exit status: 0 ok, 1 a storage failure or lost messages, 2 bad usage.");
   if (p.exit_status) return *p.exit_status;
@@ -92,13 +95,15 @@ int bag_record(int argc, char** argv) {
   try {
     std::regex check(o.exclude, std::regex::ECMAScript);
     wo.compression = recorder::mcap::parse_compression(p.vm["compression"].as<std::string>());
+    o.clock = recorder::dds::parse_bag_clock(p.vm["clock"].as<std::string>());
   } catch (const std::exception& e) {
     std::cerr << "sbnav bag record: " << e.what() << "\n";
     return 2;
   }
   install_stop_handlers();
   auto writer = recorder::mcap::open_mcap_writer(p.vm["output"].as<std::string>(), wo);
-  writer->add_metadata("sbnav", {{"version", sbnav::version::full()}, {"commit", sbnav::version::commit()}, {"recorded_by", "sbnav bag record"}});
+  writer->add_metadata("sbnav", {{"version", sbnav::version::full()}, {"commit", sbnav::version::commit()},
+                                 {"recorded_by", "sbnav bag record"}, {"clock", recorder::dds::to_string(o.clock)}});
   recorder::dds::Recorder rec(o, *writer);
   const auto t0 = std::chrono::steady_clock::now();
   while (!g_bag_stop && rec.failure().empty() &&
@@ -296,6 +301,10 @@ int bag_cat(int argc, char** argv) {
     }
     for (const auto& t : topics)
       if (!present.count(t)) std::cerr << "sbnav bag cat: warning: no topic " << t << " in the bag\n";
+    // A bag on the mission clock: log times are mission seconds, not dates of 1970.
+    const auto md = reader->metadata();
+    const bool mission_clock =
+        md.count("sbnav") && md.at("sbnav").count("clock") && md.at("sbnav").at("clock") == "mission";
     reader->read([&](const recorder::storage::MessageView& m) {
       auto it = routes.find(m.channel);
       if (it == routes.end()) return true;
@@ -327,7 +336,15 @@ int bag_cat(int argc, char** argv) {
       if (json) {
         std::cout << line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
       } else {
-        std::cout << recorder::mcap::iso_utc(m.log_time_ns) << " " << r.topic << " ";
+        if (mission_clock) {
+          char t[48];
+          std::snprintf(t, sizeof t, "%llu.%09llu", static_cast<unsigned long long>(m.log_time_ns / 1'000'000'000u),
+                        static_cast<unsigned long long>(m.log_time_ns % 1'000'000'000u));
+          std::cout << "mission " << t << " s";
+        } else {
+          std::cout << recorder::mcap::iso_utc(m.log_time_ns);
+        }
+        std::cout << " " << r.topic << " ";
         if (line.contains("message"))
           std::cout << line["message"].dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
         else

@@ -231,6 +231,8 @@ int cmd_run(int argc, char** argv) {
     write_yaml(internal / "params" / "recorder.yaml",
                {{"output", quoted((out / "mission.mcap").string())}, {"mission", quoted(mission_path.string())},
                 {"seed", quoted(std::to_string(seed))},
+                // Mission-time stamps: the bag's log times follow them (a 6 h mission spans 6 h).
+                {"clock", "mission"},
                 // The simulator writes it at its end; the recorder stores it in the bag at close.
                 {"bound_file", quoted((out / "bound.json").string())},
                 {"health_readers", std::to_string(1 + bridge_readers)},
@@ -418,6 +420,7 @@ int cmd_run(int argc, char** argv) {
   for (const auto& pr : rep.processes) {
     nlohmann::json e = {{"name", pr.name}, {"pids", pr.pids}, {"restarts", pr.restarts}, {"exit", pr.last.describe()}};
     if (!pr.shm_ports_held.empty()) e["shm_ports_held"] = pr.shm_ports_held;
+    if (pr.state == runtime::launch::ProcessState::kNotStarted) e["not_started"] = pr.why;
     if (const auto it = input_repeats.find(pr.name); it != input_repeats.end()) e.update(it->second);
     procs.push_back(e);
   }

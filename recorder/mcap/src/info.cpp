@@ -2,6 +2,7 @@
 #include <cinttypes>
 #include <cstdio>
 #include <ctime>
+#include <map>
 
 #include "sbnav/recorder/mcap/bag_info.hpp"
 
@@ -17,6 +18,38 @@ std::string iso_utc(uint64_t time_ns) {
                 tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, frac);
   return buf;
 }
+
+std::string clock_of_stamp(int64_t stamp_ns) {
+  return stamp_ns < 100'000'000'000'000'000 ? "mission" : "utc";
+}
+
+namespace {
+
+// The stamp of the first message of an sbnav type that begins with `long long stamp_ns`
+// (every sbnav::msg type but Health, stamped with the wall clock), read from its plain CDR.
+std::string inferred_clock(McapReader& reader) {
+  std::map<ChannelId, bool> stamped;
+  for (const ChannelStats& c : reader.channels()) {
+    const std::string& type = c.channel.schema.name;
+    stamped[c.id] = type.rfind("sbnav::msg::", 0) == 0 && type != "sbnav::msg::Health";
+  }
+  std::string clock;
+  try {
+    reader.read([&](const MessageView& m) {
+      if (!stamped[m.channel] || m.size < 12 || m.data[0] != 0 || m.data[1] > 1) return true;
+      const bool little = m.data[1] == 1;
+      uint64_t v = 0;
+      for (int i = 0; i < 8; ++i) v |= static_cast<uint64_t>(m.data[4 + (little ? i : 7 - i)]) << (8 * i);
+      clock = clock_of_stamp(static_cast<int64_t>(v));
+      return false;
+    });
+  } catch (const BagError&) {
+    // A damaged data section: `info` still shows the rest; the clock stays unknown.
+  }
+  return clock;
+}
+
+}  // namespace
 
 BagInfo bag_info(const std::string& path) {
   auto reader = McapReader::open(path);
@@ -35,6 +68,7 @@ BagInfo bag_info(McapReader& reader, const std::string& path) {
   info.message_count = s.message_count;
   info.start_time_ns = s.message_start_time_ns;
   info.end_time_ns = s.message_end_time_ns;
+  info.times_known = s.message_times_known;
   if (info.message_count > 0 && info.end_time_ns > info.start_time_ns) {
     info.duration_s = static_cast<double>(info.end_time_ns - info.start_time_ns) * 1e-9;
   }
@@ -64,7 +98,14 @@ BagInfo bag_info(McapReader& reader, const std::string& path) {
   info.schema_count = s.schema_count;
   info.attachment_count = s.attachment_count;
   info.metadata_count = s.metadata_count;
-  for (const auto& [name, values] : reader.metadata()) info.metadata_names.push_back(name);
+  const auto metadata = reader.metadata();
+  for (const auto& [name, values] : metadata) info.metadata_names.push_back(name);
+  if (const auto it = metadata.find("sbnav"); it != metadata.end() && it->second.count("clock")) {
+    info.clock = it->second.at("clock");
+  } else {
+    info.clock = inferred_clock(reader);
+    info.clock_inferred = !info.clock.empty();
+  }
   return info;
 }
 
@@ -102,9 +143,14 @@ std::string format_bag_info(const BagInfo& info) {
                                     : "not used, data section scanned: " + info.scan_reason);
   std::snprintf(line, sizeof line, "%.3f s", info.duration_s);
   add("duration:", line);
-  if (info.message_count > 0) {
+  // Every log time is shown as the number it is, 2^64 - 1 included (a valid MCAP log time).
+  if (info.message_count > 0 && info.times_known) {
     add("start:", iso_utc(info.start_time_ns) + " (" + std::to_string(info.start_time_ns) + ")");
     add("end:", iso_utc(info.end_time_ns) + " (" + std::to_string(info.end_time_ns) + ")");
+  } else if (info.message_count > 0) {
+    const std::string why = " (no index, chunk or message of the bag gives the log times)";
+    add("start:", "unknown" + why);
+    add("end:", "unknown" + why);
   }
   add("messages:",
       std::to_string(info.message_count) +
@@ -125,6 +171,9 @@ std::string format_bag_info(const BagInfo& info) {
                                             : 0.0);
     add("chunk data:", line);
   }
+  add("clock:", info.clock.empty()      ? std::string("unknown (no stamped sbnav message)")
+                : !info.clock_inferred ? info.clock + " (the recorder's metadata)"
+                                       : info.clock + " (inferred from the stamps; log_time is the receive time)");
   add("attachments:", std::to_string(info.attachment_count));
   std::string names;
   for (const std::string& n : info.metadata_names) names += (names.empty() ? "" : ", ") + n;
@@ -161,8 +210,10 @@ nlohmann::json to_json(const BagInfo& info) {
   j["message_count"] = info.message_count;
   j["start_time_ns"] = info.start_time_ns;
   j["end_time_ns"] = info.end_time_ns;
-  j["start_time_utc"] = info.message_count > 0 ? iso_utc(info.start_time_ns) : "";
-  j["end_time_utc"] = info.message_count > 0 ? iso_utc(info.end_time_ns) : "";
+  j["times_known"] = info.times_known;
+  const bool times = info.message_count > 0 && info.times_known;
+  j["start_time_utc"] = times ? iso_utc(info.start_time_ns) : "";
+  j["end_time_utc"] = times ? iso_utc(info.end_time_ns) : "";
   j["duration_s"] = info.duration_s;
   j["chunk_count"] = info.chunk_count;
   j["chunks_by_compression"] = info.chunks_by_compression;
@@ -173,6 +224,8 @@ nlohmann::json to_json(const BagInfo& info) {
   j["attachment_count"] = info.attachment_count;
   j["metadata_count"] = info.metadata_count;
   j["metadata_names"] = info.metadata_names;
+  j["clock"] = info.clock;
+  j["clock_inferred"] = info.clock_inferred;
   nlohmann::json channels = nlohmann::json::array();
   for (const ChannelInfo& c : info.channels) {
     channels.push_back({{"id", c.id},

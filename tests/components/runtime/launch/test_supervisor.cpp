@@ -347,6 +347,33 @@ TEST(LaunchSupervisor, a_start_delay_starts_a_process_after_the_undelayed_ones) 
   EXPECT_THROW(Supervisor(launch_of({late})), LaunchError);
 }
 
+// A launch that ends inside a process's start delay reports that process as not started, with
+// the reason, never as "pending" (which would read as if it still might start).
+TEST(LaunchSupervisor, a_process_whose_start_delay_outlasts_the_launch_is_reported_not_started) {
+  TempDir d;
+  ProcessSpec late;
+  late.name = "late";
+  late.command = {"/bin/sh", "-c", "echo started > " + (d / "late.txt")};
+  late.start_delay_s = 60.0;
+  auto main = child("main", {"--exit", "0"}, Role::kMain);
+  Running run(launch_of({late, main}));
+  const LaunchReport& r = run.join();
+  EXPECT_EQ(r.outcome, Outcome::kCompleted) << r.table();
+  const ProcessReport& l = *r.find("late");
+  EXPECT_EQ(l.state, ProcessState::kNotStarted);
+  EXPECT_STREQ(to_string(l.state), "not started");
+  EXPECT_EQ(l.starts, 0);
+  EXPECT_TRUE(l.pids.empty());
+  EXPECT_NE(l.why.find("every main process exited 0"), std::string::npos) << l.why;
+  EXPECT_NE(l.why.find("start delay of 60 s"), std::string::npos) << l.why;
+  EXPECT_FALSE(fs::exists(d / "late.txt"));
+  const std::string table = r.table();
+  EXPECT_EQ(table.find("pending"), std::string::npos) << table;
+  EXPECT_NE(table.find("late: not started: the launch ended"), std::string::npos) << table;
+  // A process that did start has no reason attached.
+  EXPECT_TRUE(r.find("main")->why.empty());
+}
+
 TEST(LaunchSupervisor, sbnav_as_first_word_runs_the_configured_executable) {
   TempDir d;
   ProcessSpec p;
@@ -510,6 +537,32 @@ TEST(LaunchShm, cleaner_holds_only_ports_of_the_launch_s_domains) {
   std::sort(removed.begin(), removed.end());
   EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_port7399_el", "fastrtps_port7411_el", "fastrtps_port7661_el",
                                                "fastrtps_port7911_el"}));
+}
+
+// A live port's named mutex (sem.fastrtps_port<N>_mutex) is open only while locked. Removing it
+// made Fast DDS keep the port's segment for ever (~Port opens the mutex to remove it): so it
+// stays while its segment is in use, and goes with its segment, or alone when it has none.
+TEST(LaunchShm, cleaner_keeps_the_mutex_of_a_live_port_and_removes_it_with_its_segment) {
+  TempDir d;
+  ShmHygiene cfg;
+  cfg.dir = d.str();
+  cfg.hold_dead_ports = false;
+  ShmCleaner c(cfg);
+  c.snapshot();
+  for (const std::string f : {"fastrtps_port7410", "sem.fastrtps_port7410_mutex", "fastrtps_port7412",
+                              "sem.fastrtps_port7412_mutex", "sem.fastrtps_port7414_mutex"})
+    std::ofstream(d / f).put('x');
+  const int live = ::open((d / "fastrtps_port7410").c_str(), O_RDONLY | O_CLOEXEC);  // its owner
+  ASSERT_GE(live, 0);
+  auto removed = c.clean();
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_port7412", "sem.fastrtps_port7412_mutex",
+                                               "sem.fastrtps_port7414_mutex"}));
+  EXPECT_TRUE(fs::exists(d / "sem.fastrtps_port7410_mutex")) << "the live port's mutex";
+  ::close(live);  // the owner ended
+  removed = c.clean();
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_port7410", "sem.fastrtps_port7410_mutex"}));
 }
 
 TEST(LaunchShm, cleaner_keeps_the_snapshot_and_does_nothing_when_disabled) {

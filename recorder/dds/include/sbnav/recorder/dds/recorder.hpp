@@ -3,7 +3,8 @@
 /// The recorder front end: discovers every DDS writer (built-in discovery gives topic, type
 /// name and QoS), subscribes to the topics it is asked for with raw-bytes readers whose
 /// reliability and durability copy the writer's, and writes each sample to a recorder::storage::Writer with
-/// its receive time (log_time) and source timestamp (publish_time). It counts what it received
+/// its receive time or, on the mission clock, its mission stamp (log_time; see BagClock) and its
+/// source timestamp (publish_time). It counts what it received
 /// per remote writer and detects loss from the writers' sequence numbers.
 ///
 /// Chunks close at least every `chunk_mission_ns` of mission time: sbnav's sensor, estimate
@@ -26,6 +27,20 @@
 
 namespace sbnav::recorder::dds {
 
+/// Which clock a bag's log_time follows (its "clock" metadata, `bag info` shows it).
+enum class BagClock {
+  /// The wall-clock receive time (UTC), as on a vehicle, where every stamp is UTC too.
+  kUtc,
+  /// Simulation (mission-time stamps, 0 at the start): the message's own stamp_ns, as rosbag2
+  /// logs with use_sim_time; a message without one (Health) at the latest mission stamp
+  /// received so far (0 before any). A 6 h mission simulated in 15 s then spans 6 h, and
+  /// `bag play --rate 1` takes 6 h. publish_time stays the DDS source time (wall clock).
+  kMission,
+};
+const char* to_string(BagClock c);
+/// "utc" or "mission"; throws std::invalid_argument otherwise.
+BagClock parse_bag_clock(const std::string& s);
+
 struct RecorderOptions {
   /// Topics to record (exact names); empty: every topic discovered.
   std::vector<std::string> topics;
@@ -35,6 +50,7 @@ struct RecorderOptions {
   /// Close the open chunk when the mission clock advanced this far since the chunk began
   /// (0: only the storage's own log-time and size limits).
   std::int64_t chunk_mission_ns = 1'000'000'000;
+  BagClock clock = BagClock::kUtc;
   /// The schema of a type name, or nullopt (recorded schemaless). Default: sbnav's own IDL.
   std::function<std::optional<recorder::storage::Schema>(const std::string& type_name)> schema_for;
 };
