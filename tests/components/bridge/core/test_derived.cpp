@@ -95,7 +95,7 @@ TEST(Derived, every_derived_schema_is_json) {
   for (const char* n : {"foxglove.LocationFix", "foxglove.SceneUpdate", "foxglove.Log"}) {
     const auto s = derived_schema(n);
     ASSERT_TRUE(s.has_value()) << n;
-    EXPECT_NO_THROW((void)json::parse(*s)) << n;
+    EXPECT_TRUE(json::parse(*s).is_object()) << n;
   }
 }
 
