@@ -190,7 +190,9 @@ class EstimatorComponent : public runtime::dds::Component {
 
  private:
   /// Sound speed profiles (a CTD): applied by stamp with the ranges (fusion.hpp), so a replay
-  /// that feeds them first gives the same estimates. An invalid one is counted and logged.
+  /// that feeds them first gives the same estimates. An invalid one is counted and logged. The
+  /// topic is latched (transient-local): an estimator that starts, or is restarted, after the
+  /// cast was published gets it from the CTD's writer while that lives.
   template <class Feed>
   void subscribe_sound_speed(Feed feed) {
     sound_speed_ = std::make_unique<runtime::dds::Reader<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType>>(
@@ -204,7 +206,8 @@ class EstimatorComponent : public runtime::dds::Component {
               spdlog::info("estimator {}: sound speed profile of {} with {} points from {} ns", vehicle_,
                            m.source().to_string(), m.depth_m().size(), m.stamp_ns());
           });
-        });
+        },
+        runtime::dds::kLatchedReaderProfile);  // a late or restarted estimator still gets the last cast
   }
 
   void publish_loop() {

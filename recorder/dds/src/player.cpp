@@ -107,7 +107,11 @@ PlayStats play(recorder::storage::Reader& reader, const PlayOptions& o, const st
     out->reliable = !(md.count("reliability") && md.at("reliability") == "best_effort");
     runtime::dds::RawQos q;
     q.reliability = out->reliable ? runtime::dds::Reliability::kReliable : runtime::dds::Reliability::kBestEffort;
-    q.durability = md.count("durability") && md.at("durability") == "transient_local"
+    // sbnav's latched types go out transient-local even from a bag that recorded them volatile
+    // (older sbnav): their readers ask for the history (transient-local), which a volatile
+    // writer cannot match, and a transient-local writer matches volatile readers too.
+    const bool latched = type == "sbnav::msg::SoundSpeedProfile" || type == "sbnav::msg::Health";
+    q.durability = latched || (md.count("durability") && md.at("durability") == "transient_local")
                        ? runtime::dds::Durability::kTransientLocal
                        : runtime::dds::Durability::kVolatile;
     // A transient-local KEEP_ALL writer keeps every sample for late joiners and blocks once

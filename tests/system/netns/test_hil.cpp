@@ -54,9 +54,10 @@ void expect_complete(const fs::path& host, const std::vector<std::string>& compo
   }
   for (const auto& [topic, t] : rec["topics"].items()) {
     for (const auto& w : t["writers"]) {
-      if (topic == health)
+      if (topic == health) {
         EXPECT_EQ(w["first_sequence"].get<std::uint64_t>(), 1u)
             << "Health writer " << w["guid"].get<std::string>() << " recorded from a later sample";
+      }
       EXPECT_EQ(w["lost"].get<std::uint64_t>(), 0u)
           << topic << " writer " << w["guid"].get<std::string>() << " has holes";
     }

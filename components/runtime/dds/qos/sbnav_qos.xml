@@ -109,5 +109,24 @@
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
+    <!-- Transient-local readers: the topics whose last samples a late reader must get from a
+         live writer (rt/sbnav/*/sound_speed: an estimator started or restarted after the CTD
+         cast was published). A volatile reader gets nothing of a writer's history. -->
+    <data_reader profile_name="sbnav_transient_local_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>8192</max_samples_per_instance>
+          <allocated_samples>32</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
   </profiles>
 </dds>

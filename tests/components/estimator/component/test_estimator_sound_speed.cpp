@@ -19,6 +19,7 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "support/inbox.hpp"
@@ -74,8 +75,9 @@ TEST(EstimatorSoundSpeed, a_published_cast_corrects_the_ranges_of_the_estimators
   runtime::dds::Writer<msg::Attitude, msg::AttitudePubSubType> attitude(p, runtime::dds::topic_name(ns, "auv1", "attitude"));
   runtime::dds::Writer<msg::Depth, msg::DepthPubSubType> depth(p, runtime::dds::topic_name(ns, "auv1", "depth"));
   runtime::dds::Writer<msg::AcousticRange, msg::AcousticRangePubSubType> range(p, runtime::dds::topic_name(ns, "auv1", "range"));
+  // The topic is latched: the estimator's reader asks for the history, so a writer must offer it.
   runtime::dds::Writer<msg::SoundSpeedProfile, msg::SoundSpeedProfilePubSubType> bad_ctd(
-      p, runtime::dds::topic_name(ns, "auv1", "sound_speed"));
+      p, runtime::dds::topic_name(ns, "auv1", "sound_speed"), runtime::dds::kLatchedWriterProfile);
 
   auto comp = estimator::make_estimator_component();
   ReleaseGuard guard{comp.get()};
@@ -158,6 +160,57 @@ TEST(EstimatorSoundSpeed, a_published_cast_corrects_the_ranges_of_the_estimators
   comp->deactivate();
   EXPECT_EQ(comp->failure(), "");
   comp->release();
+  fs::remove_all(dir);
+}
+
+// The topic is latched: a cast published before the estimator started (the CTD went down
+// the water column before the vehicle's processes came up, or the estimator was restarted)
+// still reaches it, from `sbnav soundspeed publish --hold`, which has no reader at its write.
+TEST(EstimatorSoundSpeed, a_cast_published_before_the_estimator_started_still_reaches_it) {
+  const int pid = static_cast<int>(::getpid());
+  ASSERT_EQ(setenv("SBNAV_DOMAIN", std::to_string(pid % 200 + 10).c_str(), 1), 0);
+  const std::string ns = "ssl" + std::to_string(pid);
+  const fs::path dir = test::fresh_temp_dir("sbnav_ssp", "latched");
+  std::ofstream(dir / "est.yaml")
+      << "vehicle: auv1\noutput_period_s: 5\nprior: {x_m: 0, y_m: 0, sigma_m: 2}\n"
+         "estimators:\n"
+         "  - name: ekf_ctd\n    type: ekf\n"
+         "    range_model: {fraction: 0.001, sound_speed_assumed_mps: 1500, sound_speed_profile: ctd}\n";
+  std::ofstream(dir / "cast.csv") << "depth_m,c_mps\n0,1490\n1000,1490\n";
+  // In the background: published with no reader, then held for up to 60 s (stopped below).
+  const std::string pidfile = (dir / "ctd.pid").string();
+  const auto started = test::run_command("( " + std::string(SBNAV_BINARY) + " soundspeed publish " +
+                                         (dir / "cast.csv").string() + " --auv auv1 --ns " + ns +
+                                         " --readers 0 --hold 60 --stamp-ns 0 > " + (dir / "ctd.log").string() +
+                                         " 2>&1 & echo $! > " + pidfile + " )");
+  ASSERT_EQ(started.status, 0) << started.output;
+  // It has written once its log says so.
+  for (int i = 0; i < 200 && test::slurp(dir / "ctd.log").find("published") == std::string::npos; ++i)
+    std::this_thread::sleep_for(50ms);
+  ASSERT_NE(test::slurp(dir / "ctd.log").find("published 2 points"), std::string::npos) << test::slurp(dir / "ctd.log");
+
+  test::Inbox<msg::Health> healths;
+  const std::string component = "estimator/" + ns + "/auv1";
+  runtime::dds::Participant p("sound_speed_latched_" + ns);
+  runtime::dds::Reader<msg::Health, msg::HealthPubSubType> health(p, "rt/sbnav/health", [&](const msg::Health& h) {
+    if (h.component_name().to_string() == component) healths.push(h);
+  });
+  auto comp = estimator::make_estimator_component();
+  ReleaseGuard guard{comp.get()};
+  runtime::dds::Params params = runtime::dds::Params::from_text("estimators: \"" + (dir / "est.yaml").string() +
+                                                                    "\"\nvehicle: auv1\nns: " + ns + "\nhealth_period_s: 0.05\n",
+                                                                "test");
+  comp->configure(params);
+  comp->activate();
+  EXPECT_TRUE(healths.wait(
+      [](const auto& v) { return !v.empty() && counter(v.back(), "sound_speed_profiles") == std::optional<std::uint64_t>(1); },
+      15s));
+  comp->deactivate();
+  comp->release();
+  guard.c = nullptr;
+  const auto stopped = test::run_command("kill -INT $(cat " + pidfile + ") && tail --pid=$(cat " + pidfile +
+                                         ") -f /dev/null");
+  EXPECT_EQ(stopped.status, 0) << stopped.output;
   fs::remove_all(dir);
 }
 

@@ -12,6 +12,10 @@ namespace sbnav::runtime::dds {
 
 inline constexpr const char* kTopicPrefix = "rt/sbnav/";
 inline constexpr const char* kHealthTopic = "rt/sbnav/health";
+/// QoS profiles of the latched topics (Health, sound_speed): the writer keeps its last samples
+/// for readers that match later, and such a reader asks for them (sbnav_qos.xml).
+inline constexpr const char* kLatchedWriterProfile = "sbnav_transient_local_writer";
+inline constexpr const char* kLatchedReaderProfile = "sbnav_transient_local_reader";
 
 /// The parts of a topic name.
 struct TopicName {
