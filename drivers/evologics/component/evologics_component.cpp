@@ -77,6 +77,9 @@ class ModemComponent : public runtime::dds::Component {
       });
       if (thread_.joinable()) thread_.join();
     }
+    // The last Health (published above) must reach the recorder, which the launcher stops
+    // after this process: without the wait it could still be in flight when we exit.
+    if (health_) health_->wait_for_acknowledgments(std::chrono::seconds(2));
     write_stats();
     if (role_ && io_) role_->deactivate();
     health_timer_.reset();

@@ -147,6 +147,8 @@ class DvlComponent : public runtime::dds::Component {
       });
       if (thread_.joinable()) thread_.join();
     }
+    // The last Health must reach the recorder, which the launcher stops after this process.
+    if (health_) health_->wait_for_acknowledgments(std::chrono::seconds(2));
     write_stats();
     link_.reset();
     health_timer_.reset();
