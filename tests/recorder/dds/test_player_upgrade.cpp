@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "support/mock_storage.hpp"
+#include "support/older_schemas.hpp"
 #include "sbnav/recorder/dds/player.hpp"
 #include "sbnav/recorder/schema/cdr.hpp"
 #include "sbnav/runtime/dds/dds.hpp"
@@ -23,17 +24,7 @@ const bool kDomain = [] {
   return true;
 }();
 
-// DvlVelocity as bags recorded it before `water_track` was appended.
-const char* kOldDvl = R"(module sbnav { module msg {
-struct DvlVelocity {
-  long long stamp_ns;
-  double vx_mps;
-  double vy_mps;
-  double vz_mps;
-  boolean valid;
-  double bottom_range_m;
-};
-}; };)";
+const char* const kOldDvl = sbnav::test::kDvlVelocityBeforeWaterTrack;
 
 using recorder::storage::testing::MockBag;
 using recorder::storage::testing::MockReader;

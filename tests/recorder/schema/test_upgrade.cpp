@@ -6,6 +6,7 @@
 #include <string>
 
 #include "sbnav/msg/DvlVelocityPubSubTypes.h"
+#include "support/older_schemas.hpp"
 #include "sbnav/recorder/schema/builtin.hpp"
 #include "sbnav/recorder/schema/cdr.hpp"
 #include "sbnav/recorder/schema/upgrade.hpp"
@@ -15,17 +16,7 @@ using json = nlohmann::json;
 
 namespace {
 
-// DvlVelocity as it was before `water_track` was appended (what older bags embed).
-const char* kOldDvl = R"(module sbnav { module msg {
-struct DvlVelocity {
-  long long stamp_ns;
-  double vx_mps;
-  double vy_mps;
-  double vz_mps;
-  boolean valid;
-  double bottom_range_m;
-};
-}; };)";
+const char* const kOldDvl = sbnav::test::kDvlVelocityBeforeWaterTrack;
 
 const std::string& current_dvl() {
   const std::string* idl = sch::find_builtin_idl("sbnav::msg::DvlVelocity");
