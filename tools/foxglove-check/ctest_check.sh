@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # CTest driver of the live bridge's tests with Foxglove's official WebSocket client: installs the
 # pinned npm packages into WORKDIR (npm ci from package-lock.json, once), then runs a scenario.
-# Exit 77 (skip) without node >= 20 / npm or registry. Every DDS run belongs in
-# /work/briefs/isolated or an equivalent private network namespace.
+# Exit 77 (skip) without node >= 20 / npm or registry.
 #
 #   ctest_check.sh run    SBNAV WORKDIR MISSION RATE    a mission with one client subscribed from
 #                                                       the start: counts equal the recorder's, 0
@@ -13,24 +12,9 @@
 set -euo pipefail
 scenario="$1" sbnav="$2" work="$3"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
-  echo "SKIP: node or npm not found"; exit 77
-fi
-major="$(node -p 'process.versions.node.split(".")[0]')"
-if (( major < 20 )); then echo "SKIP: node $(node --version) is older than 20"; exit 77; fi
-mkdir -p "$work"
-(
-  flock 9
-  if ! cmp -s "$here/package-lock.json" "$work/package-lock.json" || [[ ! -d "$work/node_modules" ]]; then
-    cp "$here/package.json" "$here/package-lock.json" "$work/"
-    if ! (cd "$work" && timeout 600 npm ci --no-audit --no-fund --prefer-offline >npm-ci.log 2>&1); then
-      tail -5 "$work/npm-ci.log"
-      rm -f "$work/package-lock.json"
-      echo "SKIP: npm ci failed (registry unreachable?), see $work/npm-ci.log"; exit 77
-    fi
-  fi
-  cp "$here/foxglove-check.mjs" "$work/"
-) 9>"$work/.lock"
+# shellcheck source=../npm-checks.sh
+source "$here/../npm-checks.sh"
+npm_check_setup "$here" "$work" foxglove-check.mjs
 check="$work/foxglove-check.mjs"
 # A free TCP port of this namespace (the kernel's pick, released at once).
 port="$(node -e 'const s=require("net").createServer().listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})')"

@@ -13,24 +13,9 @@ else
   writer="$1" work="$2" compression="$3"
 fi
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
-  echo "SKIP: node or npm not found"; exit 77
-fi
-major="$(node -p 'process.versions.node.split(".")[0]')"
-if (( major < 20 )); then echo "SKIP: node $(node --version) is older than 20"; exit 77; fi
-mkdir -p "$work"
-(
-  flock 9
-  if ! cmp -s "$here/package-lock.json" "$work/package-lock.json" || [[ ! -d "$work/node_modules" ]]; then
-    cp "$here/package.json" "$here/package-lock.json" "$work/"
-    if ! (cd "$work" && timeout 600 npm ci --no-audit --no-fund --prefer-offline >npm-ci.log 2>&1); then
-      tail -5 "$work/npm-ci.log"
-      rm -f "$work/package-lock.json"
-      echo "SKIP: npm ci failed (registry unreachable?), see $work/npm-ci.log"; exit 77
-    fi
-  fi
-  cp "$here/mcap-check.mjs" "$work/"
-) 9>"$work/.lock"
+# shellcheck source=../npm-checks.sh
+source "$here/../npm-checks.sh"
+npm_check_setup "$here" "$work" mcap-check.mjs
 if [[ -n "$bag" ]]; then
   node "$work/mcap-check.mjs" "$bag" > "$work/$(basename "$bag").check.json"
   node -e 'const j = JSON.parse(require("fs").readFileSync(process.argv[1])); console.log(`official reader: ${j.messages} messages, ${Object.keys(j.topics).length} topics, all decoded`)' "$work/$(basename "$bag").check.json"
